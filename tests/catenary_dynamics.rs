@@ -1,7 +1,7 @@
 //! The catenary in time: a bare wire against string theory, energy, waves, rollback, and the
 //! dynamic model at rest against the static elasticity.
 use contactline::catenary::network::Network;
-use contactline::catenary::{Catenary, CatenarySpec, ModalModel, PenaltyContact, PointForce};
+use contactline::catenary::{Catenary, CatenarySpec, CatenaryState, ModalModel, PenaltyContact, PointForce};
 use std::sync::{Arc, OnceLock};
 
 /// One 200 m span, no droppers, no bending stiffness, no damping: two uncoupled taut strings.

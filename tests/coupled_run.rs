@@ -1,13 +1,17 @@
 //! The coupled run: force balance of the mean, the quasi-static limit, step convergence,
 //! determinism.
 use contactline::catenary::network::Network;
-use contactline::catenary::{CatenarySpec, ModalModel};
+use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
 use contactline::sim::{en50367_mean_force_n, run, RunResult, Scenario};
 use std::sync::{Arc, OnceLock};
 
-fn model() -> Arc<ModalModel> {
+fn modal() -> Arc<ModalModel> {
     static M: OnceLock<Arc<ModalModel>> = OnceLock::new();
     M.get_or_init(|| Arc::new(ModalModel::new(&CatenarySpec::benchmark()).unwrap())).clone()
+}
+
+fn model() -> Arc<dyn CatenaryModel> {
+    modal()
 }
 
 fn go(s: &Scenario) -> RunResult {
@@ -31,7 +35,7 @@ fn at_walking_pace_the_wire_follows_the_static_elasticity() {
     // static height plus the static uplift under that force (tension-only droppers).
     let s = Scenario { speed_kmh: 10.0, pantograph: "en50318-2002".into(), uplift_n: Some(100.0), start_m: 400.0, stats_spans: [8, 10], ..Scenario::default() };
     let r = go(&s);
-    let m = model();
+    let m = modal();
     let net = Network::new(&m.layout, &m.statics);
     let mut worst: f64 = 0.0;
     for (i, &x) in r.series.position_m.iter().enumerate().skip(20_000).step_by(2000) {
@@ -66,7 +70,7 @@ fn halving_the_time_step_changes_the_multibody_sigma_by_less_than_one_percent() 
 fn doubling_the_sine_terms_changes_sigma_by_less_than_one_percent() {
     let mut fine = CatenarySpec::benchmark();
     fine.discretization.sine_terms_per_wire *= 2;
-    let fine = Arc::new(ModalModel::new(&fine).unwrap());
+    let fine: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&fine).unwrap());
     let s = Scenario { pantograph: "en50318-2002".into(), ..Scenario::default() };
     let a = go(&s);
     let b = run(&s, Some(fine), &mut |_| {}).unwrap();
@@ -79,7 +83,7 @@ fn raising_the_modal_cutoff_changes_sigma_by_less_than_one_percent() {
     // (80 Hz): the default 60 Hz is converged, a lower cut-off would not be.
     let mut fine = CatenarySpec::benchmark();
     fine.discretization.modal_cutoff_hz *= 1.25;
-    let fine = Arc::new(ModalModel::new(&fine).unwrap());
+    let fine: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&fine).unwrap());
     let s = Scenario { pantograph: "en50318-2002".into(), ..Scenario::default() };
     let a = go(&s);
     let b = run(&s, Some(fine), &mut |_| {}).unwrap();

@@ -1,12 +1,12 @@
 //! The paper's study (§5): infeasible set, e at the reference, independence of the thread count,
 //! bad input.
-use contactline::catenary::{CatenarySpec, ModalModel};
+use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
 use contactline::pantograph::FrameParameter;
 use contactline::sim::study::{check_laws, relative_change, trends, StudySpec, PAPER_RATIOS, PAPER_SPEEDS_KMH};
 use std::sync::{Arc, OnceLock};
 
-fn model() -> Arc<ModalModel> {
-    static M: OnceLock<Arc<ModalModel>> = OnceLock::new();
+fn model() -> Arc<dyn CatenaryModel> {
+    static M: OnceLock<Arc<dyn CatenaryModel>> = OnceLock::new();
     M.get_or_init(|| Arc::new(ModalModel::new(&CatenarySpec::benchmark()).unwrap())).clone()
 }
 
@@ -20,7 +20,7 @@ fn defaults_are_the_papers_study() {
     assert_eq!(s.uplift_n(350.0), 70.0);
     assert_eq!(s.base.frame.h3_m, 1.6);
     // 7 × 7 frames, 3 infeasible, the reference shared: (49 − 7 − 3 + 1) × 4 runs
-    let frames = s.frames(&model()).unwrap();
+    let frames = s.frames(model().as_ref()).unwrap();
     assert_eq!(frames.len(), 49);
     assert_eq!(s.run_count(&frames), 160);
 }
@@ -29,7 +29,7 @@ fn defaults_are_the_papers_study() {
 fn infeasible_set_is_l1_minus_15_and_l4_plus_10_15_at_every_speed() {
     // no simulation: the speeds' runs are not needed to know which frames are infeasible
     let s = StudySpec::default();
-    let frames = s.frames(&model()).unwrap();
+    let frames = s.frames(model().as_ref()).unwrap();
     let mut bad: Vec<(String, i64)> = frames
         .iter()
         .filter(|f| f.geometry.is_err())
@@ -52,13 +52,13 @@ fn infeasible_set_is_l1_minus_15_and_l4_plus_10_15_at_every_speed() {
         reference: false,
         ..StudySpec::default()
     };
-    let frames = few.frames(&model()).unwrap();
+    let frames = few.frames(model().as_ref()).unwrap();
     // L1 +10 %, L1 +15 %, L4 −15 % run at each of 4 speeds
     assert_eq!(few.run_count(&frames), 12);
     // only infeasible cases: rows at every speed, and nothing run
     for (p, ratios) in [(FrameParameter::L1, vec![-0.15]), (FrameParameter::L4, vec![0.10, 0.15])] {
         let only = StudySpec { parameters: vec![p], ratios, reference: false, ..StudySpec::default() };
-        assert_eq!(only.run_count(&only.frames(&model()).unwrap()), 0);
+        assert_eq!(only.run_count(&only.frames(model().as_ref()).unwrap()), 0);
         let rows = only.run(model(), 2, &|| {}).unwrap();
         assert_eq!(rows.len(), only.ratios.len() * 4);
         let speeds: Vec<f64> = rows.iter().map(|r| r.speed_kmh).collect();
@@ -114,7 +114,7 @@ fn without_reference_one_case_is_one_run_and_e_is_null() {
         reference: false,
         ..StudySpec::default()
     };
-    assert_eq!(s.run_count(&s.frames(&model()).unwrap()), 1);
+    assert_eq!(s.run_count(&s.frames(model().as_ref()).unwrap()), 1);
     let rows = s.run(model(), 1, &|| {}).unwrap();
     assert_eq!(rows.len(), 1);
     assert!(rows[0].std_n.is_some() && rows[0].e.is_none());
@@ -123,7 +123,7 @@ fn without_reference_one_case_is_one_run_and_e_is_null() {
 #[test]
 fn bad_input_is_an_error_naming_the_field() {
     let m = model();
-    let err = |s: StudySpec| s.frames(&m).unwrap_err().to_string();
+    let err = |s: StudySpec| s.frames(m.as_ref()).unwrap_err().to_string();
     let e = err(StudySpec { speeds_kmh: vec![], ..StudySpec::default() });
     assert!(e.contains("speeds_kmh") && e.contains("empty"), "{e}");
     let e = err(StudySpec { speeds_kmh: vec![300.0, 600.0], ..StudySpec::default() });

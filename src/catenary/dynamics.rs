@@ -1,46 +1,37 @@
-//! The catenary in time: explicit state, one step at a time.
+//! The modal catenary in time: explicit state, one step at a time.
 //!
 //! Between steps the state is the modal displacement η and velocity η̇. A step integrates every
-//! kept mode exactly ([`super::integrator`]) under loads held constant over the step at their
-//! end-of-step values — implicit in the load, which keeps the cancellation of a stiff slack
-//! dropper and the stiff penalty contact stable at any step (a load interpolated from the last
-//! step's value is not: its lag turns the cancelled dropper spring into a growing oscillation).
-//! The loads that depend on the motion are solved implicitly at the end of the step, together:
+//! kept mode exactly ([`super::integrator`]) under a load that varies linearly over the step
+//! (first-order hold): the loads that depend on the motion go from their values at the start of
+//! the step (the last step's solution) to their values at its end, which are solved implicitly,
+//! together:
 //! - penalty contact at each collector strip, F = k_c max(0, z − y_C(x)), compression only;
-//! - droppers in tension only: a dropper whose tension T₀ + k e would turn negative gets the
-//!   correction that cancels its spring (an active set over the droppers).
-//! A contact also deflects its own point through the static flexibility of the modes above the
-//! cut-off (residual flexibility), so that it sees the full series' static stiffness. The order of every sum is fixed: the same inputs give the same bits.
+//! - droppers in tension only: a dropper whose tension T₀ − k e would turn negative gets the
+//!   load that cancels its spring (an active set over the droppers).
+//!
+//! Every unknown load also deflects every other one's point quasi-statically through the modes
+//! above the cut-off ([`super::residual`]: contact ↔ contact, contact ↔ dropper, dropper ↔
+//! dropper), so the model has the full series' static flexibility between all of them: settled
+//! under a constant force it reproduces the exact tension-only network statics. Given point
+//! forces are held constant over the step. The order of every sum is fixed: the same inputs give
+//! the same bits.
 use super::integrator::ModeStep;
+use super::layout::Layout;
+use super::model::{CatenaryModel, CatenaryState, Formulation, PenaltyContact, PointForce};
 use super::modes::ModalModel;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
-/// A force on the contact wire at x (up positive), N.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointForce {
-    pub x_m: f64,
-    pub force_n: f64,
-}
-
-/// A collector strip pressing on the contact wire through a penalty spring.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PenaltyContact {
-    /// Position of the strip along the line at the end of the step, m.
-    pub x_m: f64,
-    /// Height of the strip's contact surface at the end of the step, relative to the support
-    /// level of the contact wire, m.
-    pub z_m: f64,
-    /// Contact stiffness, N/m.
-    pub stiffness_n_per_m: f64,
-}
-
-/// The catenary's state and scratch space.
+/// The modal catenary's state and scratch space.
 #[derive(Clone)]
 pub struct Catenary {
     model: Arc<ModalModel>,
     eta: Vec<f64>,
     vel: Vec<f64>,
+    /// Cancelling load of each dropper at the end of the last step (0 when taut), N.
+    dropper_loads: Vec<f64>,
+    /// Positions of the last step's contacts, m.
+    contact_x: Vec<f64>,
     /// Contact forces found in the last step (one per contact), N.
     contact_forces: Vec<f64>,
     /// Wire heights under each contact at the end of the last step, m.
@@ -53,7 +44,6 @@ pub struct Catenary {
     pub tension_only: bool,
 }
 
-
 /// After the first solve of a step, only droppers this close to a contact, a given force or a
 /// slack dropper are checked again (all are checked against the free motion every step), m.
 pub const RECHECK_DISTANCE_M: f64 = 30.0;
@@ -62,46 +52,65 @@ pub const RECHECK_DISTANCE_M: f64 = 30.0;
 struct Unknown {
     /// Modal direction: load u puts u·χ into the modal load, and χ·η is its displacement.
     chi: Vec<f64>,
-    /// Residual flexibility of its point, m/N.
-    residual: f64,
     kind: Kind,
     /// Its displacement under the free motion, χ·η_free.
     free: f64,
-    /// Step flexibility to every earlier unknown and itself, χ_b·(r ∘ χ) for b ≤ this one.
+    /// Flexibility to every earlier unknown and itself: the step's (χ_b·(r ∘ χ)) plus the
+    /// residual static one of the dropped modes.
     g: Vec<f64>,
 }
 
 impl Unknown {
-    /// A new unknown, with its step flexibilities to the ones already there.
-    fn new(chi: Vec<f64>, residual: f64, kind: Kind, resp: &[f64], eta_free: &[f64], earlier: &[Unknown]) -> Self {
+    /// A new unknown, with its flexibilities to the ones already there.
+    fn new(model: &ModalModel, chi: Vec<f64>, kind: Kind, resp: &[f64], eta_free: &[f64], earlier: &[Unknown]) -> Self {
         let w: Vec<f64> = chi.iter().zip(resp).map(|(c, r)| c * r).collect();
-        let mut g: Vec<f64> = earlier.iter().map(|b| dot(&b.chi, &w)).collect();
-        g.push(dot(&chi, &w));
-        Unknown { free: dot(&chi, eta_free), chi, residual, kind, g }
+        let mut g: Vec<f64> = earlier.iter().map(|b| dot(&b.chi, &w) + kind.residual(model, &b.kind)).collect();
+        g.push(dot(&chi, &w) + kind.residual(model, &kind));
+        Unknown { free: dot(&chi, eta_free), chi, kind, g }
     }
 
-    /// Step flexibility between unknowns a and b.
+    /// Flexibility between unknowns a and b.
     fn flex(all: &[Unknown], a: usize, b: usize) -> f64 {
-        if a >= b { all[a].g[b] } else { all[b].g[a] }
+        if a >= b {
+            all[a].g[b]
+        } else {
+            all[b].g[a]
+        }
     }
 }
 
 #[derive(Clone, Copy)]
 enum Kind {
-    /// Penalty contact: stiffness, strip height minus static wire height.
-    Contact { k: f64, gap0: f64, index: usize },
-    /// Slack dropper: stiffness, static tension.
-    Dropper { k: f64, t0: f64 },
+    /// Penalty contact: stiffness, strip height minus static wire height, position.
+    Contact { k: f64, gap0: f64, index: usize, x: f64 },
+    /// Slack dropper: stiffness, static tension, which dropper.
+    Dropper { k: f64, t0: f64, d: usize },
+}
+
+impl Kind {
+    /// Residual (dropped-mode) static flexibility between two unknown loads, m/N.
+    fn residual(&self, model: &ModalModel, other: &Kind) -> f64 {
+        match (*self, *other) {
+            (Kind::Contact { x: a, .. }, Kind::Contact { x: b, .. }) => model.residual_contact_pair(a, b),
+            (Kind::Contact { x, .. }, Kind::Dropper { d, .. }) | (Kind::Dropper { d, .. }, Kind::Contact { x, .. }) => {
+                model.residual_contact_dropper(x, d)
+            }
+            (Kind::Dropper { d, .. }, Kind::Dropper { d: e, .. }) => model.residual_dropper_pair(d, e),
+        }
+    }
 }
 
 impl Catenary {
     /// The catenary at rest in its static state.
     pub fn new(model: Arc<ModalModel>) -> Self {
         let k = model.modes();
+        let nd = model.layout.droppers.len();
         Catenary {
             model,
             eta: vec![0.0; k],
             vel: vec![0.0; k],
+            dropper_loads: vec![0.0; nd],
+            contact_x: Vec::new(),
             contact_forces: Vec::new(),
             contact_heights: Vec::new(),
             steps: Vec::new(),
@@ -125,20 +134,31 @@ impl Catenary {
         self.vel.copy_from_slice(vel);
     }
 
-    /// Kinetic plus elastic energy of the deviation from the static state, J.
+    /// Kinetic plus elastic energy of the kept modes' deviation from the static state, J.
     pub fn energy_j(&self) -> f64 {
         let m = &self.model;
         (0..m.modes()).map(|k| 0.5 * (self.vel[k] * self.vel[k] + m.omega[k] * m.omega[k] * self.eta[k] * self.eta[k])).sum()
     }
 
-    /// Contact-wire height at x relative to the support level, m.
-    pub fn height_m(&self, x_m: f64) -> f64 {
-        let mut phi = vec![0.0; self.model.modes()];
-        self.model.contact_modes_into(x_m, &mut phi);
-        self.model.static_height_m(x_m) + dot(&phi, &self.eta)
+    /// Quasi-static deflection of the contact wire at x by the last step's contact forces and
+    /// slack-dropper loads through the dropped modes, m.
+    fn residual_deflection_m(&self, x_m: f64) -> f64 {
+        let m = &self.model;
+        let mut r = 0.0;
+        for (&xc, &f) in self.contact_x.iter().zip(&self.contact_forces) {
+            if f != 0.0 {
+                r += m.residual_contact_pair(x_m, xc) * f;
+            }
+        }
+        for (d, &u) in self.dropper_loads.iter().enumerate() {
+            if u != 0.0 {
+                r += m.residual_contact_dropper(x_m, d) * u;
+            }
+        }
+        r
     }
 
-    /// Contact-wire vertical velocity at x, m/s.
+    /// Contact-wire vertical velocity at x (kept modes), m/s.
     pub fn velocity_m_per_s(&self, x_m: f64) -> f64 {
         let mut phi = vec![0.0; self.model.modes()];
         self.model.contact_modes_into(x_m, &mut phi);
@@ -147,64 +167,24 @@ impl Catenary {
 
     /// Uplift of the contact wire at every interior support (steady arm), m.
     pub fn support_uplift_m(&self) -> Vec<f64> {
-        (0..self.model.support_x.len()).map(|s| self.support_uplift_at_m(s)).collect()
-    }
-
-    /// Uplift of the contact wire at interior support `s` (index into `support_x`), m.
-    pub fn support_uplift_at_m(&self, s: usize) -> f64 {
-        dot(self.model.support_modes(s), &self.eta)
-    }
-
-    /// Contact forces of the last step, N.
-    pub fn contact_forces_n(&self) -> &[f64] {
-        &self.contact_forces
-    }
-
-    /// Wire heights under the contacts at the end of the last step (with the residual
-    /// deflection of the contact force), m.
-    pub fn contact_heights_m(&self) -> &[f64] {
-        &self.contact_heights
-    }
-
-    /// Droppers slack at the end of the last step.
-    pub fn slack_droppers(&self) -> usize {
-        self.slack_count
+        (0..self.model.support_x.len()).map(|s| CatenaryState::support_uplift_at_m(self, s)).collect()
     }
 
     /// Dynamic tension of dropper d (tension only), N.
     pub fn dropper_tension_n(&self, d: usize) -> f64 {
-        let t0 = self.model.statics.dropper_tension_n[d];
-        let k = self.model.statics.dropper_stiffness_n_per_m[d];
-        (t0 - k * dot(self.model.dropper_modes(d), &self.eta)).max(0.0)
-    }
-
-    /// The complete state, flat: η, η̇, then the number of contacts, their last forces and heights.
-    pub fn state(&self) -> Vec<f64> {
-        let mut s = Vec::with_capacity(2 * self.eta.len() + 2 * self.contact_forces.len() + 1);
-        s.extend(&self.eta);
-        s.extend(&self.vel);
-        s.push(self.contact_forces.len() as f64);
-        s.extend(&self.contact_forces);
-        s.extend(&self.contact_heights);
-        s
-    }
-
-    /// Restore a state from [`Catenary::state`].
-    pub fn restore(&mut self, s: &[f64]) -> Result<(), String> {
-        let k = self.eta.len();
-        if s.len() < 2 * k + 1 {
-            return Err(format!("catenary state has {} values, needs at least {}", s.len(), 2 * k + 1));
+        let m = &self.model;
+        let t0 = m.statics.dropper_tension_n[d];
+        let k = m.statics.dropper_stiffness_n_per_m[d];
+        let mut e = dot(m.dropper_modes(d), &self.eta);
+        for (&xc, &f) in self.contact_x.iter().zip(&self.contact_forces) {
+            e += m.residual_contact_dropper(xc, d) * f;
         }
-        let nc = s[2 * k];
-        if !(nc >= 0.0 && nc.fract() == 0.0 && s.len() == 2 * k + 1 + 2 * nc as usize) {
-            return Err(format!("catenary state of {} values does not match {k} modes and {nc} contacts", s.len()));
+        for (j, &u) in self.dropper_loads.iter().enumerate() {
+            if u != 0.0 {
+                e += m.residual_dropper_pair(d, j) * u;
+            }
         }
-        let nc = nc as usize;
-        self.eta.copy_from_slice(&s[..k]);
-        self.vel.copy_from_slice(&s[k..2 * k]);
-        self.contact_forces = s[2 * k + 1..2 * k + 1 + nc].to_vec();
-        self.contact_heights = s[2 * k + 1 + nc..].to_vec();
-        Ok(())
+        (t0 - k * e).max(0.0)
     }
 
     /// The step coefficients for dt: from the cache of the last [`PROPAGATOR_CACHE`] distinct
@@ -219,93 +199,102 @@ impl Catenary {
     /// Advance by dt under given point forces on the contact wire (held over the step),
     /// droppers in tension only.
     pub fn step(&mut self, dt: f64, forces: &[PointForce]) {
-        self.step_with_contacts(dt, forces, &[]);
+        CatenaryState::step_with_contacts(self, dt, forces, &[]);
     }
 
-    /// Advance by dt with penalty contacts (solved implicitly) and given point forces.
-    /// Returns the contact forces, N (≥ 0, pressing the wire up).
-    pub fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64] {
-        assert!(dt > 0.0 && dt.is_finite(), "time step must be positive");
+    /// One step with the propagator `prop`: free motion, then the implicit solve of the unknown
+    /// loads, then the commit of the end state.
+    fn advance(&mut self, prop: &Propagator, forces: &[PointForce], contacts: &[PenaltyContact]) {
         let model = Arc::clone(&self.model);
         let k = model.modes();
-        let prop = self.propagator(dt);
-        // Known part of the new load.
-        let mut known = vec![0.0; k];
+        // Loads held over the step, and the unknown loads' values at its start.
+        let mut held = vec![0.0; k];
+        let mut start = vec![0.0; k];
         let mut phi = vec![0.0; k];
         for f in forces {
             model.contact_modes_into(f.x_m, &mut phi);
-            axpy(f.force_n, &phi, &mut known);
+            axpy(f.force_n, &phi, &mut held);
         }
-        // Free motion: old state, old load → known new load.
-        let (eta_f, vel_f) = prop.free(&self.eta, &self.vel, &known);
-        let resp = &prop.e[2]; // end displacement per unit modal load held over the step
-        let resp_v = &prop.v[2];
+        if self.contact_x.len() == contacts.len() {
+            for (&x, &f) in self.contact_x.iter().zip(&self.contact_forces) {
+                if f != 0.0 {
+                    model.contact_modes_into(x, &mut phi);
+                    axpy(f, &phi, &mut start);
+                }
+            }
+        }
+        for (d, &u) in self.dropper_loads.iter().enumerate() {
+            if u != 0.0 {
+                axpy(u, model.dropper_modes(d), &mut start);
+            }
+        }
+        let (eta_f, vel_f) = prop.free(&self.eta, &self.vel, &held, &start);
+        let resp = &prop.e[3]; // end displacement per unit modal load at the end of the step
+        let resp_v = &prop.v[3];
 
         // Unknown loads: every contact, and droppers as they slacken.
         let mut unknowns: Vec<Unknown> = Vec::new();
         for (i, c) in contacts.iter().enumerate() {
             let mut chi = vec![0.0; k];
             model.contact_modes_into(c.x_m, &mut chi);
-            let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i };
-            let un = Unknown::new(chi, model.residual_flexibility(c.x_m), kind, resp, &eta_f, &unknowns);
+            let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i, x: c.x_m };
+            let un = Unknown::new(&model, chi, kind, resp, &eta_f, &unknowns);
             unknowns.push(un);
         }
         let nd = model.statics.dropper_tension_n.len();
-        let mut is_slack = vec![false; nd];
+        let mut is_unknown = vec![false; nd];
         let mut active: Vec<bool> = vec![false; unknowns.len()];
-        let mut u = DVector::<f64>::zeros(0);
+        let mut u: Vec<f64> = vec![0.0; unknowns.len()];
         let mut eta_end = eta_f.clone();
         let dropper_x: Vec<f64> = model.layout.droppers.iter().map(|d| d.x_m).collect();
         let mut load_x: Vec<f64> = contacts.iter().map(|c| c.x_m).chain(forces.iter().map(|f| f.x_m)).collect();
         for iter in 0..50 {
-            // Check every load against the current end state.
+            // Check every unknown against the current end state (its own and the others' loads).
             let mut changed = false;
-            for (a, un) in unknowns.iter().enumerate() {
-                let m = dot(&un.chi, &eta_end);
+            for a in 0..unknowns.len() {
+                let m = unknowns[a].free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(&unknowns, a, b) * u[b]).sum::<f64>();
                 let ua = if active[a] { u[a] } else { 0.0 };
-                match un.kind {
-                    Kind::Contact { gap0, .. } => {
-                        if active[a] && ua < 0.0 {
-                            active[a] = false;
-                            changed = true;
-                        } else if !active[a] && gap0 - m > 0.0 {
-                            active[a] = true;
-                            changed = true;
-                        }
-                    }
-                    Kind::Dropper { k: kd, t0, .. } => {
-                        if active[a] && ua < 0.0 {
-                            active[a] = false;
-                            changed = true;
-                        } else if !active[a] && t0 - kd * m < 0.0 {
-                            active[a] = true;
-                            changed = true;
-                        }
-                    }
+                let unloaded = match unknowns[a].kind {
+                    Kind::Contact { gap0, .. } => gap0 - m > 0.0,
+                    Kind::Dropper { k: kd, t0, .. } => t0 - kd * m < 0.0,
+                };
+                if active[a] && ua < 0.0 {
+                    active[a] = false;
+                    changed = true;
+                } else if !active[a] && unloaded {
+                    active[a] = true;
+                    changed = true;
                 }
             }
             // All droppers against the free motion; after a solve only those near a load.
-            let n_loads = load_x.len();
-            for d in 0..nd {
-                let near = iter == 0 || load_x[..n_loads].iter().any(|&xa| (dropper_x[d] - xa).abs() <= RECHECK_DISTANCE_M);
-                if is_slack[d] || !near {
-                    continue;
-                }
-                let t0 = model.statics.dropper_tension_n[d];
-                let kd = model.statics.dropper_stiffness_n_per_m[d];
-                if !self.tension_only {
-                    continue;
-                }
-                let m = dot(model.dropper_modes(d), &eta_end);
-                if t0 - kd * m < 0.0 {
-                    is_slack[d] = true;
-                    // No residual flexibility here: cancelling the dropper within the kept
-                    // modes is the Galerkin restriction of a stable system, hence stable.
-                    let un = Unknown::new(model.dropper_modes(d).to_vec(), 0.0, Kind::Dropper { k: kd, t0 }, resp, &eta_f, &unknowns);
-                    unknowns.push(un);
-                    active.push(true);
-                    load_x.push(dropper_x[d]);
-                    changed = true;
+            if self.tension_only {
+                let n_loads = load_x.len();
+                for d in 0..nd {
+                    if is_unknown[d] {
+                        continue;
+                    }
+                    let near = iter == 0 || load_x[..n_loads].iter().any(|&xa| (dropper_x[d] - xa).abs() <= RECHECK_DISTANCE_M);
+                    if !near {
+                        continue;
+                    }
+                    let t0 = model.statics.dropper_tension_n[d];
+                    let kd = model.statics.dropper_stiffness_n_per_m[d];
+                    let probe = Kind::Dropper { k: kd, t0, d };
+                    let mut m = dot(model.dropper_modes(d), &eta_end);
+                    for (b, un) in unknowns.iter().enumerate() {
+                        if active[b] && u[b] != 0.0 {
+                            m += probe.residual(&model, &un.kind) * u[b];
+                        }
+                    }
+                    if t0 - kd * m < 0.0 {
+                        is_unknown[d] = true;
+                        let un = Unknown::new(&model, model.dropper_modes(d).to_vec(), probe, resp, &eta_f, &unknowns);
+                        unknowns.push(un);
+                        active.push(true);
+                        u.push(0.0);
+                        load_x.push(dropper_x[d]);
+                        changed = true;
+                    }
                 }
             }
             if !changed {
@@ -317,25 +306,25 @@ impl Catenary {
             let mut a_mat = DMatrix::zeros(n, n);
             let mut rhs = DVector::zeros(n);
             for (i, &ai) in act.iter().enumerate() {
-                let mfree = unknowns[ai].free;
                 for (j, &aj) in act.iter().enumerate().skip(i) {
                     let g = Unknown::flex(&unknowns, ai, aj);
                     a_mat[(i, j)] = g;
                     a_mat[(j, i)] = g;
                 }
+                let mfree = unknowns[ai].free;
                 match unknowns[ai].kind {
                     Kind::Contact { k: kc, gap0, .. } => {
-                        a_mat[(i, i)] += 1.0 / kc + unknowns[ai].residual;
+                        a_mat[(i, i)] += 1.0 / kc;
                         rhs[i] = gap0 - mfree;
                     }
                     Kind::Dropper { k: kd, t0, .. } => {
-                        a_mat[(i, i)] += unknowns[ai].residual - 1.0 / kd;
+                        a_mat[(i, i)] -= 1.0 / kd;
                         rhs[i] = t0 / kd - mfree;
                     }
                 }
             }
             let sol = a_mat.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(n));
-            u = DVector::zeros(unknowns.len());
+            u.iter_mut().for_each(|v| *v = 0.0);
             for (i, &ai) in act.iter().enumerate() {
                 u[ai] = sol[i];
             }
@@ -352,19 +341,26 @@ impl Catenary {
         let mut added = vec![0.0; k];
         self.contact_forces = vec![0.0; contacts.len()];
         self.contact_heights = vec![0.0; contacts.len()];
+        self.contact_x = contacts.iter().map(|c| c.x_m).collect();
+        self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
         let mut slack = 0;
         for (a, un) in unknowns.iter().enumerate() {
-            let ua = if a < u.len() && active[a] { u[a] } else { 0.0 };
+            let ua = if active[a] { u[a] } else { 0.0 };
             if ua != 0.0 {
                 axpy(ua, &un.chi, &mut added);
             }
             match un.kind {
-                Kind::Contact { index, .. } => {
+                Kind::Contact { index, x, .. } => {
                     self.contact_forces[index] = ua;
-                    let c = &contacts[index];
-                    self.contact_heights[index] = model.static_height_m(c.x_m) + dot(&un.chi, &eta_end) + un.residual * ua;
+                    let m = un.free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(&unknowns, a, b) * u[b]).sum::<f64>();
+                    self.contact_heights[index] = model.static_height_m(x) + m;
                 }
-                Kind::Dropper { .. } => slack += usize::from(ua > 0.0),
+                Kind::Dropper { d, .. } => {
+                    if ua > 0.0 {
+                        self.dropper_loads[d] = ua;
+                        slack += 1;
+                    }
+                }
             }
         }
         for q in 0..k {
@@ -372,23 +368,142 @@ impl Catenary {
             self.vel[q] = vel_f[q] + resp_v[q] * added[q];
         }
         self.slack_count = slack;
+    }
+}
+
+impl CatenaryState for Catenary {
+    /// Advance by dt with penalty contacts (solved implicitly) and given point forces.
+    /// Returns the contact forces, N (≥ 0, pressing the wire up). A contact's load starts the
+    /// step at the last step's force of the contact with the same index (zero when the number of
+    /// contacts changed).
+    fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64] {
+        assert!(dt > 0.0 && dt.is_finite(), "time step must be positive");
+        let prop = self.propagator(dt);
+        self.advance(&prop, forces, contacts);
         if self.steps.len() >= PROPAGATOR_CACHE {
             self.steps.remove(0);
         }
         self.steps.push((dt, prop));
         &self.contact_forces
     }
+
+    fn settle(&mut self, forces: &[PointForce]) {
+        self.contact_x.clear();
+        self.contact_forces.clear();
+        self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
+        let prop = Propagator::static_limit(&self.model);
+        self.advance(&prop, forces, &[]);
+        self.contact_x = forces.iter().map(|f| f.x_m).collect();
+        self.contact_forces = forces.iter().map(|f| f.force_n).collect();
+        self.contact_heights = forces.iter().map(|f| self.height_m(f.x_m)).collect();
+    }
+
+    /// Contact-wire height at x relative to the support level (kept modes plus the residual
+    /// deflection of the last step's loads), m.
+    fn height_m(&self, x_m: f64) -> f64 {
+        let mut phi = vec![0.0; self.model.modes()];
+        self.model.contact_modes_into(x_m, &mut phi);
+        self.model.static_height_m(x_m) + dot(&phi, &self.eta) + self.residual_deflection_m(x_m)
+    }
+
+    fn support_uplift_at_m(&self, s: usize) -> f64 {
+        dot(self.model.support_modes(s), &self.eta) + self.residual_deflection_m(self.model.support_x[s])
+    }
+
+    fn contact_forces_n(&self) -> &[f64] {
+        &self.contact_forces
+    }
+
+    fn contact_heights_m(&self) -> &[f64] {
+        &self.contact_heights
+    }
+
+    fn slack_droppers(&self) -> usize {
+        self.slack_count
+    }
+
+    fn set_tension_only(&mut self, on: bool) {
+        self.tension_only = on;
+    }
+
+    /// η, η̇, the droppers' cancelling loads, then the number of contacts, their positions,
+    /// forces and heights.
+    fn state(&self) -> Vec<f64> {
+        let nc = self.contact_forces.len();
+        let mut s = Vec::with_capacity(2 * self.eta.len() + self.dropper_loads.len() + 3 * nc + 1);
+        s.extend(&self.eta);
+        s.extend(&self.vel);
+        s.extend(&self.dropper_loads);
+        s.push(nc as f64);
+        s.extend(&self.contact_x);
+        s.extend(&self.contact_forces);
+        s.extend(&self.contact_heights);
+        s
+    }
+
+    fn restore(&mut self, s: &[f64]) -> Result<(), String> {
+        let k = self.eta.len();
+        let nd = self.dropper_loads.len();
+        let head = 2 * k + nd + 1;
+        if s.len() < head {
+            return Err(format!("catenary state has {} values, needs at least {head}", s.len()));
+        }
+        let nc = s[head - 1];
+        if !(nc >= 0.0 && nc.fract() == 0.0 && s.len() as f64 == head as f64 + 3.0 * nc) {
+            return Err(format!("catenary state of {} values does not match {k} modes, {nd} droppers and {nc} contacts", s.len()));
+        }
+        if s.iter().any(|v| !v.is_finite()) {
+            return Err("catenary state holds a value that is not finite".into());
+        }
+        let nc = nc as usize;
+        self.eta.copy_from_slice(&s[..k]);
+        self.vel.copy_from_slice(&s[k..2 * k]);
+        self.dropper_loads.copy_from_slice(&s[2 * k..2 * k + nd]);
+        self.contact_x = s[head..head + nc].to_vec();
+        self.contact_forces = s[head + nc..head + 2 * nc].to_vec();
+        self.contact_heights = s[head + 2 * nc..].to_vec();
+        Ok(())
+    }
+
+    fn clone_box(&self) -> Box<dyn CatenaryState> {
+        Box::new(self.clone())
+    }
+}
+
+impl CatenaryModel for ModalModel {
+    fn formulation(&self) -> Formulation {
+        Formulation::Modal
+    }
+    fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    fn dofs(&self) -> usize {
+        self.modes()
+    }
+    fn support_x_m(&self) -> &[f64] {
+        &self.support_x
+    }
+    fn static_height_m(&self, x_m: f64) -> f64 {
+        ModalModel::static_height_m(self, x_m)
+    }
+    fn loaded_mean_height_m(&self, uplift_n: f64) -> f64 {
+        ModalModel::loaded_mean_height_m(self, uplift_n)
+    }
+    fn start(self: Arc<Self>) -> Box<dyn CatenaryState> {
+        Box::new(Catenary::new(self))
+    }
 }
 
 /// Number of distinct time steps whose coefficients a [`Catenary`] keeps.
 const PROPAGATOR_CACHE: usize = 16;
 
-/// Step coefficients of all modes for a load held over the step (see [`ModeStep`]): end
-/// displacement and velocity per initial displacement, initial velocity and load.
+/// Step coefficients of all modes for a load varying linearly over the step (see
+/// [`ModeStep`]): end displacement and velocity per initial displacement, initial velocity,
+/// load at the start and load at the end.
 #[derive(Clone)]
 struct Propagator {
-    e: [Vec<f64>; 3],
-    v: [Vec<f64>; 3],
+    e: [Vec<f64>; 4],
+    v: [Vec<f64>; 4],
 }
 
 impl Propagator {
@@ -396,21 +511,30 @@ impl Propagator {
         let steps: Vec<ModeStep> = model.omega.iter().zip(&model.zeta).map(|(&w, &z)| ModeStep::new(w, z, dt)).collect();
         let col = |f: &dyn Fn(&ModeStep) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
         Propagator {
-            e: [col(&|s| s.eta[0]), col(&|s| s.eta[1]), col(&|s| s.eta[2] + s.eta[3])],
-            v: [col(&|s| s.vel[0]), col(&|s| s.vel[1]), col(&|s| s.vel[2] + s.vel[3])],
+            e: [col(&|s| s.eta[0]), col(&|s| s.eta[1]), col(&|s| s.eta[2]), col(&|s| s.eta[3])],
+            v: [col(&|s| s.vel[0]), col(&|s| s.vel[1]), col(&|s| s.vel[2]), col(&|s| s.vel[3])],
         }
     }
 
-    /// End of step under the known load p only.
-    fn free(&self, eta: &[f64], vel: &[f64], p: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let [e0, e1, e2] = &self.e;
-        let [v0, v1, v2] = &self.v;
+    /// The limit of a very long step: every mode at its static deflection 1/ω² per unit load
+    /// (the end load), at rest.
+    fn static_limit(model: &ModalModel) -> Self {
+        let k = model.modes();
+        let z = vec![0.0; k];
+        let inv_w2: Vec<f64> = model.omega.iter().map(|w| 1.0 / (w * w)).collect();
+        Propagator { e: [z.clone(), z.clone(), z.clone(), inv_w2], v: [z.clone(), z.clone(), z.clone(), z] }
+    }
+
+    /// End of step under the held load `held` and the unknown loads' start values `start` only.
+    fn free(&self, eta: &[f64], vel: &[f64], held: &[f64], start: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let [e0, e1, es, ee] = &self.e;
+        let [v0, v1, vs, ve] = &self.v;
         let n = eta.len();
         let mut ef = vec![0.0; n];
         let mut vf = vec![0.0; n];
         for i in 0..n {
-            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + e2[i] * p[i];
-            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + v2[i] * p[i];
+            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * held[i] + es[i] * start[i];
+            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * held[i] + vs[i] * start[i];
         }
         (ef, vf)
     }

@@ -14,8 +14,11 @@ pub mod elasticity;
 pub mod integrator;
 pub mod modes;
 pub mod network;
+pub mod model;
 pub mod relaxation;
+pub mod residual;
 pub mod ritz;
 
-pub use dynamics::{Catenary, PenaltyContact, PointForce};
+pub use dynamics::Catenary;
+pub use model::{CatenaryModel, CatenaryState, Formulation, PenaltyContact, PointForce};
 pub use modes::ModalModel;

@@ -6,8 +6,10 @@ use super::layout::{Layout, WireId};
 use super::network::Network;
 use super::ritz::Assembly;
 use super::spec::{CatenarySpec, SpecError};
-use super::statics::{flexibility, solve_static, StaticState};
-use nalgebra::{DMatrix, DVector};
+use super::statics::{solve_static, StaticState};
+use nalgebra::DMatrix;
+use super::residual::Residual;
+pub use super::residual::{DROPPER_REACH_M, PAIR_REACH_M};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::sync::Mutex;
@@ -17,6 +19,14 @@ use std::sync::Mutex;
 pub const LOW_TERMS_PER_CUTOFF_TERM: f64 = 1.2;
 /// Spacing of the mode-shape table along the line, m.
 pub const GRID_SPACING_M: f64 = 0.1;
+
+/// Catmull–Rom weights of the four samples around a point at fraction t ∈ [0, 1] of the way
+/// from the second to the third.
+#[inline]
+pub fn catmull_rom_weights(t: f64) -> [f64; 4] {
+    let (t2, t3) = (t * t, t * t * t);
+    [0.5 * (-t3 + 2.0 * t2 - t), 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0), 0.5 * (-3.0 * t3 + 4.0 * t2 + t), 0.5 * (t3 - t2)]
+}
 
 /// Sampled function along the line, interpolated by Catmull–Rom cubics.
 #[derive(Clone, Debug)]
@@ -31,14 +41,7 @@ impl Grid {
     pub fn stencil(&self, x_m: f64) -> ([usize; 4], [f64; 4]) {
         let s = (x_m / self.dx).clamp(0.0, (self.n - 1) as f64);
         let i = (s.floor() as usize).min(self.n - 2);
-        let t = s - i as f64;
-        let (t2, t3) = (t * t, t * t * t);
-        let w = [
-            0.5 * (-t3 + 2.0 * t2 - t),
-            0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
-            0.5 * (-3.0 * t3 + 4.0 * t2 + t),
-            0.5 * (t3 - t2),
-        ];
+        let w = catmull_rom_weights(s - i as f64);
         let last = self.n - 1;
         let idx = [i.saturating_sub(1), i, (i + 1).min(last), (i + 2).min(last)];
         (idx, w)
@@ -71,8 +74,8 @@ pub struct ModalModel {
     grid_modes: Vec<f64>,
     /// Static contact-wire height on the grid, m.
     grid_static: Vec<f64>,
-    /// Residual static flexibility of the contact wire at each grid point, m/N.
-    grid_residual: Vec<f64>,
+    /// Static flexibility of the dropped modes between every kind of unknown load.
+    residual: Residual,
     /// Per dropper: y_C − y_M per unit modal coordinate (minus the elongation), row-major.
     dropper_modes: Vec<f64>,
     /// Contact-wire mode values at each interior support, row-major.
@@ -128,43 +131,8 @@ impl ModalModel {
         let grid_modes: Vec<f64> = mode_rows.concat();
         let grid_static: Vec<f64> = xs.iter().map(|&x| statics.height_m(&layout, WireId::Contact, x)).collect();
 
-        // Residual flexibility: the full series' static flexibility with all springs, minus the
-        // part the kept modes carry (Σ φ²/ω²).
-        let net = Network::new(&layout, &statics);
-        let h = net.taut_inverse();
-        let nu = net.unknowns();
-        let nq = net.droppers + net.supports;
-        let inv_w2: Vec<f64> = omega.iter().map(|w| 1.0 / (w * w)).collect();
-        let k = omega.len();
-        let residual_rows: Vec<Vec<f64>> = xs
-            .par_chunks(chunk)
-            .enumerate()
-            .map(|(ci, c)| {
-                let cq = flexibility(&layout, WireId::Contact, c, &net.points_m);
-                let series = layout.wire(WireId::Contact);
-                let kn = series.stiffnesses();
-                let mut s = vec![0.0; series.terms];
-                c.iter()
-                    .enumerate()
-                    .map(|(i, &x)| {
-                        series.sines_into(x, &mut s);
-                        let bare: f64 = s.iter().zip(&kn).map(|(s, k)| s * s / k).sum();
-                        let mut gx = DVector::zeros(nu);
-                        for q in 0..nq {
-                            gx[q] = cq[(i, q)];
-                        }
-                        let full = bare - gx.dot(&(&h * &gx));
-                        let g = ci * chunk + i;
-                        let row = &grid_modes[g * k..(g + 1) * k];
-                        let modal: f64 = row.iter().zip(&inv_w2).map(|(p, iw)| p * p * iw).sum();
-                        (full - modal).max(0.0)
-                    })
-                    .collect()
-            })
-            .collect();
-        let grid_residual = residual_rows.concat();
-
         let dropper_modes = row_major(&dm);
+        let residual = Residual::new(&layout, &statics, &grid, &grid_modes, &dropper_modes, &omega);
         let support_x = layout.interior_supports().map(|s| s.x_m).collect();
         Ok(ModalModel {
             layout,
@@ -176,7 +144,7 @@ impl ModalModel {
             grid,
             grid_modes,
             grid_static,
-            grid_residual,
+            residual,
             dropper_modes,
             support_modes: row_major(&sm),
             support_x,
@@ -208,7 +176,24 @@ impl ModalModel {
 
     /// Residual flexibility of the contact wire at x, m/N.
     pub fn residual_flexibility(&self, x_m: f64) -> f64 {
-        self.grid.interpolate(&self.grid_residual, x_m).max(0.0)
+        self.residual.contact_pair(&self.grid, x_m, x_m)
+    }
+
+    /// Residual flexibility between contact-wire points x and y (a force at one, the
+    /// displacement at the other), m/N; zero beyond [`PAIR_REACH_M`].
+    pub fn residual_contact_pair(&self, x_m: f64, y_m: f64) -> f64 {
+        self.residual.contact_pair(&self.grid, x_m, y_m)
+    }
+
+    /// Residual flexibility between a force at contact-wire point x and the elongation pattern
+    /// (y_C − y_M) of dropper d, m/N; zero beyond [`DROPPER_REACH_M`].
+    pub fn residual_contact_dropper(&self, x_m: f64, d: usize) -> f64 {
+        self.residual.contact_dropper(&self.grid, x_m, d)
+    }
+
+    /// Residual flexibility between the elongation patterns of droppers d and e, m/N.
+    pub fn residual_dropper_pair(&self, d: usize, e: usize) -> f64 {
+        self.residual.dropper_pair[d * self.residual.droppers + e]
     }
 
     /// y_C − y_M at dropper d per unit modal coordinate.

@@ -1,6 +1,6 @@
 //! `contactline bench`: cost of one catenary step (a strip moving at 300 km/h under the default
 //! pantograph's force) against the modal resolution, and of the default coupled run.
-use contactline::catenary::{Catenary, CatenarySpec, ModalModel, PenaltyContact};
+use contactline::catenary::{Catenary, CatenarySpec, CatenaryState, ModalModel, PenaltyContact};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Instant;

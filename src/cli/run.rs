@@ -28,6 +28,16 @@ pub struct Args {
     /// Time step, s.
     #[arg(long = "dt-s")]
     dt_s: Option<f64>,
+    /// Catenary formulation: modal (the sine series, default) or fe (finite elements, the check).
+    #[arg(long = "catenary-model")]
+    catenary_model: Option<contactline::catenary::Formulation>,
+    /// Start state: equilibrium (default: pantograph and catenary in their joint static
+    /// equilibrium) or at-rest (the strips meet an undeflected wire).
+    #[arg(long)]
+    start: Option<contactline::sim::scenario::StartState>,
+    /// Droppers as linear springs (they also carry compression).
+    #[arg(long = "linear-droppers")]
+    linear_droppers: bool,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
     json: bool,
@@ -59,6 +69,15 @@ pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
     }
     if let Some(d) = a.dt_s {
         s.dt_s = d;
+    }
+    if let Some(m) = a.catenary_model {
+        s.catenary_model = m;
+    }
+    if let Some(st) = a.start {
+        s.start_state = st;
+    }
+    if a.linear_droppers {
+        s.linear_droppers = true;
     }
     Ok(s)
 }
@@ -96,7 +115,7 @@ pub fn print_summary(r: &RunResult) {
     println!("{} pantograph at {} km/h, mean uplift {:.1} N, statistics over spans {}–{} (20 Hz low-pass)", r.pantograph, r.speed_kmh, r.applied_mean_force_n, r.stats_spans[0], r.stats_spans[1]);
     print_stats(&r.stats);
     println!("  max uplift at supports  {:8.1} mm", r.uplift_max_mm);
-    println!("  {:.1} s simulated in {:.2} s of stepping: {:.0}× real time ({} modes, dt {} s)", r.simulated_s, r.wall_s, r.real_time_factor, r.modes, r.dt_s);
+    println!("  {:.1} s simulated in {:.2} s of stepping: {:.0}× real time ({} catenary, {} degrees of freedom, dt {} s)", r.simulated_s, r.wall_s, r.real_time_factor, r.catenary_model.name(), r.dofs, r.dt_s);
 }
 
 /// CSV of the time series and the two plots.

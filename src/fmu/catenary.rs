@@ -160,19 +160,19 @@ pub fn resolve_catenary_file(name: &str, resource_dir: Option<&Path>) -> Result<
 
 // ----- the mapping to physics -----
 
-use crate::catenary::{CatenarySpec, ModalModel, PenaltyContact};
+use crate::catenary::{CatenaryModel, CatenarySpec, CatenaryState, Formulation, PenaltyContact};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Modal models by catenary description (JSON), built once per process.
-fn modal_model(spec_json: &str) -> Result<Arc<ModalModel>, String> {
-    static CACHE: OnceLock<Mutex<BTreeMap<String, Arc<ModalModel>>>> = OnceLock::new();
+/// Catenary models by catenary description (JSON), built once per process.
+fn modal_model(spec_json: &str) -> Result<Arc<dyn CatenaryModel>, String> {
+    static CACHE: OnceLock<Mutex<BTreeMap<String, Arc<dyn CatenaryModel>>>> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(BTreeMap::new()));
     if let Some(m) = cache.lock().map_err(|_| "model cache poisoned")?.get(spec_json) {
         return Ok(m.clone());
     }
     let spec = CatenarySpec::from_json_str(spec_json).map_err(|e| e.to_string())?;
-    let m = Arc::new(ModalModel::new(&spec).map_err(|e| e.to_string())?);
+    let m = crate::sim::run::build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?;
     cache.lock().map_err(|_| "model cache poisoned")?.insert(spec_json.to_string(), m.clone());
     Ok(m)
 }
@@ -180,7 +180,10 @@ fn modal_model(spec_json: &str) -> Result<Arc<ModalModel>, String> {
 /// The catenary, the moving pantograph position and the contact settings.
 pub struct Physics {
     spec_json: String,
-    cat: crate::catenary::Catenary,
+    cat: Box<dyn CatenaryState>,
+    /// Length of the line, m, and its number of interior supports.
+    line_m: f64,
+    supports: usize,
     /// [position, contact stiffness, strip spacing, working offset, wire support height, max uplift]
     scalars: [f64; 6],
 }
@@ -208,9 +211,15 @@ impl Physics {
             return Err(bad());
         }
         let model = modal_model(json)?;
-        let mut cat = crate::catenary::Catenary::new(model);
+        let mut cat = model.clone().start();
         cat.restore(&f[6..])?;
-        Ok(Physics { spec_json: json.to_string(), cat, scalars: f[..6].try_into().map_err(|_| bad())? })
+        Ok(Physics {
+            spec_json: json.to_string(),
+            cat,
+            line_m: model.layout().length_m,
+            supports: model.support_x_m().len(),
+            scalars: f[..6].try_into().map_err(|_| bad())?,
+        })
     }
 }
 
@@ -227,14 +236,14 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
     let model = modal_model(&json)?;
     let kc = v.real(vr::CONTACT_STIFFNESS_N_PER_M);
     let uplift = v.real(vr::PANTOGRAPH_UPLIFT_N);
-    let offset = crate::sim::run::working_height_m(&model, uplift, 2, kc);
+    let offset = crate::sim::run::working_height_m(model.as_ref(), uplift, 2, kc);
     let x0 = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { v.real(vr::START_POSITION_M) };
     let line = spec.total_length_m();
     if !(0.0..=line).contains(&x0) {
         return Err(format!("start position {x0} m lies outside the line (0 … {line} m)"));
     }
     let scalars = [x0, kc, v.real(vr::STRIP_OFFSET_M), offset, v.real(vr::CONTACT_WIRE_HEIGHT_M), 0.0];
-    let p = Physics { spec_json: json, cat: crate::catenary::Catenary::new(model), scalars };
+    let p = Physics { spec_json: json, line_m: model.layout().length_m, supports: model.support_x_m().len(), cat: model.clone().start(), scalars };
     Ok(p)
 }
 
@@ -253,7 +262,7 @@ fn publish_initial(p: &Physics, v: &mut Values) {
 
 /// Inputs → one communication step of the physics → outputs.
 fn step(p: &mut Physics, v: &mut Values, h: f64) -> Result<(), String> {
-    let line = p.cat.model().layout.length_m;
+    let line = p.line_m;
     let x = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { p.scalars[0] + v.real(vr::SPEED_KMH) / 3.6 * h };
     if !(0.0..=line).contains(&x) {
         return Err(format!("pantograph position {x} m has left the line (0 … {line} m)"));
@@ -261,7 +270,7 @@ fn step(p: &mut Physics, v: &mut Values, h: f64) -> Result<(), String> {
     p.scalars[0] = x;
     let contacts = p.contacts([v.real(vr::STRIP1_HEIGHT_M), v.real(vr::STRIP2_HEIGHT_M)]);
     let f = p.cat.step_with_contacts(h, &[], &contacts).to_vec();
-    let up = p.cat.support_uplift_m().into_iter().fold(p.scalars[5], f64::max);
+    let up = (0..p.supports).map(|j| p.cat.support_uplift_at_m(j)).fold(p.scalars[5], f64::max);
     p.scalars[5] = up;
     let (h0, offset) = (p.scalars[4], p.scalars[3]);
     // Wire heights on the strips' footing: a strip at its working position reads contact_wire_height_m.

@@ -5,14 +5,23 @@
 //! then advances with the strips' new heights and solves the penalty contact implicitly with its
 //! own flexibility ([`crate::catenary::Catenary::step_with_contacts`]); the pantograph redoes its
 //! step under the mean of the old and new forces ([`Coupled::step`]).
-use crate::catenary::{Catenary, ModalModel, PenaltyContact};
+use crate::catenary::{CatenaryModel, CatenaryState, ModalModel, PenaltyContact, PointForce};
 use crate::pantograph::{Pantograph, PantographSpec, RoofMotion};
 use crate::stats::{lowpass_20hz, window_by_position, ContactStats};
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::scenario::Scenario;
+use super::scenario::{Scenario, StartState};
+use crate::catenary::{CatenarySpec, Formulation};
+
+/// Build the catenary model of `formulation` from a description.
+pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<dyn CatenaryModel>, RunError> {
+    match formulation {
+        Formulation::Modal => Ok(Arc::new(ModalModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
+        Formulation::Fe => Err(invalid("the finite-element catenary is not built yet")),
+    }
+}
 
 /// Largest time step the coupling is run at, s.
 pub const MAX_DT_S: f64 = 5.0e-3;
@@ -46,7 +55,9 @@ pub struct RunResult {
     pub simulated_s: f64,
     pub wall_s: f64,
     pub real_time_factor: f64,
-    pub modes: usize,
+    /// The catenary's formulation and its degrees of freedom stepped in time.
+    pub catenary_model: Formulation,
+    pub dofs: usize,
     pub dt_s: f64,
     pub stats_spans: [usize; 2],
     #[serde(skip)]
@@ -76,14 +87,14 @@ pub struct Series {
 /// mean height of the wire over a central span under the static uplift (tension-only
 /// droppers), plus the static compression of the penalty spring of each of `strips` strips —
 /// so that lumped frames on a roof spring work about their mean position.
-pub fn working_height_m(model: &ModalModel, uplift_n: f64, strips: usize, k_c: f64) -> f64 {
+pub fn working_height_m(model: &dyn CatenaryModel, uplift_n: f64, strips: usize, k_c: f64) -> f64 {
     // the loaded mean height is computed once per (catenary, uplift) and remembered by the model
     model.loaded_mean_height_m(uplift_n) + uplift_n / strips as f64 / k_c
 }
 
 /// Pantograph and catenary coupled, advancing together.
 pub struct Coupled {
-    pub catenary: Catenary,
+    pub catenary: Box<dyn CatenaryState>,
     pub pantograph: Box<dyn Pantograph>,
     /// Height of the strips' working position above the contact wire's support level, m.
     pub working_height_m: f64,
@@ -94,14 +105,15 @@ pub struct Coupled {
 }
 
 impl Coupled {
-    /// Couple `pantograph` (in its static state under `uplift_n`) to the catenary at rest, the
-    /// pantograph's reference point at `position_m`.
-    pub fn new(model: Arc<ModalModel>, pantograph: Box<dyn Pantograph>, uplift_n: f64, position_m: f64, speed_m_per_s: f64, k_c: f64) -> Self {
+    /// Couple `pantograph` (in its static state under `uplift_n`) to the catenary at rest in
+    /// its static state, the pantograph's reference point at `position_m`
+    /// ([`StartState::AtRest`]; [`Coupled::settle`] then gives the joint static equilibrium).
+    pub fn new(model: Arc<dyn CatenaryModel>, pantograph: Box<dyn Pantograph>, uplift_n: f64, position_m: f64, speed_m_per_s: f64, k_c: f64) -> Self {
         let n = pantograph.strip_count();
-        let working_height_m = working_height_m(&model, uplift_n, n, k_c);
+        let working_height_m = working_height_m(model.as_ref(), uplift_n, n, k_c);
         let per_strip = uplift_n / n as f64;
         Coupled {
-            catenary: Catenary::new(model),
+            catenary: model.start(),
             pantograph,
             working_height_m,
             position_m,
@@ -109,6 +121,63 @@ impl Coupled {
             contact_stiffness_n_per_m: k_c,
             forces: vec![per_strip; n],
         }
+    }
+
+    fn contacts(&self) -> Vec<PenaltyContact> {
+        (0..self.pantograph.strip_count())
+            .map(|i| PenaltyContact {
+                x_m: self.position_m + self.pantograph.strip_offset_m(i),
+                z_m: self.working_height_m + self.pantograph.strip_displacement_m(i),
+                stiffness_n_per_m: self.contact_stiffness_n_per_m,
+            })
+            .collect()
+    }
+
+    /// Put pantograph and catenary into their joint static equilibrium at the current position:
+    /// the catenary settled (tension-only droppers) under the strips' forces, each strip pressing
+    /// its penalty spring against the settled wire, the pantograph at rest under those forces.
+    ///
+    /// A fixed-point iteration: settle the catenary under the forces; relax the pantograph
+    /// alone against the settled wire heights (its own dynamics plus a critical damper on each
+    /// strip, which changes nothing at rest); take its strips' penalty forces; repeat until they
+    /// change by less than 10⁻⁹ of the uplift. The iteration contracts because the wire's
+    /// differential compliance between the strips is small against the penalty and strip
+    /// springs. Returns the number of iterations.
+    pub fn settle(&mut self) -> Result<usize, RunError> {
+        const RELAX_DT_S: f64 = 1.0e-4;
+        const RELAX_STEPS: usize = 40_000;
+        let n = self.pantograph.strip_count();
+        let kc = self.contact_stiffness_n_per_m;
+        let total: f64 = self.forces.iter().sum();
+        let start = self.pantograph.state();
+        let strip_mass_kg = 3.5;
+        let damper = 2.0 * (kc * strip_mass_kg).sqrt();
+        for iter in 1..=50 {
+            let loads: Vec<PointForce> = (0..n)
+                .map(|i| PointForce { x_m: self.position_m + self.pantograph.strip_offset_m(i), force_n: self.forces[i] })
+                .collect();
+            self.catenary.settle(&loads);
+            let wire: Vec<f64> = self.catenary.contact_heights_m().to_vec();
+            // Relax the pantograph against the settled wire.
+            self.pantograph.restore(&start).map_err(invalid)?;
+            let penalty = |p: &dyn Pantograph, i: usize| kc * (self.working_height_m + p.strip_displacement_m(i) - wire[i]).max(0.0);
+            let mut f: Vec<f64> = (0..n).map(|i| penalty(self.pantograph.as_ref(), i)).collect();
+            for _ in 0..RELAX_STEPS {
+                let push: Vec<f64> = (0..n).map(|i| f[i] + damper * self.pantograph.strip_velocity_m_s(i)).collect();
+                self.pantograph.step(RELAX_DT_S, RoofMotion::default(), &push);
+                f = (0..n).map(|i| penalty(self.pantograph.as_ref(), i)).collect();
+            }
+            let change = f.iter().zip(&self.forces).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            self.forces = f;
+            if change <= 1e-9 * total {
+                let loads: Vec<PointForce> = (0..n)
+                    .map(|i| PointForce { x_m: self.position_m + self.pantograph.strip_offset_m(i), force_n: self.forces[i] })
+                    .collect();
+                self.catenary.settle(&loads);
+                return Ok(iter);
+            }
+        }
+        Err(invalid("the static equilibrium of pantograph and catenary at the start did not converge in 50 iterations (try --start at-rest)"))
     }
 
     /// Contact forces of the last step, per strip, N.
@@ -128,13 +197,7 @@ impl Coupled {
         let old = self.forces.clone();
         self.pantograph.step(dt, RoofMotion::default(), &self.forces);
         self.position_m += self.speed_m_per_s * dt;
-        let contacts: Vec<PenaltyContact> = (0..self.pantograph.strip_count())
-            .map(|i| PenaltyContact {
-                x_m: self.position_m + self.pantograph.strip_offset_m(i),
-                z_m: self.working_height_m + self.pantograph.strip_displacement_m(i),
-                stiffness_n_per_m: self.contact_stiffness_n_per_m,
-            })
-            .collect();
+        let contacts = self.contacts();
         let f = self.catenary.step_with_contacts(dt, &[], &contacts);
         self.forces.copy_from_slice(f);
         self.pantograph.restore(&saved).expect("a state the pantograph itself returned");
@@ -145,7 +208,7 @@ impl Coupled {
 
 /// Run a scenario. `model` may be given to share one catenary between runs (it must be the
 /// scenario's catenary); `progress` is called with the fraction done.
-pub fn run(s: &Scenario, model: Option<Arc<ModalModel>>, progress: &mut dyn FnMut(f64)) -> Result<RunResult, RunError> {
+pub fn run(s: &Scenario, model: Option<Arc<dyn CatenaryModel>>, progress: &mut dyn FnMut(f64)) -> Result<RunResult, RunError> {
     let pspec = PantographSpec::from_arg(&s.pantograph)?;
     run_with(s, &pspec, model, progress)
 }
@@ -166,7 +229,7 @@ pub enum Record {
 pub fn run_with(
     s: &Scenario,
     pspec: &PantographSpec,
-    model: Option<Arc<ModalModel>>,
+    model: Option<Arc<dyn CatenaryModel>>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
     run_recording(s, pspec, model, Record::All, progress)
@@ -176,7 +239,7 @@ pub fn run_with(
 pub fn run_recording(
     s: &Scenario,
     pspec: &PantographSpec,
-    model: Option<Arc<ModalModel>>,
+    model: Option<Arc<dyn CatenaryModel>>,
     record: Record,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
@@ -200,9 +263,9 @@ pub fn run_recording(
     }
     let model = match model {
         Some(m) => m,
-        None => Arc::new(ModalModel::new(&s.catenary_spec().map_err(invalid)?).map_err(|e| invalid(e.to_string()))?),
+        None => build_model(&s.catenary_spec().map_err(invalid)?, s.catenary_model)?,
     };
-    let spec = &model.layout.spec;
+    let spec = &model.layout().spec;
     let wave = model.contact_wave_speed_m_per_s();
     let v = s.speed_kmh / 3.6;
     if v >= wave {
@@ -239,19 +302,23 @@ pub fn run_recording(
     };
     let steps = ((x_end - x0) / (v * s.dt_s)).floor() as usize;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
+    c.catenary.set_tension_only(!s.linear_droppers);
+    if s.start_state == StartState::Equilibrium {
+        c.settle()?;
+    }
     let n_strips = c.pantograph.strip_count();
     let all = record == Record::All;
     let mut series = Series {
         strip_force_n: vec![Vec::with_capacity(steps); n_strips],
-        support_uplift_m: if all { vec![Vec::with_capacity(steps); model.support_x.len()] } else { Vec::new() },
-        support_x_m: model.support_x.clone(),
+        support_uplift_m: if all { vec![Vec::with_capacity(steps); model.support_x_m().len()] } else { Vec::new() },
+        support_x_m: model.support_x_m().to_vec(),
         ..Default::default()
     };
     let xa = spec.extra_length_m + (first - 1) as f64 * spec.spans.length_m;
     let xb = spec.extra_length_m + last as f64 * spec.spans.length_m;
     // Uplift at the steady arms bounding and inside the statistics spans.
-    let window_supports: Vec<usize> =
-        (0..model.support_x.len()).filter(|&j| model.support_x[j] >= xa - 1e-6 && model.support_x[j] <= xb + 1e-6).collect();
+    let sx = model.support_x_m();
+    let window_supports: Vec<usize> = (0..sx.len()).filter(|&j| sx[j] >= xa - 1e-6 && sx[j] <= xb + 1e-6).collect();
     let mut uplift_max = 0.0f64;
     let t0 = Instant::now();
     for i in 0..steps {
@@ -265,8 +332,8 @@ pub fn run_recording(
         series.total_force_n.push(f.iter().sum());
         if all {
             series.wire_height_m.push(c.catenary.height_m(c.position_m));
-            for (j, u) in c.catenary.support_uplift_m().into_iter().enumerate() {
-                series.support_uplift_m[j].push(u);
+            for (j, su) in series.support_uplift_m.iter_mut().enumerate() {
+                su.push(c.catenary.support_uplift_at_m(j));
             }
         }
         for &j in &window_supports {
@@ -292,7 +359,8 @@ pub fn run_recording(
         simulated_s,
         wall_s,
         real_time_factor: simulated_s / wall_s.max(1e-12),
-        modes: model.modes(),
+        catenary_model: model.formulation(),
+        dofs: model.dofs(),
         dt_s: s.dt_s,
         stats_spans: s.stats_spans,
         series,

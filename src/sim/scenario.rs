@@ -1,5 +1,5 @@
 //! A coupled-run scenario: what runs under what, how fast, and what the statistics cover.
-use crate::catenary::CatenarySpec;
+use crate::catenary::{CatenarySpec, Formulation};
 use serde::{Deserialize, Serialize};
 
 /// EN 50367 target mean contact force for AC lines, F = 70 N + 0.00097·v² (v in km/h), N.
@@ -43,6 +43,37 @@ pub struct Scenario {
     /// early changes nothing before the end; only the zero-phase 20 Hz filter's tail differs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_m: Option<f64>,
+    /// Formulation of the catenary's dynamics: "modal" (default) or "fe".
+    pub catenary_model: Formulation,
+    /// How the run starts: "equilibrium" (default) or "at-rest".
+    pub start_state: StartState,
+    /// Droppers as linear springs that also carry compression (a check of the linear part);
+    /// false (default): tension only.
+    pub linear_droppers: bool,
+}
+
+/// The state a coupled run starts from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StartState {
+    /// Pantograph and catenary in their joint static equilibrium at the start position: the
+    /// catenary deflected under the strips' static forces, no start-up impulse.
+    #[default]
+    Equilibrium,
+    /// The catenary at rest in its own static state, the pantograph in its static state at its
+    /// working height: the strips meet an undeflected wire.
+    AtRest,
+}
+
+impl std::str::FromStr for StartState {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "equilibrium" => Ok(StartState::Equilibrium),
+            "at-rest" => Ok(StartState::AtRest),
+            _ => Err(format!("unknown start state `{s}` (known: equilibrium, at-rest)")),
+        }
+    }
 }
 
 impl Default for Scenario {
@@ -57,6 +88,9 @@ impl Default for Scenario {
             stats_spans: [4, 7],
             start_m: 5.0,
             end_m: None,
+            catenary_model: Formulation::Modal,
+            start_state: StartState::Equilibrium,
+            linear_droppers: false,
         }
     }
 }

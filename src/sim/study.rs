@@ -8,7 +8,7 @@
 //! eq. 30) are reported, not run; a run that fails keeps its row with the error. Every run is
 //! deterministic and independent of the others, so the rows do not depend on the number of
 //! threads.
-use crate::catenary::ModalModel;
+use crate::catenary::CatenaryModel;
 use crate::pantograph::{FrameGeometry, FrameParameter, FrameParameters, MultibodySpec, PantographSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -135,7 +135,7 @@ fn check_list(field: &'static str, values: &[f64]) -> Result<(), StudyError> {
 impl StudySpec {
     /// Checks the lists (the speeds against `model`'s wave speed) and solves every frame.
     /// Frames come parameter by parameter (in `FrameParameter::ALL` order), ratios ascending.
-    pub fn frames(&self, model: &ModalModel) -> Result<Vec<StudyFrame>, StudyError> {
+    pub fn frames(&self, model: &dyn CatenaryModel) -> Result<Vec<StudyFrame>, StudyError> {
         if self.parameters.is_empty() {
             return Err(invalid("parameters", "the list is empty"));
         }
@@ -194,11 +194,11 @@ impl StudySpec {
     }
 
     /// One coupled run of frame `params` at `speed_kmh`: σ of the contact force, N.
-    pub fn run_case(&self, params: FrameParameters, speed_kmh: f64, model: &Arc<ModalModel>) -> Result<f64, String> {
+    pub fn run_case(&self, params: FrameParameters, speed_kmh: f64, model: &Arc<dyn CatenaryModel>) -> Result<f64, String> {
         let spec = PantographSpec::Multibody(MultibodySpec { frame: params, ..self.base.clone() });
         let mut s = Scenario { speed_kmh, uplift_n: Some(self.uplift_n(speed_kmh)), ..self.scenario.clone() };
         if s.end_m.is_none() {
-            let spans = &model.layout.spec.spans;
+            let spans = &model.layout().spec.spans;
             let last = (s.stats_spans[1] + STUDY_TAIL_SPANS).min(spans.count);
             s.end_m = Some((last as f64 * spans.length_m).min(spans.count as f64 * spans.length_m - 2.0));
         }
@@ -217,14 +217,14 @@ impl StudySpec {
     /// ratio (ascending).
     pub fn run(
         &self,
-        model: Arc<ModalModel>,
+        model: Arc<dyn CatenaryModel>,
         jobs: usize,
         progress: &(dyn Fn() + Sync),
     ) -> Result<Vec<StudyRow>, StudyError> {
         if jobs == 0 {
             return Err(invalid("jobs", "must be at least 1"));
         }
-        let frames = self.frames(&model)?;
+        let frames = self.frames(model.as_ref())?;
         let speeds = self.speeds_sorted();
         let reference = self.base.frame;
         let run_reference = self.reference || frames.iter().any(|f| f.ratio == 0.0);

@@ -1,0 +1,120 @@
+//! One interface for every formulation of the catenary's dynamics.
+//!
+//! The modal sine-series model ([`super::ModalModel`], the default) and the finite-element model
+//! (the independent check) both implement [`CatenaryModel`] (what is built once from a
+//! [`super::CatenarySpec`] and shared) and [`CatenaryState`] (one line in time, with explicit
+//! state). The coupled run, the Catenary FMU and `contactline compare` use only these traits, so
+//! neither formulation knows about the other.
+use super::layout::Layout;
+use std::sync::Arc;
+
+/// A force on the contact wire at x (up positive), N.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointForce {
+    pub x_m: f64,
+    pub force_n: f64,
+}
+
+/// A collector strip pressing on the contact wire through a penalty spring.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PenaltyContact {
+    /// Position of the strip along the line at the end of the step, m.
+    pub x_m: f64,
+    /// Height of the strip's contact surface at the end of the step, relative to the support
+    /// level of the contact wire, m.
+    pub z_m: f64,
+    /// Contact stiffness, N/m.
+    pub stiffness_n_per_m: f64,
+}
+
+/// Which formulation of the catenary's dynamics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Formulation {
+    /// Sine series per wire (paper eqs. 8–29) reduced to its modes below the cut-off, with the
+    /// residual flexibility of the rest.
+    #[default]
+    Modal,
+    /// Finite elements: both wires as tensioned Hermite beams, Newmark in time.
+    Fe,
+}
+
+impl Formulation {
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Modal => "modal",
+            Formulation::Fe => "fe",
+        }
+    }
+}
+
+impl std::str::FromStr for Formulation {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "modal" => Ok(Formulation::Modal),
+            "fe" => Ok(Formulation::Fe),
+            _ => Err(format!("unknown catenary model `{s}` (known: modal, fe)")),
+        }
+    }
+}
+
+/// A catenary built from its description: everything that does not change while it runs.
+pub trait CatenaryModel: Send + Sync {
+    fn formulation(&self) -> Formulation;
+    /// The line's geometry and data (its `spec` is the description it was built from).
+    fn layout(&self) -> &Layout;
+    /// Degrees of freedom stepped in time (kept modes, or free nodal unknowns).
+    fn dofs(&self) -> usize;
+    /// Positions of the interior supports (steady arms), m; [`CatenaryState::support_uplift_at_m`]
+    /// counts in this order.
+    fn support_x_m(&self) -> &[f64];
+    /// Static contact-wire height at x relative to the support level, m.
+    fn static_height_m(&self, x_m: f64) -> f64;
+    /// Mean height of the contact wire over a central span under a static upward force
+    /// `uplift_n` moving along it (tension-only droppers), m: the working height a pantograph
+    /// pressing with that force settles about.
+    fn loaded_mean_height_m(&self, uplift_n: f64) -> f64;
+    /// Speed of transverse waves on the contact wire, √(T/ρ), m/s.
+    fn contact_wave_speed_m_per_s(&self) -> f64 {
+        let w = &self.layout().spec.contact_wire;
+        (w.tension_n / w.mass_per_length_kg_per_m).sqrt()
+    }
+    /// The line at rest in its static state.
+    fn start(self: Arc<Self>) -> Box<dyn CatenaryState>;
+}
+
+/// One catenary in time.
+pub trait CatenaryState: Send {
+    /// Advance by dt with penalty contacts (solved implicitly, with the tension-only droppers as
+    /// an active set) and given point forces. Returns the contact forces, N (≥ 0, pressing the
+    /// wire up), one per contact.
+    fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64];
+    /// Put the line at rest in static equilibrium under `forces` (tension-only droppers). The
+    /// forces count as the last step's contact forces, in order, so a run that starts here with
+    /// one contact per force starts without an impulse.
+    fn settle(&mut self, forces: &[PointForce]);
+    /// Contact-wire height at x relative to the support level, m.
+    fn height_m(&self, x_m: f64) -> f64;
+    /// Uplift of the contact wire at interior support `s` (index into
+    /// [`CatenaryModel::support_x_m`]), m.
+    fn support_uplift_at_m(&self, s: usize) -> f64;
+    /// Contact forces of the last step, N.
+    fn contact_forces_n(&self) -> &[f64];
+    /// Wire heights under the contacts at the end of the last step, m.
+    fn contact_heights_m(&self) -> &[f64];
+    /// Droppers slack at the end of the last step.
+    fn slack_droppers(&self) -> usize;
+    /// Droppers carry no compression (true, the default) or are linear springs (false).
+    fn set_tension_only(&mut self, on: bool);
+    /// The complete state, flat; [`CatenaryState::restore`] reproduces the next step bit for bit.
+    fn state(&self) -> Vec<f64>;
+    fn restore(&mut self, s: &[f64]) -> Result<(), String>;
+    fn clone_box(&self) -> Box<dyn CatenaryState>;
+}
+
+impl Clone for Box<dyn CatenaryState> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
+}
