@@ -11,7 +11,7 @@ BIN = os.path.join(ROOT, "target", "release", "contactline")
 def test_fmpy_cosimulation_agrees_with_the_in_process_run():
     cosim = json.loads(subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "cosim.py"), "--json"],
                                       check=True, capture_output=True, text=True).stdout)
-    run = json.loads(subprocess.run([BIN, "run", "--json"], check=True, capture_output=True, text=True).stdout)
+    run = json.loads(subprocess.run([BIN, "run", "--start", "at-rest", "--json"], check=True, capture_output=True, text=True).stdout)
     # Same coupling order and step: the raw forces are the same; only the filter's
     # implementation differs (Python vs Rust), so σ agrees to round-off.
     assert abs(cosim["std_n"] - run["std_n"]) / run["std_n"] < 1e-9

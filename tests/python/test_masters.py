@@ -32,7 +32,8 @@ def result(master, *options):
     elif master == "libcosim":
         cmd = [sys.executable, os.path.join(ROOT, "scripts", "cosim_libcosim.py"), "--fmus", FMUS]
     elif master == "run":
-        cmd = [BIN, "run"]
+        # The FMU co-simulations start at rest (the strips meet the undeflected wire).
+        cmd = [BIN, "run", "--start", "at-rest"]
     else:
         raise ValueError(master)
     p = subprocess.run(cmd + list(options) + ["--json"], capture_output=True, text=True)
