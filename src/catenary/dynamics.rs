@@ -17,10 +17,35 @@
 //! the same bits.
 use super::integrator::ModeStep;
 use super::layout::Layout;
-use super::model::{CatenaryModel, CatenaryState, Formulation, PenaltyContact, PointForce};
+use super::model::{CatenaryModel, CatenaryState, CheckMode, Formulation, PenaltyContact, PointForce};
 use super::modes::ModalModel;
+use super::screen::round_up;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
+
+/// Counts of the dropper checks since the catenary was made (diagnostics and tests).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CheckCounts {
+    /// Checks of a dropper's tension (one per dropper and solve iteration that looks at it).
+    pub checks: u64,
+    /// Of those, decided with the f64 dot (all of them under [`CheckMode::Full`]).
+    pub exact: u64,
+    /// Droppers found slack (each becomes an unknown load of its step).
+    pub slack: u64,
+}
+
+/// Time spent per part of the step, s (only when switched on with
+/// [`Catenary::set_profiling`]; for `contactline bench`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepProfile {
+    pub steps: u64,
+    /// Loads at the start of the step and the free modal update.
+    pub free_s: f64,
+    /// The dropper checks (screening, bounds and f64 confirmations).
+    pub check_s: f64,
+    /// The contact unknowns, the slack droppers' unknowns, the implicit solves and the commit.
+    pub solve_s: f64,
+}
 
 /// The modal catenary's state and scratch space.
 #[derive(Clone)]
@@ -42,33 +67,70 @@ pub struct Catenary {
     slack_count: usize,
     /// Droppers carry no compression (the default); false makes them linear springs.
     pub tension_only: bool,
+    check_mode: CheckMode,
+    counts: CheckCounts,
+    profile: Option<StepProfile>,
+    scratch: Scratch,
+}
+
+/// Buffers reused from step to step (no allocation per step for the vectors over the modes).
+#[derive(Clone, Default)]
+struct Scratch {
+    held: Vec<f64>,
+    start: Vec<f64>,
+    phi: Vec<f64>,
+    eta_f: Vec<f64>,
+    vel_f: Vec<f64>,
+    eta_end: Vec<f64>,
+    added: Vec<f64>,
+    w: Vec<f64>,
+    /// Mode shapes of this step's contacts.
+    contact_chi: Vec<Vec<f64>>,
+    /// Mode shapes of the last step's contacts, keyed by the bits of their position (the same
+    /// bits as computing them again).
+    prev_chi: Vec<(u64, Vec<f64>)>,
+    eta32: Vec<f32>,
+    m32: Vec<f64>,
+    exact0: Vec<Option<f64>>,
+    is_unknown: Vec<bool>,
 }
 
 /// After the first solve of a step, only droppers this close to a contact, a given force or a
 /// slack dropper are checked again (all are checked against the free motion every step), m.
 pub const RECHECK_DISTANCE_M: f64 = 30.0;
 
+/// Where an unknown's modal direction is kept.
+#[derive(Clone, Copy)]
+enum ChiRef {
+    /// This step's contact i (`Scratch::contact_chi`).
+    Contact(usize),
+    /// Dropper d's elongation pattern (the model's table).
+    Dropper(usize),
+}
+
+#[inline]
+fn chi_of<'a>(r: ChiRef, model: &'a ModalModel, contact_chi: &'a [Vec<f64>]) -> &'a [f64] {
+    match r {
+        ChiRef::Contact(i) => &contact_chi[i],
+        ChiRef::Dropper(d) => model.dropper_modes(d),
+    }
+}
+
 /// One unknown load of the implicit solve.
 struct Unknown {
     /// Modal direction: load u puts u·χ into the modal load, and χ·η is its displacement.
-    chi: Vec<f64>,
+    chi: ChiRef,
     kind: Kind,
     /// Its displacement under the free motion, χ·η_free.
     free: f64,
     /// Flexibility to every earlier unknown and itself: the step's (χ_b·(r ∘ χ)) plus the
     /// residual static one of the dropped modes.
     g: Vec<f64>,
+    /// ‖r ∘ χ‖₂ rounded up: bounds how far a unit of this load moves the end state.
+    w_norm: f64,
 }
 
 impl Unknown {
-    /// A new unknown, with its flexibilities to the ones already there.
-    fn new(model: &ModalModel, chi: Vec<f64>, kind: Kind, resp: &[f64], eta_free: &[f64], earlier: &[Unknown]) -> Self {
-        let w: Vec<f64> = chi.iter().zip(resp).map(|(c, r)| c * r).collect();
-        let mut g: Vec<f64> = earlier.iter().map(|b| dot(&b.chi, &w) + kind.residual(model, &b.kind)).collect();
-        g.push(dot(&chi, &w) + kind.residual(model, &kind));
-        Unknown { free: dot(&chi, eta_free), chi, kind, g }
-    }
-
     /// Flexibility between unknowns a and b.
     fn flex(all: &[Unknown], a: usize, b: usize) -> f64 {
         if a >= b {
@@ -100,6 +162,42 @@ impl Kind {
     }
 }
 
+/// The outcome of a screened check.
+enum Verdict {
+    Slack,
+    Taut,
+    /// The interval straddles the threshold: compute the f64 value.
+    Undecided,
+}
+
+/// Decide `t₀ − k·m < 0` for every m in [lo, hi] (after the same residual additions as the
+/// plain check, applied to both ends: floating-point addition, multiplication by k > 0 and
+/// subtraction from t₀ are monotone, so the plain check's value lies between the two results).
+#[inline]
+fn verdict(lo: f64, hi: f64, kd: f64, t0: f64) -> Verdict {
+    if !(kd > 0.0 && lo.is_finite() && hi.is_finite() && t0.is_finite()) {
+        return Verdict::Undecided;
+    }
+    if !(t0 - kd * hi < 0.0) {
+        Verdict::Taut
+    } else if t0 - kd * lo < 0.0 {
+        Verdict::Slack
+    } else {
+        Verdict::Undecided
+    }
+}
+
+/// An interval [c − r, c + r] widened past the rounding of its own two ends.
+#[inline]
+fn interval(c: f64, r: f64) -> (f64, f64) {
+    let r = r * (1.0 + 1e-9) + 1e-14 * c.abs() + 1e-300;
+    (c - r, c + r)
+}
+
+fn norm2(v: &[f64]) -> f64 {
+    dot(v, v).sqrt()
+}
+
 impl Catenary {
     /// The catenary at rest in its static state.
     pub fn new(model: Arc<ModalModel>) -> Self {
@@ -116,11 +214,38 @@ impl Catenary {
             steps: Vec::new(),
             slack_count: 0,
             tension_only: true,
+            check_mode: CheckMode::default(),
+            counts: CheckCounts::default(),
+            profile: None,
+            scratch: Scratch::default(),
         }
     }
 
     pub fn model(&self) -> &Arc<ModalModel> {
         &self.model
+    }
+
+    /// How the dropper checks are decided (the results are the same either way).
+    pub fn set_check_mode(&mut self, mode: CheckMode) {
+        self.check_mode = mode;
+    }
+
+    pub fn check_mode(&self) -> CheckMode {
+        self.check_mode
+    }
+
+    /// Dropper checks so far.
+    pub fn check_counts(&self) -> CheckCounts {
+        self.counts
+    }
+
+    /// Time the parts of each step from now on (a few clock reads per step), or stop.
+    pub fn set_profiling(&mut self, on: bool) {
+        self.profile = on.then(StepProfile::default);
+    }
+
+    pub fn profile(&self) -> Option<StepProfile> {
+        self.profile
     }
 
     /// Modal displacements (for tests and diagnostics).
@@ -167,7 +292,9 @@ impl Catenary {
 
     /// Uplift of the contact wire at every interior support (steady arm), m.
     pub fn support_uplift_m(&self) -> Vec<f64> {
-        (0..self.model.support_x.len()).map(|s| CatenaryState::support_uplift_at_m(self, s)).collect()
+        let mut out = vec![0.0; self.model.support_x.len()];
+        CatenaryState::support_uplifts_into(self, &mut out);
+        out
     }
 
     /// Dynamic tension of dropper d (tension only), N.
@@ -204,50 +331,93 @@ impl Catenary {
 
     /// One step with the propagator `prop`: free motion, then the implicit solve of the unknown
     /// loads, then the commit of the end state.
-    fn advance(&mut self, prop: &Propagator, forces: &[PointForce], contacts: &[PenaltyContact]) {
+    fn advance(&mut self, prop: &mut Propagator, forces: &[PointForce], contacts: &[PenaltyContact]) {
         let model = Arc::clone(&self.model);
+        let mut sc = std::mem::take(&mut self.scratch);
+        let clock = self.profile.is_some().then(std::time::Instant::now);
         let k = model.modes();
         // Loads held over the step, and the unknown loads' values at its start.
-        let mut held = vec![0.0; k];
-        let mut start = vec![0.0; k];
-        let mut phi = vec![0.0; k];
+        sc.held.clear();
+        sc.held.resize(k, 0.0);
+        sc.start.clear();
+        sc.start.resize(k, 0.0);
+        sc.phi.resize(k, 0.0);
         for f in forces {
-            model.contact_modes_into(f.x_m, &mut phi);
-            axpy(f.force_n, &phi, &mut held);
+            model.contact_modes_into(f.x_m, &mut sc.phi);
+            axpy(f.force_n, &sc.phi, &mut sc.held);
         }
         if self.contact_x.len() == contacts.len() {
             for (&x, &f) in self.contact_x.iter().zip(&self.contact_forces) {
                 if f != 0.0 {
-                    model.contact_modes_into(x, &mut phi);
-                    axpy(f, &phi, &mut start);
+                    match sc.prev_chi.iter().find(|(b, _)| *b == x.to_bits()) {
+                        Some((_, phi)) => axpy(f, phi, &mut sc.start),
+                        None => {
+                            model.contact_modes_into(x, &mut sc.phi);
+                            axpy(f, &sc.phi, &mut sc.start);
+                        }
+                    }
                 }
             }
         }
         for (d, &u) in self.dropper_loads.iter().enumerate() {
             if u != 0.0 {
-                axpy(u, model.dropper_modes(d), &mut start);
+                axpy(u, model.dropper_modes(d), &mut sc.start);
             }
         }
-        let (eta_f, vel_f) = prop.free(&self.eta, &self.vel, &held, &start);
+        prop.free(&self.eta, &self.vel, &sc.held, &sc.start, &mut sc.eta_f, &mut sc.vel_f);
+        let eta_f = std::mem::take(&mut sc.eta_f);
         let resp = &prop.e[3]; // end displacement per unit modal load at the end of the step
-        let resp_v = &prop.v[3];
+        let t_free = clock.map(|c| c.elapsed().as_secs_f64());
 
         // Unknown loads: every contact, and droppers as they slacken.
-        let mut unknowns: Vec<Unknown> = Vec::new();
+        let mut unknowns: Vec<Unknown> = Vec::with_capacity(contacts.len() + 8);
+        sc.contact_chi.resize_with(contacts.len(), Vec::new);
         for (i, c) in contacts.iter().enumerate() {
-            let mut chi = vec![0.0; k];
-            model.contact_modes_into(c.x_m, &mut chi);
+            let mut chi = std::mem::take(&mut sc.contact_chi[i]);
+            chi.resize(k, 0.0);
+            match sc.prev_chi.iter().position(|(b, _)| *b == c.x_m.to_bits()) {
+                Some(j) => chi.copy_from_slice(&sc.prev_chi[j].1),
+                None => model.contact_modes_into(c.x_m, &mut chi),
+            }
+            sc.contact_chi[i] = chi;
             let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i, x: c.x_m };
-            let un = Unknown::new(&model, chi, kind, resp, &eta_f, &unknowns);
-            unknowns.push(un);
+            let chi = &sc.contact_chi[i];
+            sc.w.clear();
+            sc.w.extend(chi.iter().zip(resp).map(|(c, r)| c * r));
+            let mut g: Vec<f64> = unknowns
+                .iter()
+                .map(|b| dot(chi_of(b.chi, &model, &sc.contact_chi), &sc.w) + kind.residual(&model, &b.kind))
+                .collect();
+            g.push(dot(chi, &sc.w) + kind.residual(&model, &kind));
+            let w_norm = round_up(norm2(&sc.w));
+            unknowns.push(Unknown { free: dot(chi, &eta_f), chi: ChiRef::Contact(i), kind, g, w_norm });
         }
         let nd = model.statics.dropper_tension_n.len();
-        let mut is_unknown = vec![false; nd];
+        sc.is_unknown.clear();
+        sc.is_unknown.resize(nd, false);
         let mut active: Vec<bool> = vec![false; unknowns.len()];
         let mut u: Vec<f64> = vec![0.0; unknowns.len()];
-        let mut eta_end = eta_f.clone();
-        let dropper_x: Vec<f64> = model.layout.droppers.iter().map(|d| d.x_m).collect();
         let mut load_x: Vec<f64> = contacts.iter().map(|c| c.x_m).chain(forces.iter().map(|f| f.x_m)).collect();
+        // The end state of the last solve is eta_f plus the loads `act` (materialized only when
+        // an f64 check needs it); `delta` bounds its distance from eta_f.
+        let mut act: Vec<usize> = Vec::new();
+        let mut eta_end_valid = false;
+        let mut delta = 0.0f64;
+        let screened = self.tension_only && self.check_mode == CheckMode::Screened && nd > 0;
+        let screen = &model.screen;
+        let eta_f_norm = if screened { round_up(norm2(&eta_f)) } else { 0.0 };
+        let screened = screened && eta_f_norm.is_finite() && screen.convert(&eta_f, &mut sc.eta32);
+        if screened {
+            screen.elongations(&sc.eta32, &mut sc.m32);
+        }
+        sc.exact0.clear();
+        sc.exact0.resize(nd, None);
+        let abs = screen.abs_allowance(eta_f_norm);
+        // The screening pass counts as checking time.
+        let mut t_check = match (clock, t_free) {
+            (Some(c), Some(tf)) => c.elapsed().as_secs_f64() - tf,
+            _ => 0.0,
+        };
         for iter in 0..50 {
             // Check every unknown against the current end state (its own and the others' loads).
             let mut changed = false;
@@ -268,40 +438,108 @@ impl Catenary {
             }
             // All droppers against the free motion; after a solve only those near a load.
             if self.tension_only {
+                let t_loop = clock.map(|c| c.elapsed().as_secs_f64());
                 let n_loads = load_x.len();
                 for d in 0..nd {
-                    if is_unknown[d] {
+                    if sc.is_unknown[d] {
                         continue;
                     }
-                    let near = iter == 0 || load_x[..n_loads].iter().any(|&xa| (dropper_x[d] - xa).abs() <= RECHECK_DISTANCE_M);
+                    let xd = model.layout.droppers[d].x_m;
+                    let near = iter == 0 || load_x[..n_loads].iter().any(|&xa| (xd - xa).abs() <= RECHECK_DISTANCE_M);
                     if !near {
                         continue;
                     }
                     let t0 = model.statics.dropper_tension_n[d];
                     let kd = model.statics.dropper_stiffness_n_per_m[d];
                     let probe = Kind::Dropper { k: kd, t0, d };
-                    let mut m = dot(model.dropper_modes(d), &eta_end);
-                    for (b, un) in unknowns.iter().enumerate() {
-                        if active[b] && u[b] != 0.0 {
-                            m += probe.residual(&model, &un.kind) * u[b];
+                    self.counts.checks += 1;
+                    let mut slack = None;
+                    if screened {
+                        let cn = screen.chi_norm[d];
+                        let (c, r) = if iter == 0 {
+                            (sc.m32[d], (screen.g32 + screen.g64) * cn * eta_f_norm + abs)
+                        } else {
+                            let (c, r0) = match sc.exact0[d] {
+                                Some(m0) => (m0, screen.g64 * cn * eta_f_norm),
+                                None => (sc.m32[d], screen.g32 * cn * eta_f_norm + abs),
+                            };
+                            (c, r0 + cn * delta + screen.g64 * cn * (eta_f_norm + delta))
+                        };
+                        let (mut lo, mut hi) = interval(c, r);
+                        for (b, un) in unknowns.iter().enumerate() {
+                            if active[b] && u[b] != 0.0 {
+                                let t = probe.residual(&model, &un.kind) * u[b];
+                                lo += t;
+                                hi += t;
+                            }
                         }
+                        slack = match verdict(lo, hi, kd, t0) {
+                            Verdict::Slack => Some(true),
+                            Verdict::Taut => Some(false),
+                            Verdict::Undecided => None,
+                        };
                     }
-                    if t0 - kd * m < 0.0 {
-                        is_unknown[d] = true;
-                        let un = Unknown::new(&model, model.dropper_modes(d).to_vec(), probe, resp, &eta_f, &unknowns);
+                    let mut free = None;
+                    let slack = match slack {
+                        Some(s) => s,
+                        None => {
+                            // The plain check.
+                            self.counts.exact += 1;
+                            let eta_end: &[f64] = if iter == 0 {
+                                &eta_f
+                            } else {
+                                if !eta_end_valid {
+                                    sc.eta_end.clear();
+                                    sc.eta_end.extend_from_slice(&eta_f);
+                                    for &ai in &act {
+                                        let chi = chi_of(unknowns[ai].chi, &model, &sc.contact_chi);
+                                        for q in 0..k {
+                                            sc.eta_end[q] += u[ai] * resp[q] * chi[q];
+                                        }
+                                    }
+                                    eta_end_valid = true;
+                                }
+                                &sc.eta_end
+                            };
+                            let m0 = dot(model.dropper_modes(d), eta_end);
+                            if iter == 0 {
+                                sc.exact0[d] = Some(m0);
+                                free = Some(m0);
+                            }
+                            let mut m = m0;
+                            for (b, un) in unknowns.iter().enumerate() {
+                                if active[b] && u[b] != 0.0 {
+                                    m += probe.residual(&model, &un.kind) * u[b];
+                                }
+                            }
+                            t0 - kd * m < 0.0
+                        }
+                    };
+                    if slack {
+                        self.counts.slack += 1;
+                        sc.is_unknown[d] = true;
+                        let t = clock.map(|c| c.elapsed().as_secs_f64());
+                        let un = prop.cache.dropper_unknown(&model, resp, d, probe, free, &eta_f, &unknowns, &sc.contact_chi);
+                        if let (Some(c), Some(t)) = (clock, t) {
+                            t_check -= c.elapsed().as_secs_f64() - t; // counted as solve
+                        }
                         unknowns.push(un);
                         active.push(true);
                         u.push(0.0);
-                        load_x.push(dropper_x[d]);
+                        load_x.push(xd);
                         changed = true;
                     }
+                }
+                if let (Some(c), Some(t)) = (clock, t_loop) {
+                    t_check += c.elapsed().as_secs_f64() - t;
                 }
             }
             if !changed {
                 break;
             }
             // Solve the active loads together.
-            let act: Vec<usize> = (0..unknowns.len()).filter(|&a| active[a]).collect();
+            act.clear();
+            act.extend((0..unknowns.len()).filter(|&a| active[a]));
             let n = act.len();
             let mut a_mat = DMatrix::zeros(n, n);
             let mut rhs = DVector::zeros(n);
@@ -328,26 +566,40 @@ impl Catenary {
             for (i, &ai) in act.iter().enumerate() {
                 u[ai] = sol[i];
             }
-            eta_end.copy_from_slice(&eta_f);
-            for &ai in &act {
-                let chi = &unknowns[ai].chi;
-                for q in 0..k {
-                    eta_end[q] += u[ai] * resp[q] * chi[q];
+            eta_end_valid = false;
+            if !screened && self.tension_only {
+                // The plain check reads the end state after every solve.
+                sc.eta_end.clear();
+                sc.eta_end.extend_from_slice(&eta_f);
+                for &ai in &act {
+                    let chi = chi_of(unknowns[ai].chi, &model, &sc.contact_chi);
+                    for q in 0..k {
+                        sc.eta_end[q] += u[ai] * resp[q] * chi[q];
+                    }
                 }
+                eta_end_valid = true;
             }
+            // ‖eta_end − eta_f‖ ≤ Σ|u_a|‖r∘χ_a‖(1 + γ) + γ‖eta_f‖, γ = γ(n + 2) of the sums per mode.
+            let gam = (n + 2) as f64 * f64::EPSILON / (1.0 - (n + 2) as f64 * f64::EPSILON);
+            let s: f64 = act.iter().map(|&ai| u[ai].abs() * unknowns[ai].w_norm).sum();
+            delta = round_up(s * (1.0 + gam) + gam * eta_f_norm);
         }
 
         // Commit: the end state.
-        let mut added = vec![0.0; k];
-        self.contact_forces = vec![0.0; contacts.len()];
-        self.contact_heights = vec![0.0; contacts.len()];
-        self.contact_x = contacts.iter().map(|c| c.x_m).collect();
+        sc.added.clear();
+        sc.added.resize(k, 0.0);
+        self.contact_forces.clear();
+        self.contact_forces.resize(contacts.len(), 0.0);
+        self.contact_heights.clear();
+        self.contact_heights.resize(contacts.len(), 0.0);
+        self.contact_x.clear();
+        self.contact_x.extend(contacts.iter().map(|c| c.x_m));
         self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
         let mut slack = 0;
         for (a, un) in unknowns.iter().enumerate() {
             let ua = if active[a] { u[a] } else { 0.0 };
             if ua != 0.0 {
-                axpy(ua, &un.chi, &mut added);
+                axpy(ua, chi_of(un.chi, &model, &sc.contact_chi), &mut sc.added);
             }
             match un.kind {
                 Kind::Contact { index, x, .. } => {
@@ -363,12 +615,30 @@ impl Catenary {
                 }
             }
         }
+        let resp_v = &prop.v[3];
         for q in 0..k {
-            self.eta[q] = eta_f[q] + resp[q] * added[q];
-            self.vel[q] = vel_f[q] + resp_v[q] * added[q];
+            self.eta[q] = eta_f[q] + resp[q] * sc.added[q];
+            self.vel[q] = sc.vel_f[q] + resp_v[q] * sc.added[q];
         }
         self.slack_count = slack;
+        // This step's contact shapes are the next step's start loads.
+        sc.prev_chi.resize_with(contacts.len(), || (0, Vec::new()));
+        for (i, c) in contacts.iter().enumerate() {
+            std::mem::swap(&mut sc.prev_chi[i].1, &mut sc.contact_chi[i]);
+            sc.prev_chi[i].0 = c.x_m.to_bits();
+        }
+        sc.eta_f = eta_f;
+        self.scratch = sc;
+        if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
+            let end = c.elapsed().as_secs_f64();
+            let tf = t_free.unwrap_or(0.0);
+            p.steps += 1;
+            p.free_s += tf;
+            p.check_s += t_check;
+            p.solve_s += (end - tf - t_check).max(0.0);
+        }
     }
+
 }
 
 impl CatenaryState for Catenary {
@@ -378,8 +648,8 @@ impl CatenaryState for Catenary {
     /// contacts changed).
     fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64] {
         assert!(dt > 0.0 && dt.is_finite(), "time step must be positive");
-        let prop = self.propagator(dt);
-        self.advance(&prop, forces, contacts);
+        let mut prop = self.propagator(dt);
+        self.advance(&mut prop, forces, contacts);
         if self.steps.len() >= PROPAGATOR_CACHE {
             self.steps.remove(0);
         }
@@ -391,8 +661,8 @@ impl CatenaryState for Catenary {
         self.contact_x.clear();
         self.contact_forces.clear();
         self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
-        let prop = Propagator::static_limit(&self.model);
-        self.advance(&prop, forces, &[]);
+        let mut prop = Propagator::static_limit(&self.model);
+        self.advance(&mut prop, forces, &[]);
         self.contact_x = forces.iter().map(|f| f.x_m).collect();
         self.contact_forces = forces.iter().map(|f| f.force_n).collect();
         self.contact_heights = forces.iter().map(|f| self.height_m(f.x_m)).collect();
@@ -410,6 +680,16 @@ impl CatenaryState for Catenary {
         dot(self.model.support_modes(s), &self.eta) + self.residual_deflection_m(self.model.support_x[s])
     }
 
+    /// All at once: one pass over η per two supports ([`dot_rows`], the same bits as [`dot`]).
+    fn support_uplifts_into(&self, out: &mut [f64]) {
+        let m = &self.model;
+        let k = m.modes();
+        dot_rows(&m.support_modes_table()[..out.len() * k], k, &self.eta, out);
+        for (s, o) in out.iter_mut().enumerate() {
+            *o += self.residual_deflection_m(m.support_x[s]);
+        }
+    }
+
     fn contact_forces_n(&self) -> &[f64] {
         &self.contact_forces
     }
@@ -424,6 +704,10 @@ impl CatenaryState for Catenary {
 
     fn set_tension_only(&mut self, on: bool) {
         self.tension_only = on;
+    }
+
+    fn set_check_mode(&mut self, mode: CheckMode) {
+        self.check_mode = mode;
     }
 
     /// η, η̇, the droppers' cancelling loads, then the number of contacts, their positions,
@@ -499,21 +783,40 @@ const PROPAGATOR_CACHE: usize = 16;
 
 /// Step coefficients of all modes for a load varying linearly over the step (see
 /// [`ModeStep`]): end displacement and velocity per initial displacement, initial velocity,
-/// load at the start and load at the end.
+/// load at the start and load at the end. It also remembers, per dropper, what a slack dropper's
+/// unknown needs that depends only on the step (r ∘ χ_d and the flexibilities between pairs of
+/// droppers): the same values, computed once.
 #[derive(Clone)]
 struct Propagator {
     e: [Vec<f64>; 4],
     v: [Vec<f64>; 4],
+    cache: DropperCache,
+}
+
+/// What a slack dropper's unknown needs that depends only on the step.
+#[derive(Clone)]
+struct DropperCache {
+    /// Per dropper: r ∘ χ_d (r = e[3]) and its norm rounded up, once computed.
+    dropper_w: Vec<Option<(Vec<f64>, f64)>>,
+    /// g between an earlier dropper unknown e and a new one d, row e, column d: the plain
+    /// `dot(χ_e, r ∘ χ_d) + R(d, e)`; NaN until computed.
+    dropper_g: Vec<f64>,
 }
 
 impl Propagator {
     fn new(model: &ModalModel, dt: f64) -> Self {
         let steps: Vec<ModeStep> = model.omega.iter().zip(&model.zeta).map(|(&w, &z)| ModeStep::new(w, z, dt)).collect();
         let col = |f: &dyn Fn(&ModeStep) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
-        Propagator {
-            e: [col(&|s| s.eta[0]), col(&|s| s.eta[1]), col(&|s| s.eta[2]), col(&|s| s.eta[3])],
-            v: [col(&|s| s.vel[0]), col(&|s| s.vel[1]), col(&|s| s.vel[2]), col(&|s| s.vel[3])],
-        }
+        Propagator::with(
+            model,
+            [col(&|s| s.eta[0]), col(&|s| s.eta[1]), col(&|s| s.eta[2]), col(&|s| s.eta[3])],
+            [col(&|s| s.vel[0]), col(&|s| s.vel[1]), col(&|s| s.vel[2]), col(&|s| s.vel[3])],
+        )
+    }
+
+    fn with(model: &ModalModel, e: [Vec<f64>; 4], v: [Vec<f64>; 4]) -> Self {
+        let nd = model.layout.droppers.len();
+        Propagator { e, v, cache: DropperCache { dropper_w: vec![None; nd], dropper_g: Vec::new() } }
     }
 
     /// The limit of a very long step: every mode at its static deflection 1/ω² per unit load
@@ -522,21 +825,60 @@ impl Propagator {
         let k = model.modes();
         let z = vec![0.0; k];
         let inv_w2: Vec<f64> = model.omega.iter().map(|w| 1.0 / (w * w)).collect();
-        Propagator { e: [z.clone(), z.clone(), z.clone(), inv_w2], v: [z.clone(), z.clone(), z.clone(), z] }
+        Propagator::with(model, [z.clone(), z.clone(), z.clone(), inv_w2], [z.clone(), z.clone(), z.clone(), z])
     }
 
     /// End of step under the held load `held` and the unknown loads' start values `start` only.
-    fn free(&self, eta: &[f64], vel: &[f64], held: &[f64], start: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    fn free(&self, eta: &[f64], vel: &[f64], held: &[f64], start: &[f64], ef: &mut Vec<f64>, vf: &mut Vec<f64>) {
         let [e0, e1, es, ee] = &self.e;
         let [v0, v1, vs, ve] = &self.v;
         let n = eta.len();
-        let mut ef = vec![0.0; n];
-        let mut vf = vec![0.0; n];
+        ef.clear();
+        ef.resize(n, 0.0);
+        vf.clear();
+        vf.resize(n, 0.0);
+        let (e0, e1, es, ee, v0, v1, vs, ve) = (&e0[..n], &e1[..n], &es[..n], &ee[..n], &v0[..n], &v1[..n], &vs[..n], &ve[..n]);
+        let (held, start, vel) = (&held[..n], &start[..n], &vel[..n]);
         for i in 0..n {
             ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * held[i] + es[i] * start[i];
             vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * held[i] + vs[i] * start[i];
         }
-        (ef, vf)
+    }
+}
+
+impl DropperCache {
+    /// The unknown of slack dropper d, with its flexibilities to the unknowns already there
+    /// (the same values as computing each anew); `free`: χ_d·eta_f if already known.
+    #[allow(clippy::too_many_arguments)]
+    fn dropper_unknown(&mut self, model: &ModalModel, resp: &[f64], d: usize, kind: Kind, free: Option<f64>, eta_f: &[f64], earlier: &[Unknown], contact_chi: &[Vec<f64>]) -> Unknown {
+        let nd = self.dropper_w.len();
+        let chi = model.dropper_modes(d);
+        if self.dropper_w[d].is_none() {
+            let w: Vec<f64> = chi.iter().zip(resp).map(|(c, r)| c * r).collect();
+            let n = round_up(norm2(&w));
+            self.dropper_w[d] = Some((w, n));
+        }
+        if self.dropper_g.is_empty() {
+            self.dropper_g = vec![f64::NAN; nd * nd];
+        }
+        let (w, w_norm) = self.dropper_w[d].as_ref().expect("just computed");
+        let mut pair = |e: usize| -> f64 {
+            let slot = &mut self.dropper_g[e * nd + d];
+            if slot.is_nan() {
+                *slot = dot(model.dropper_modes(e), w) + kind.residual(model, &Kind::Dropper { k: 0.0, t0: 0.0, d: e });
+            }
+            *slot
+        };
+        let mut g: Vec<f64> = Vec::with_capacity(earlier.len() + 1);
+        for b in earlier {
+            g.push(match b.chi {
+                ChiRef::Dropper(e) => pair(e),
+                ChiRef::Contact(_) => dot(chi_of(b.chi, model, contact_chi), w) + kind.residual(model, &b.kind),
+            });
+        }
+        g.push(pair(d));
+        let free = free.unwrap_or_else(|| dot(chi, eta_f));
+        Unknown { chi: ChiRef::Dropper(d), kind, free, g, w_norm: *w_norm }
     }
 }
 
@@ -592,4 +934,62 @@ fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     for (yi, xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
     }
+}
+
+/// `out[r] = dot(rows[r], v)` for every row of the row-major `rows` (`k` per row), two rows at a
+/// time over one pass of v: each the same operations in the same order as [`dot`], so the same bits.
+pub(crate) fn dot_rows(rows: &[f64], k: usize, v: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { dot_rows_avx2(rows, k, v, out) };
+        }
+    }
+    dot_rows_portable(rows, k, v, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn dot_rows_avx2(rows: &[f64], k: usize, v: &[f64], out: &mut [f64]) {
+    dot_rows_portable(rows, k, v, out)
+}
+
+#[inline(always)]
+fn dot_rows_portable(rows: &[f64], k: usize, v: &[f64], out: &mut [f64]) {
+    let v = &v[..k];
+    let mut r = 0;
+    while r + 2 <= out.len() {
+        let (a, b) = (&rows[r * k..(r + 1) * k], &rows[(r + 1) * k..(r + 2) * k]);
+        let mut acc_a = [0.0f64; LANES];
+        let mut acc_b = [0.0f64; LANES];
+        let (ca, cb, cv) = (a.chunks_exact(LANES), b.chunks_exact(LANES), v.chunks_exact(LANES));
+        let tail_a: f64 = ca.remainder().iter().zip(cv.remainder()).map(|(x, y)| x * y).sum();
+        let tail_b: f64 = cb.remainder().iter().zip(cv.remainder()).map(|(x, y)| x * y).sum();
+        for ((x, y), z) in ca.zip(cb).zip(cv) {
+            for l in 0..LANES {
+                acc_a[l] += x[l] * z[l];
+                acc_b[l] += y[l] * z[l];
+            }
+        }
+        out[r] = reduce(acc_a) + tail_a;
+        out[r + 1] = reduce(acc_b) + tail_b;
+        r += 2;
+    }
+    if r < out.len() {
+        out[r] = dot_portable(&rows[r * k..(r + 1) * k], v);
+    }
+}
+
+/// The lanes of [`dot`], pairwise in its fixed order.
+#[inline(always)]
+fn reduce(mut acc: [f64; LANES]) -> f64 {
+    let mut w = LANES;
+    while w > 1 {
+        w /= 2;
+        for l in 0..w {
+            acc[l] += acc[l + w];
+        }
+    }
+    acc[0]
 }

@@ -18,7 +18,8 @@ pub mod model;
 pub mod relaxation;
 pub mod residual;
 pub mod ritz;
+pub mod screen;
 
-pub use dynamics::Catenary;
-pub use model::{CatenaryModel, CatenaryState, Formulation, PenaltyContact, PointForce};
+pub use dynamics::{Catenary, CheckCounts, StepProfile};
+pub use model::{CatenaryModel, CatenaryState, CheckMode, Formulation, PenaltyContact, PointForce};
 pub use modes::ModalModel;

@@ -59,6 +59,41 @@ impl std::str::FromStr for Formulation {
     }
 }
 
+/// How each step decides which droppers have gone slack.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CheckMode {
+    /// Every check computes the dropper's elongation with the f64 `dot` (the plain check, the
+    /// reference for the screened one).
+    Full,
+    /// Every check is first decided from an f32 elongation with a proven error bound
+    /// ([`super::screen`] for the modal model), and after a solve from the last interval plus a bound of how far the
+    /// solved loads can have moved it; the f64 dot only where that cannot decide. The same
+    /// decisions as [`CheckMode::Full`], so the same bits.
+    #[default]
+    Screened,
+}
+
+impl CheckMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            CheckMode::Full => "full",
+            CheckMode::Screened => "screened",
+        }
+    }
+}
+
+impl std::str::FromStr for CheckMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "full" => Ok(CheckMode::Full),
+            "screened" => Ok(CheckMode::Screened),
+            _ => Err(format!("unknown dropper check `{s}` (known: full, screened)")),
+        }
+    }
+}
+
 /// A catenary built from its description: everything that does not change while it runs.
 pub trait CatenaryModel: Send + Sync {
     fn formulation(&self) -> Formulation;
@@ -99,6 +134,13 @@ pub trait CatenaryState: Send {
     /// Uplift of the contact wire at interior support `s` (index into
     /// [`CatenaryModel::support_x_m`]), m.
     fn support_uplift_at_m(&self, s: usize) -> f64;
+    /// Uplift at every interior support into `out` (one per support, in order), m: the same
+    /// values as [`CatenaryState::support_uplift_at_m`] for each.
+    fn support_uplifts_into(&self, out: &mut [f64]) {
+        for (s, o) in out.iter_mut().enumerate() {
+            *o = self.support_uplift_at_m(s);
+        }
+    }
     /// Contact forces of the last step, N.
     fn contact_forces_n(&self) -> &[f64];
     /// Wire heights under the contacts at the end of the last step, m.
@@ -107,6 +149,9 @@ pub trait CatenaryState: Send {
     fn slack_droppers(&self) -> usize;
     /// Droppers carry no compression (true, the default) or are linear springs (false).
     fn set_tension_only(&mut self, on: bool);
+    /// How the tension-only droppers are checked; the results are the same either way (a
+    /// formulation with a single way ignores it).
+    fn set_check_mode(&mut self, _mode: CheckMode) {}
     /// The complete state, flat; [`CatenaryState::restore`] reproduces the next step bit for bit.
     fn state(&self) -> Vec<f64>;
     fn restore(&mut self, s: &[f64]) -> Result<(), String>;

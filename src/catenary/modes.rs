@@ -9,6 +9,7 @@ use super::spec::{CatenarySpec, SpecError};
 use super::statics::{solve_static, StaticState};
 use nalgebra::DMatrix;
 use super::residual::Residual;
+use super::screen::Screen;
 pub use super::residual::{DROPPER_REACH_M, PAIR_REACH_M};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -82,6 +83,9 @@ pub struct ModalModel {
     support_modes: Vec<f64>,
     /// Interior support positions, m.
     pub support_x: Vec<f64>,
+    /// The dropper patterns in f32 for the screened tension check (derived from
+    /// `dropper_modes`).
+    pub screen: Screen,
     /// [`ModalModel::loaded_mean_height_m`] per uplift (keyed by the force's bits), computed once.
     loaded_mean_heights: Mutex<BTreeMap<u64, f64>>,
 }
@@ -134,6 +138,7 @@ impl ModalModel {
         let dropper_modes = row_major(&dm);
         let residual = Residual::new(&layout, &statics, &grid, &grid_modes, &dropper_modes, &omega);
         let support_x = layout.interior_supports().map(|s| s.x_m).collect();
+        let screen = Screen::new(&dropper_modes, omega.len());
         Ok(ModalModel {
             layout,
             statics,
@@ -148,6 +153,7 @@ impl ModalModel {
             dropper_modes,
             support_modes: row_major(&sm),
             support_x,
+            screen,
             loaded_mean_heights: Mutex::new(BTreeMap::new()),
         })
     }
@@ -201,6 +207,11 @@ impl ModalModel {
     pub fn dropper_modes(&self, d: usize) -> &[f64] {
         let k = self.modes();
         &self.dropper_modes[d * k..(d + 1) * k]
+    }
+
+    /// Contact-wire mode values at every interior support, row-major (one row per support).
+    pub fn support_modes_table(&self) -> &[f64] {
+        &self.support_modes
     }
 
     pub fn support_modes(&self, s: usize) -> &[f64] {

@@ -60,6 +60,8 @@ pub struct RunResult {
     pub dofs: usize,
     pub dt_s: f64,
     pub stats_spans: [usize; 2],
+    /// Slack droppers summed over the steps (a dropper slack at the end of n steps counts n).
+    pub slack_dropper_steps: u64,
     #[serde(skip)]
     pub series: Series,
 }
@@ -303,6 +305,7 @@ pub fn run_recording(
     let steps = ((x_end - x0) / (v * s.dt_s)).floor() as usize;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
     c.catenary.set_tension_only(!s.linear_droppers);
+    c.catenary.set_check_mode(s.dropper_check);
     if s.start_state == StartState::Equilibrium {
         c.settle()?;
     }
@@ -320,6 +323,8 @@ pub fn run_recording(
     let sx = model.support_x_m();
     let window_supports: Vec<usize> = (0..sx.len()).filter(|&j| sx[j] >= xa - 1e-6 && sx[j] <= xb + 1e-6).collect();
     let mut uplift_max = 0.0f64;
+    let mut slack_steps = 0u64;
+    let mut uplifts = vec![0.0; sx.len()];
     let t0 = Instant::now();
     for i in 0..steps {
         c.step(s.dt_s);
@@ -330,14 +335,20 @@ pub fn run_recording(
             series.strip_force_n[j].push(*fj);
         }
         series.total_force_n.push(f.iter().sum());
+        slack_steps += c.catenary.slack_droppers() as u64;
         if all {
             series.wire_height_m.push(c.catenary.height_m(c.position_m));
-            for (j, su) in series.support_uplift_m.iter_mut().enumerate() {
-                su.push(c.catenary.support_uplift_at_m(j));
+            c.catenary.support_uplifts_into(&mut uplifts);
+            for (su, &v) in series.support_uplift_m.iter_mut().zip(&uplifts) {
+                su.push(v);
             }
-        }
-        for &j in &window_supports {
-            uplift_max = uplift_max.max(c.catenary.support_uplift_at_m(j));
+            for &j in &window_supports {
+                uplift_max = uplift_max.max(uplifts[j]);
+            }
+        } else {
+            for &j in &window_supports {
+                uplift_max = uplift_max.max(c.catenary.support_uplift_at_m(j));
+            }
         }
         if i % 500 == 0 {
             progress(i as f64 / steps as f64);
@@ -363,6 +374,7 @@ pub fn run_recording(
         dofs: model.dofs(),
         dt_s: s.dt_s,
         stats_spans: s.stats_spans,
+        slack_dropper_steps: slack_steps,
         series,
     })
 }

@@ -1,5 +1,5 @@
 //! A coupled-run scenario: what runs under what, how fast, and what the statistics cover.
-use crate::catenary::{CatenarySpec, Formulation};
+use crate::catenary::{CatenarySpec, CheckMode, Formulation};
 use serde::{Deserialize, Serialize};
 
 /// EN 50367 target mean contact force for AC lines, F = 70 N + 0.00097·v² (v in km/h), N.
@@ -50,6 +50,9 @@ pub struct Scenario {
     /// Droppers as linear springs that also carry compression (a check of the linear part);
     /// false (default): tension only.
     pub linear_droppers: bool,
+    /// How the droppers' tension is checked: "screened" (default: f32 with a proven bound,
+    /// f64 where it cannot decide) or "full" (f64 every check); the results are the same.
+    pub dropper_check: CheckMode,
 }
 
 /// The state a coupled run starts from.
@@ -91,6 +94,7 @@ impl Default for Scenario {
             catenary_model: Formulation::Modal,
             start_state: StartState::Equilibrium,
             linear_droppers: false,
+            dropper_check: CheckMode::Screened,
         }
     }
 }
