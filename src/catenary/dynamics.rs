@@ -17,35 +17,12 @@
 //! the same bits.
 use super::integrator::ModeStep;
 use super::layout::Layout;
-use super::model::{CatenaryModel, CatenaryState, CheckMode, Formulation, PenaltyContact, PointForce};
+use super::model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
 use super::modes::ModalModel;
+use super::kernels::{add_scaled_product, axpy, commit, contact_unknown, dot, dot_rows, free_step, mul_into};
 use super::screen::round_up;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
-
-/// Counts of the dropper checks since the catenary was made (diagnostics and tests).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct CheckCounts {
-    /// Checks of a dropper's tension (one per dropper and solve iteration that looks at it).
-    pub checks: u64,
-    /// Of those, decided with the f64 dot (all of them under [`CheckMode::Full`]).
-    pub exact: u64,
-    /// Droppers found slack (each becomes an unknown load of its step).
-    pub slack: u64,
-}
-
-/// Time spent per part of the step, s (only when switched on with
-/// [`Catenary::set_profiling`]; for `contactline bench`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StepProfile {
-    pub steps: u64,
-    /// Loads at the start of the step and the free modal update.
-    pub free_s: f64,
-    /// The dropper checks (screening, bounds and f64 confirmations).
-    pub check_s: f64,
-    /// The contact unknowns, the slack droppers' unknowns, the implicit solves and the commit.
-    pub solve_s: f64,
-}
 
 /// The modal catenary's state and scratch space.
 #[derive(Clone)]
@@ -77,20 +54,19 @@ pub struct Catenary {
 #[derive(Clone, Default)]
 struct Scratch {
     held: Vec<f64>,
-    start: Vec<f64>,
     phi: Vec<f64>,
+    /// Shapes of the last step's contacts when not kept from that step (after a restore).
+    start_phi: Vec<Vec<f64>>,
     eta_f: Vec<f64>,
     vel_f: Vec<f64>,
     eta_end: Vec<f64>,
-    added: Vec<f64>,
-    w: Vec<f64>,
     /// Mode shapes of this step's contacts.
     contact_chi: Vec<Vec<f64>>,
     /// Mode shapes of the last step's contacts, keyed by the bits of their position (the same
     /// bits as computing them again).
     prev_chi: Vec<(u64, Vec<f64>)>,
     eta32: Vec<f32>,
-    m32: Vec<f64>,
+    m32: Vec<f32>,
     exact0: Vec<Option<f64>>,
     is_unknown: Vec<bool>,
 }
@@ -336,36 +312,56 @@ impl Catenary {
         let mut sc = std::mem::take(&mut self.scratch);
         let clock = self.profile.is_some().then(std::time::Instant::now);
         let k = model.modes();
-        // Loads held over the step, and the unknown loads' values at its start.
-        sc.held.clear();
-        sc.held.resize(k, 0.0);
-        sc.start.clear();
-        sc.start.resize(k, 0.0);
-        sc.phi.resize(k, 0.0);
-        for f in forces {
-            model.contact_modes_into(f.x_m, &mut sc.phi);
-            axpy(f.force_n, &sc.phi, &mut sc.held);
+        // Loads held over the step, and the unknown loads' values at its start (the last step's
+        // contact forces on their shapes, kept from that step, and the slack droppers' loads).
+        let held = if forces.is_empty() {
+            None
+        } else {
+            sc.held.clear();
+            sc.held.resize(k, 0.0);
+            sc.phi.resize(k, 0.0);
+            for f in forces {
+                model.contact_modes_into(f.x_m, &mut sc.phi);
+                axpy(f.force_n, &sc.phi, &mut sc.held);
+            }
+            Some(&sc.held[..])
+        };
+        let same_contacts = self.contact_x.len() == contacts.len();
+        if same_contacts {
+            sc.start_phi.resize_with(self.contact_x.len(), Vec::new);
+            for (i, (&x, &f)) in self.contact_x.iter().zip(&self.contact_forces).enumerate() {
+                if f != 0.0 && !sc.prev_chi.iter().any(|(b, _)| *b == x.to_bits()) {
+                    sc.start_phi[i].resize(k, 0.0);
+                    model.contact_modes_into(x, &mut sc.start_phi[i]);
+                }
+            }
         }
-        if self.contact_x.len() == contacts.len() {
-            for (&x, &f) in self.contact_x.iter().zip(&self.contact_forces) {
+        let mut terms: Vec<(f64, &[f64])> = Vec::with_capacity(contacts.len() + 8);
+        if same_contacts {
+            for (i, (&x, &f)) in self.contact_x.iter().zip(&self.contact_forces).enumerate() {
                 if f != 0.0 {
                     match sc.prev_chi.iter().find(|(b, _)| *b == x.to_bits()) {
-                        Some((_, phi)) => axpy(f, phi, &mut sc.start),
-                        None => {
-                            model.contact_modes_into(x, &mut sc.phi);
-                            axpy(f, &sc.phi, &mut sc.start);
-                        }
+                        Some((_, phi)) => terms.push((f, phi)),
+                        None => terms.push((f, &sc.start_phi[i])),
                     }
                 }
             }
         }
         for (d, &u) in self.dropper_loads.iter().enumerate() {
             if u != 0.0 {
-                axpy(u, model.dropper_modes(d), &mut sc.start);
+                terms.push((u, model.dropper_modes(d)));
             }
         }
-        prop.free(&self.eta, &self.vel, &sc.held, &sc.start, &mut sc.eta_f, &mut sc.vel_f);
-        let eta_f = std::mem::take(&mut sc.eta_f);
+        let mut eta_f = std::mem::take(&mut sc.eta_f);
+        let mut vel_f = std::mem::take(&mut sc.vel_f);
+        let mut eta32 = std::mem::take(&mut sc.eta32);
+        eta_f.resize(k, 0.0);
+        vel_f.resize(k, 0.0);
+        eta32.resize(model.screen.padded.max(k), 0.0);
+        let eta_f_dot = prop.free(&self.eta, &self.vel, held, &terms, &mut eta_f, &mut vel_f, &mut eta32);
+        drop(terms);
+        sc.eta32 = eta32;
+        sc.vel_f = vel_f;
         let resp = &prop.e[3]; // end displacement per unit modal load at the end of the step
         let t_free = clock.map(|c| c.elapsed().as_secs_f64());
 
@@ -375,22 +371,15 @@ impl Catenary {
         for (i, c) in contacts.iter().enumerate() {
             let mut chi = std::mem::take(&mut sc.contact_chi[i]);
             chi.resize(k, 0.0);
-            match sc.prev_chi.iter().position(|(b, _)| *b == c.x_m.to_bits()) {
-                Some(j) => chi.copy_from_slice(&sc.prev_chi[j].1),
-                None => model.contact_modes_into(c.x_m, &mut chi),
-            }
-            sc.contact_chi[i] = chi;
             let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i, x: c.x_m };
-            let chi = &sc.contact_chi[i];
-            sc.w.clear();
-            sc.w.extend(chi.iter().zip(resp).map(|(c, r)| c * r));
-            let mut g: Vec<f64> = unknowns
-                .iter()
-                .map(|b| dot(chi_of(b.chi, &model, &sc.contact_chi), &sc.w) + kind.residual(&model, &b.kind))
-                .collect();
-            g.push(dot(chi, &sc.w) + kind.residual(&model, &kind));
-            let w_norm = round_up(norm2(&sc.w));
-            unknowns.push(Unknown { free: dot(chi, &eta_f), chi: ChiRef::Contact(i), kind, g, w_norm });
+            let (wt, rows) = model.contact_stencil(c.x_m);
+            let earlier: Vec<&[f64]> = unknowns.iter().map(|b| chi_of(b.chi, &model, &sc.contact_chi)).collect();
+            let dots = contact_unknown(wt, rows, resp, &eta_f, &earlier, &mut chi);
+            let mut g: Vec<f64> = unknowns.iter().zip(&dots.cross).map(|(b, x)| x + kind.residual(&model, &b.kind)).collect();
+            g.push(dots.own + kind.residual(&model, &kind));
+            let w_norm = round_up(dots.ww.sqrt());
+            sc.contact_chi[i] = chi;
+            unknowns.push(Unknown { free: dots.free, chi: ChiRef::Contact(i), kind, g, w_norm });
         }
         let nd = model.statics.dropper_tension_n.len();
         sc.is_unknown.clear();
@@ -403,10 +392,13 @@ impl Catenary {
         let mut act: Vec<usize> = Vec::new();
         let mut eta_end_valid = false;
         let mut delta = 0.0f64;
+        let t_screen = clock.map(|c| c.elapsed().as_secs_f64());
         let screened = self.tension_only && self.check_mode == CheckMode::Screened && nd > 0;
         let screen = &model.screen;
-        let eta_f_norm = if screened { round_up(norm2(&eta_f)) } else { 0.0 };
-        let screened = screened && eta_f_norm.is_finite() && screen.convert(&eta_f, &mut sc.eta32);
+        let eta_f_norm = round_up(eta_f_dot.sqrt());
+        // ‖η‖ < 10³⁰ keeps every element within f32's range (and rules out NaN); eta32 already
+        // holds eta_f in f32 (from the free step).
+        let screened = screened && eta_f_norm < 1e30;
         if screened {
             screen.elongations(&sc.eta32, &mut sc.m32);
         }
@@ -414,8 +406,8 @@ impl Catenary {
         sc.exact0.resize(nd, None);
         let abs = screen.abs_allowance(eta_f_norm);
         // The screening pass counts as checking time.
-        let mut t_check = match (clock, t_free) {
-            (Some(c), Some(tf)) => c.elapsed().as_secs_f64() - tf,
+        let mut t_check = match (clock, t_screen) {
+            (Some(c), Some(t)) => c.elapsed().as_secs_f64() - t,
             _ => 0.0,
         };
         for iter in 0..50 {
@@ -457,11 +449,11 @@ impl Catenary {
                     if screened {
                         let cn = screen.chi_norm[d];
                         let (c, r) = if iter == 0 {
-                            (sc.m32[d], (screen.g32 + screen.g64) * cn * eta_f_norm + abs)
+                            (sc.m32[d] as f64, (screen.g32 + screen.g64) * cn * eta_f_norm + abs)
                         } else {
                             let (c, r0) = match sc.exact0[d] {
                                 Some(m0) => (m0, screen.g64 * cn * eta_f_norm),
-                                None => (sc.m32[d], screen.g32 * cn * eta_f_norm + abs),
+                                None => (sc.m32[d] as f64, screen.g32 * cn * eta_f_norm + abs),
                             };
                             (c, r0 + cn * delta + screen.g64 * cn * (eta_f_norm + delta))
                         };
@@ -492,10 +484,7 @@ impl Catenary {
                                     sc.eta_end.clear();
                                     sc.eta_end.extend_from_slice(&eta_f);
                                     for &ai in &act {
-                                        let chi = chi_of(unknowns[ai].chi, &model, &sc.contact_chi);
-                                        for q in 0..k {
-                                            sc.eta_end[q] += u[ai] * resp[q] * chi[q];
-                                        }
+                                        add_scaled_product(u[ai], resp, chi_of(unknowns[ai].chi, &model, &sc.contact_chi), &mut sc.eta_end);
                                     }
                                     eta_end_valid = true;
                                 }
@@ -572,10 +561,7 @@ impl Catenary {
                 sc.eta_end.clear();
                 sc.eta_end.extend_from_slice(&eta_f);
                 for &ai in &act {
-                    let chi = chi_of(unknowns[ai].chi, &model, &sc.contact_chi);
-                    for q in 0..k {
-                        sc.eta_end[q] += u[ai] * resp[q] * chi[q];
-                    }
+                    add_scaled_product(u[ai], resp, chi_of(unknowns[ai].chi, &model, &sc.contact_chi), &mut sc.eta_end);
                 }
                 eta_end_valid = true;
             }
@@ -586,8 +572,6 @@ impl Catenary {
         }
 
         // Commit: the end state.
-        sc.added.clear();
-        sc.added.resize(k, 0.0);
         self.contact_forces.clear();
         self.contact_forces.resize(contacts.len(), 0.0);
         self.contact_heights.clear();
@@ -596,10 +580,11 @@ impl Catenary {
         self.contact_x.extend(contacts.iter().map(|c| c.x_m));
         self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
         let mut slack = 0;
+        let mut added: Vec<(f64, &[f64])> = Vec::with_capacity(unknowns.len());
         for (a, un) in unknowns.iter().enumerate() {
             let ua = if active[a] { u[a] } else { 0.0 };
             if ua != 0.0 {
-                axpy(ua, chi_of(un.chi, &model, &sc.contact_chi), &mut sc.added);
+                added.push((ua, chi_of(un.chi, &model, &sc.contact_chi)));
             }
             match un.kind {
                 Kind::Contact { index, x, .. } => {
@@ -616,10 +601,8 @@ impl Catenary {
             }
         }
         let resp_v = &prop.v[3];
-        for q in 0..k {
-            self.eta[q] = eta_f[q] + resp[q] * sc.added[q];
-            self.vel[q] = sc.vel_f[q] + resp_v[q] * sc.added[q];
-        }
+        commit(&eta_f, &sc.vel_f, resp, resp_v, &added, &mut self.eta, &mut self.vel);
+        drop(added);
         self.slack_count = slack;
         // This step's contact shapes are the next step's start loads.
         sc.prev_chi.resize_with(contacts.len(), || (0, Vec::new()));
@@ -708,6 +691,18 @@ impl CatenaryState for Catenary {
 
     fn set_check_mode(&mut self, mode: CheckMode) {
         self.check_mode = mode;
+    }
+
+    fn check_counts(&self) -> Option<CheckCounts> {
+        Some(self.counts)
+    }
+
+    fn set_profiling(&mut self, on: bool) {
+        Catenary::set_profiling(self, on);
+    }
+
+    fn step_profile(&self) -> Option<StepProfile> {
+        self.profile
     }
 
     /// η, η̇, the droppers' cancelling loads, then the number of contacts, their positions,
@@ -828,21 +823,13 @@ impl Propagator {
         Propagator::with(model, [z.clone(), z.clone(), z.clone(), inv_w2], [z.clone(), z.clone(), z.clone(), z])
     }
 
-    /// End of step under the held load `held` and the unknown loads' start values `start` only.
-    fn free(&self, eta: &[f64], vel: &[f64], held: &[f64], start: &[f64], ef: &mut Vec<f64>, vf: &mut Vec<f64>) {
+    /// End of step under the held load `held` (None: zero) and the unknown loads' start values
+    /// Σ c·x over `start` only, into ef, vf (and ef in f32 into ef32); returns ef·ef.
+    #[allow(clippy::too_many_arguments)]
+    fn free(&self, eta: &[f64], vel: &[f64], held: Option<&[f64]>, start: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
         let [e0, e1, es, ee] = &self.e;
         let [v0, v1, vs, ve] = &self.v;
-        let n = eta.len();
-        ef.clear();
-        ef.resize(n, 0.0);
-        vf.clear();
-        vf.resize(n, 0.0);
-        let (e0, e1, es, ee, v0, v1, vs, ve) = (&e0[..n], &e1[..n], &es[..n], &ee[..n], &v0[..n], &v1[..n], &vs[..n], &ve[..n]);
-        let (held, start, vel) = (&held[..n], &start[..n], &vel[..n]);
-        for i in 0..n {
-            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * held[i] + es[i] * start[i];
-            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * held[i] + vs[i] * start[i];
-        }
+        free_step([e0, e1, es, ee], [v0, v1, vs, ve], eta, vel, held, start, ef, vf, ef32)
     }
 }
 
@@ -854,7 +841,8 @@ impl DropperCache {
         let nd = self.dropper_w.len();
         let chi = model.dropper_modes(d);
         if self.dropper_w[d].is_none() {
-            let w: Vec<f64> = chi.iter().zip(resp).map(|(c, r)| c * r).collect();
+            let mut w = vec![0.0; chi.len()];
+            mul_into(chi, resp, &mut w);
             let n = round_up(norm2(&w));
             self.dropper_w[d] = Some((w, n));
         }
@@ -882,114 +870,3 @@ impl DropperCache {
     }
 }
 
-/// Dot product with sixteen interleaved partial sums, added in a fixed order: vectorizes, and
-/// gives the same bits on every run and every x86-64 CPU (the AVX2 build of the same loop does
-/// the same operations in the same order; Rust never fuses them into FMA).
-#[inline]
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { dot_avx2(a, b) };
-        }
-    }
-    dot_portable(a, b)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn dot_avx2(a: &[f64], b: &[f64]) -> f64 {
-    dot_portable(a, b)
-}
-
-/// Lanes of partial sums: four AVX2 vectors in flight, enough to hide the adder's latency.
-const LANES: usize = 16;
-
-#[inline(always)]
-fn dot_portable(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0f64; LANES];
-    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
-    for (x, y) in ca.zip(cb) {
-        for l in 0..LANES {
-            acc[l] += x[l] * y[l];
-        }
-    }
-    // Pairwise, in a fixed order.
-    let mut w = LANES;
-    while w > 1 {
-        w /= 2;
-        for l in 0..w {
-            acc[l] += acc[l + w];
-        }
-    }
-    acc[0] + tail
-}
-
-#[inline]
-fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += a * xi;
-    }
-}
-
-/// `out[r] = dot(rows[r], v)` for every row of the row-major `rows` (`k` per row), two rows at a
-/// time over one pass of v: each the same operations in the same order as [`dot`], so the same bits.
-pub(crate) fn dot_rows(rows: &[f64], k: usize, v: &[f64], out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            return unsafe { dot_rows_avx2(rows, k, v, out) };
-        }
-    }
-    dot_rows_portable(rows, k, v, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn dot_rows_avx2(rows: &[f64], k: usize, v: &[f64], out: &mut [f64]) {
-    dot_rows_portable(rows, k, v, out)
-}
-
-#[inline(always)]
-fn dot_rows_portable(rows: &[f64], k: usize, v: &[f64], out: &mut [f64]) {
-    let v = &v[..k];
-    let mut r = 0;
-    while r + 2 <= out.len() {
-        let (a, b) = (&rows[r * k..(r + 1) * k], &rows[(r + 1) * k..(r + 2) * k]);
-        let mut acc_a = [0.0f64; LANES];
-        let mut acc_b = [0.0f64; LANES];
-        let (ca, cb, cv) = (a.chunks_exact(LANES), b.chunks_exact(LANES), v.chunks_exact(LANES));
-        let tail_a: f64 = ca.remainder().iter().zip(cv.remainder()).map(|(x, y)| x * y).sum();
-        let tail_b: f64 = cb.remainder().iter().zip(cv.remainder()).map(|(x, y)| x * y).sum();
-        for ((x, y), z) in ca.zip(cb).zip(cv) {
-            for l in 0..LANES {
-                acc_a[l] += x[l] * z[l];
-                acc_b[l] += y[l] * z[l];
-            }
-        }
-        out[r] = reduce(acc_a) + tail_a;
-        out[r + 1] = reduce(acc_b) + tail_b;
-        r += 2;
-    }
-    if r < out.len() {
-        out[r] = dot_portable(&rows[r * k..(r + 1) * k], v);
-    }
-}
-
-/// The lanes of [`dot`], pairwise in its fixed order.
-#[inline(always)]
-fn reduce(mut acc: [f64; LANES]) -> f64 {
-    let mut w = LANES;
-    while w > 1 {
-        w /= 2;
-        for l in 0..w {
-            acc[l] += acc[l + w];
-        }
-    }
-    acc[0]
-}

@@ -12,6 +12,7 @@ pub use statics::{solve_static, StaticState};
 pub mod dynamics;
 pub mod elasticity;
 pub mod integrator;
+pub mod kernels;
 pub mod modes;
 pub mod network;
 pub mod model;
@@ -20,6 +21,6 @@ pub mod residual;
 pub mod ritz;
 pub mod screen;
 
-pub use dynamics::{Catenary, CheckCounts, StepProfile};
-pub use model::{CatenaryModel, CatenaryState, CheckMode, Formulation, PenaltyContact, PointForce};
+pub use dynamics::Catenary;
+pub use model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
 pub use modes::ModalModel;

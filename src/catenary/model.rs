@@ -94,6 +94,30 @@ impl std::str::FromStr for CheckMode {
     }
 }
 
+/// Counts of the dropper checks since the catenary was made (diagnostics and tests).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CheckCounts {
+    /// Checks of a dropper's tension (one per dropper and solve iteration that looks at it).
+    pub checks: u64,
+    /// Of those, decided with the f64 dot (all of them under [`CheckMode::Full`]).
+    pub exact: u64,
+    /// Droppers found slack (each becomes an unknown load of its step).
+    pub slack: u64,
+}
+
+/// Time spent per part of the step, s (only when switched on with
+/// [`CatenaryState::set_profiling`]; for `contactline bench`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepProfile {
+    pub steps: u64,
+    /// Loads at the start of the step and the free modal update.
+    pub free_s: f64,
+    /// The dropper checks (screening, bounds and f64 confirmations).
+    pub check_s: f64,
+    /// The contact unknowns, the slack droppers' unknowns, the implicit solves and the commit.
+    pub solve_s: f64,
+}
+
 /// A catenary built from its description: everything that does not change while it runs.
 pub trait CatenaryModel: Send + Sync {
     fn formulation(&self) -> Formulation;
@@ -152,6 +176,16 @@ pub trait CatenaryState: Send {
     /// How the tension-only droppers are checked; the results are the same either way (a
     /// formulation with a single way ignores it).
     fn set_check_mode(&mut self, _mode: CheckMode) {}
+    /// Counts of the dropper checks so far, if the formulation keeps them.
+    fn check_counts(&self) -> Option<CheckCounts> {
+        None
+    }
+    /// Time the parts of every step from now on (a few clock reads per step), or stop.
+    fn set_profiling(&mut self, _on: bool) {}
+    /// The times of the parts of the steps since profiling was switched on.
+    fn step_profile(&self) -> Option<StepProfile> {
+        None
+    }
     /// The complete state, flat; [`CatenaryState::restore`] reproduces the next step bit for bit.
     fn state(&self) -> Vec<f64>;
     fn restore(&mut self, s: &[f64]) -> Result<(), String>;

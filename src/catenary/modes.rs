@@ -158,9 +158,161 @@ impl ModalModel {
         })
     }
 
+    /// The model as bytes (everything but the layout, which [`ModalModel::from_bytes`] rebuilds
+    /// from the description, and what is derived on load): little-endian, each array preceded by
+    /// its length. The format is [`MODEL_FORMAT_VERSION`]; a file cache adds the checks.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::default();
+        let st = &self.statics;
+        w.f64s(&st.dropper_tension_n);
+        w.f64s(&st.dropper_length_m);
+        w.f64s(&st.dropper_stiffness_n_per_m);
+        w.u64(st.supports.len() as u64);
+        for s in &st.supports {
+            w.u64(s.number as u64);
+            w.f64s(&[s.x_m, s.messenger_n, s.steady_arm_n]);
+        }
+        w.f64s(&[st.anchor_reactions_n[0][0], st.anchor_reactions_n[0][1], st.anchor_reactions_n[1][0], st.anchor_reactions_n[1][1]]);
+        w.f64s(&st.coefficients[0]);
+        w.f64s(&st.coefficients[1]);
+        w.f64s(&self.omega);
+        w.f64s(&self.zeta);
+        w.u64(self.basis_size as u64);
+        w.u64(self.low_terms[0] as u64);
+        w.u64(self.low_terms[1] as u64);
+        w.f64s(&[self.grid.dx]);
+        w.u64(self.grid.n as u64);
+        w.f64s(&self.grid_modes);
+        w.f64s(&self.grid_static);
+        let r = &self.residual;
+        w.u64(r.droppers as u64);
+        w.f64s(&r.dropper_pair);
+        w.u64(r.contact_dropper.len() as u64);
+        for (lo, vals) in &r.contact_dropper {
+            w.u64(*lo as u64);
+            w.f64s(vals);
+        }
+        w.f64s(&r.contact_pair);
+        w.u64(r.offsets as u64);
+        w.f64s(&self.dropper_modes);
+        w.f64s(&self.support_modes);
+        w.f64s(&self.support_x);
+        w.buf
+    }
+
+    /// The model of `spec` from [`ModalModel::to_bytes`]; an error (never a panic) for bytes
+    /// that are truncated or do not fit the description's layout.
+    pub fn from_bytes(spec: &CatenarySpec, bytes: &[u8]) -> Result<Self, String> {
+        spec.validate().map_err(|e| e.to_string())?;
+        let layout = Layout::new(spec);
+        let nd = layout.droppers.len();
+        let mut r = Reader { b: bytes, pos: 0 };
+        let dropper_tension_n = r.f64s()?;
+        let dropper_length_m = r.f64s()?;
+        let dropper_stiffness_n_per_m = r.f64s()?;
+        let ns = r.len(1 << 20)?;
+        let mut supports = Vec::with_capacity(ns);
+        for _ in 0..ns {
+            let number = r.len(usize::MAX)?;
+            let v = r.f64s()?;
+            let [x_m, messenger_n, steady_arm_n] = v[..].try_into().map_err(|_| "support record of the wrong size")?;
+            supports.push(super::statics::SupportForces { number, x_m, messenger_n, steady_arm_n });
+        }
+        let a = r.f64s()?;
+        let anchor: [f64; 4] = a[..].try_into().map_err(|_| "anchor reactions of the wrong size")?;
+        let coefficients = [r.f64s()?, r.f64s()?];
+        let statics = StaticState {
+            dropper_tension_n,
+            dropper_length_m,
+            dropper_stiffness_n_per_m,
+            supports,
+            anchor_reactions_n: [[anchor[0], anchor[1]], [anchor[2], anchor[3]]],
+            coefficients,
+        };
+        let omega = r.f64s()?;
+        let zeta = r.f64s()?;
+        let basis_size = r.len(usize::MAX)?;
+        let low_terms = [r.len(usize::MAX)?, r.len(usize::MAX)?];
+        let dx = r.f64s()?;
+        let grid = Grid { dx: *dx.first().ok_or("grid spacing missing")?, n: r.len(usize::MAX)? };
+        let grid_modes = r.f64s()?;
+        let grid_static = r.f64s()?;
+        let droppers = r.len(usize::MAX)?;
+        let dropper_pair = r.f64s()?;
+        let ncd = r.len(1 << 20)?;
+        let mut contact_dropper = Vec::with_capacity(ncd);
+        for _ in 0..ncd {
+            let lo = r.len(usize::MAX)?;
+            contact_dropper.push((lo, r.f64s()?));
+        }
+        let contact_pair = r.f64s()?;
+        let offsets = r.len(usize::MAX)?;
+        let dropper_modes = r.f64s()?;
+        let support_modes = r.f64s()?;
+        let support_x = r.f64s()?;
+        if r.pos != bytes.len() {
+            return Err(format!("{} bytes after the model", bytes.len() - r.pos));
+        }
+        // Every size must fit the layout.
+        let k = omega.len();
+        let nsup = layout.interior_supports().count();
+        let expected_n = (layout.length_m / GRID_SPACING_M).round() as usize + 1;
+        let fits = k >= 1
+            && zeta.len() == k
+            && statics.dropper_tension_n.len() == nd
+            && statics.dropper_length_m.len() == nd
+            && statics.dropper_stiffness_n_per_m.len() == nd
+            && grid.n == expected_n
+            && grid.n >= 2
+            && grid.dx == layout.length_m / (grid.n - 1) as f64
+            && grid_modes.len() == grid.n.checked_mul(k).unwrap_or(usize::MAX)
+            && grid_static.len() == grid.n
+            && droppers == nd
+            && dropper_pair.len() == nd * nd
+            && contact_dropper.len() == nd
+            && contact_dropper.iter().all(|(lo, v)| !v.is_empty() && lo.checked_add(v.len()).is_some_and(|e| e <= grid.n))
+            && offsets >= 2
+            && contact_pair.len() == grid.n.checked_mul(offsets).unwrap_or(usize::MAX)
+            && dropper_modes.len() == nd * k
+            && support_x.len() == nsup
+            && support_modes.len() == nsup * k;
+        if !fits {
+            return Err("the model's tables do not fit the catenary's layout".into());
+        }
+        let residual = Residual { droppers, dropper_pair, contact_dropper, contact_pair, offsets };
+        let screen = Screen::new(&dropper_modes, k);
+        Ok(ModalModel {
+            layout,
+            statics,
+            omega,
+            zeta,
+            basis_size,
+            low_terms,
+            grid,
+            grid_modes,
+            grid_static,
+            residual,
+            dropper_modes,
+            support_modes,
+            support_x,
+            screen,
+            loaded_mean_heights: Mutex::new(BTreeMap::new()),
+        })
+    }
+
     /// Number of kept modes.
     pub fn modes(&self) -> usize {
         self.omega.len()
+    }
+
+    /// The four grid rows and weights whose combination is the contact-wire mode shapes at x
+    /// ([`ModalModel::contact_modes_into`]).
+    #[inline]
+    pub fn contact_stencil(&self, x_m: f64) -> ([f64; 4], [&[f64]; 4]) {
+        let k = self.modes();
+        let (idx, w) = self.grid.stencil(x_m);
+        let r = |j: usize| &self.grid_modes[idx[j] * k..(idx[j] + 1) * k];
+        (w, [r(0), r(1), r(2), r(3)])
     }
 
     /// Contact-wire mode shapes at x, into `out` (length = modes).
@@ -169,10 +321,7 @@ impl ModalModel {
         let k = self.modes();
         let (idx, w) = self.grid.stencil(x_m);
         let r = |j: usize| &self.grid_modes[idx[j] * k..(idx[j] + 1) * k];
-        let (r0, r1, r2, r3) = (r(0), r(1), r(2), r(3));
-        for i in 0..k {
-            out[i] = w[0] * r0[i] + w[1] * r1[i] + w[2] * r2[i] + w[3] * r3[i];
-        }
+        super::kernels::interpolate4(w, r(0), r(1), r(2), r(3), &mut out[..k]);
     }
 
     /// Static contact-wire height at x relative to the support level, m.
@@ -249,6 +398,55 @@ impl ModalModel {
     pub fn contact_wave_speed_m_per_s(&self) -> f64 {
         let w = &self.layout.spec.contact_wire;
         (w.tension_n / w.mass_per_length_kg_per_m).sqrt()
+    }
+}
+
+/// Version of the layout of [`ModalModel::to_bytes`] and of the numerics that fill it: bump it
+/// whenever either changes (a cached model of another version is rebuilt).
+pub const MODEL_FORMAT_VERSION: u32 = 1;
+
+#[derive(Default)]
+struct Writer {
+    buf: Vec<u8>,
+}
+
+impl Writer {
+    fn u64(&mut self, v: u64) {
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+    fn f64s(&mut self, v: &[f64]) {
+        self.u64(v.len() as u64);
+        self.buf.reserve(8 * v.len());
+        for x in v {
+            self.buf.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    pos: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize) -> Result<&[u8], String> {
+        let end = self.pos.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("model bytes are truncated")?;
+        let s = &self.b[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
+    }
+    /// A count or index no larger than `max`.
+    fn len(&mut self, max: usize) -> Result<usize, String> {
+        let v = self.u64()?;
+        usize::try_from(v).ok().filter(|&n| n <= max).ok_or_else(|| format!("implausible count {v} in the model bytes"))
+    }
+    fn f64s(&mut self) -> Result<Vec<f64>, String> {
+        let n = self.len((self.b.len() - self.pos) / 8)?;
+        let raw = self.take(8 * n)?;
+        Ok(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect())
     }
 }
 

@@ -37,10 +37,10 @@ pub struct Residual {
     /// R(d, e), row-major, droppers × droppers.
     pub dropper_pair: Vec<f64>,
     /// Per dropper: the first grid index of its table and R(x, d) on the grid from there.
-    contact_dropper: Vec<(usize, Vec<f64>)>,
+    pub(crate) contact_dropper: Vec<(usize, Vec<f64>)>,
     /// R(x_g, x_g + j·dx) for j = 0 … offsets − 1, row g.
-    contact_pair: Vec<f64>,
-    offsets: usize,
+    pub(crate) contact_pair: Vec<f64>,
+    pub(crate) offsets: usize,
 }
 
 impl Residual {

@@ -16,14 +16,15 @@
 //!   |m₃₂ − χ·η| ≤ γ₃₂(h) Σ|χᵢ||ηᵢ| + a,   h = ⌈K/L⌉ + log₂L + 2 (L lanes, K padded modes),
 //!
 //! with a covering the products that underflow (gradual underflow: each operation's absolute
-//! error is at most 2⁻¹⁵⁰ there). Cauchy–Schwarz gives Σ|χᵢ||ηᵢ| ≤ ‖χ‖₂‖η‖₂. The f64 dot of the
+//! error is at most 2⁻¹⁵⁰ there). The kernels use 16 lanes (AVX2, portable) or 32 (AVX-512, a
+//! shallower tree); the bound takes L = 16, which covers both. Cauchy–Schwarz gives Σ|χᵢ||ηᵢ| ≤ ‖χ‖₂‖η‖₂. The f64 dot of the
 //! plain check is within γ₆₄(K + 2)‖χ‖‖η‖ of χ·η as well. Every norm is computed in f64 and
 //! rounded up by a relative 10⁻¹², far above its own rounding error (< K·2⁻⁵³ ≈ 10⁻¹³).
 //!
 //! In this benchmark about one dropper check in 10⁴ falls within the f32 bound of its threshold
 //! (the bound is ~2·10⁻⁶ of ‖χ‖‖η‖, the tension margins are 10⁻⁴…10⁻¹ of it).
 
-/// Lanes of partial sums of the f32 dot (two AVX-512 or four AVX2 registers).
+/// Padding of the f32 rows (two AVX-512 registers).
 pub const LANES32: usize = 32;
 
 /// Unit roundoff of f32 and f64 (round to nearest).
@@ -74,7 +75,7 @@ impl Screen {
             }
             chi_norm[d] = round_up(r.iter().map(|x| x * x).sum::<f64>().sqrt());
         }
-        let h = padded / LANES32 + LANES32.trailing_zeros() as usize + 2;
+        let h = padded / BOUND_LANES + BOUND_LANES.trailing_zeros() as usize + 2;
         // Each of the ≤ padded + LANES32 operations that underflows errs by at most 2⁻¹⁵⁰ times
         // the size of what it multiplies (≤ 1 + ‖η‖ for |χ| ≤ 1 after a conversion).
         let max_chi = rows.iter().fold(0.0f64, |a, &x| a.max(x.abs())).max(1.0);
@@ -86,7 +87,8 @@ impl Screen {
         self.chi_norm.len()
     }
 
-    /// η in f32, padded; returns false (screening off) if η is not finite or too large for f32.
+    /// η in f32, padded; returns false (screening off) if η is not finite or too large for f32
+    /// (the step itself checks ‖η‖ < 10³⁰ instead, which implies both).
     pub fn convert(&self, eta: &[f64], out: &mut Vec<f32>) -> bool {
         out.clear();
         out.resize(self.padded, 0.0);
@@ -104,53 +106,121 @@ impl Screen {
     }
 
     /// m₃₂ for every dropper into `out`.
-    pub fn elongations(&self, eta32: &[f32], out: &mut Vec<f64>) {
+    pub fn elongations(&self, eta32: &[f32], out: &mut Vec<f32>) {
         out.clear();
-        out.extend((0..self.droppers()).map(|d| dot32(&self.chi32[d * self.padded..(d + 1) * self.padded], eta32) as f64));
+        out.resize(self.droppers(), 0.0);
+        dot32_rows(&self.chi32, self.padded, eta32, out);
     }
 }
+
+/// Lanes of partial sums the error bound assumes: the fewest any kernel below uses (the AVX2 and
+/// portable kernels 16, the AVX-512 one 32, whose tree is shallower), so it holds for all.
+const BOUND_LANES: usize = 16;
 
 /// f32 dot product of two slices of equal length, a multiple of [`LANES32`]: one fused
 /// multiply-add per element in each of the lanes, then the lanes pairwise (the tree the bound
 /// of [`Screen`] assumes).
-#[inline]
 pub fn dot32(a: &[f32], b: &[f32]) -> f32 {
+    let mut out = [0.0f32; 1];
+    dot32_rows(a, a.len(), b, &mut out);
+    out[0]
+}
+
+/// `out[r] = dot32(rows[r], v)` for the row-major `rows` (`n` per row, a multiple of
+/// [`LANES32`]), four rows per pass over v.
+pub fn dot32_rows(rows: &[f32], n: usize, v: &[f32], out: &mut [f32]) {
+    assert!(n % LANES32 == 0 && v.len() >= n && rows.len() >= out.len() * n);
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            return unsafe { dot32_avx512(a, b) };
+            // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
+            // every load within the slices.
+            return unsafe { x86::rows_avx512(rows, n, v, out) };
         }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            return unsafe { dot32_avx2(a, b) };
+            // SAFETY: as above, with AVX2 and FMA.
+            return unsafe { x86::rows_avx2(rows, n, v, out) };
         }
     }
-    dot32_portable(a, b)
+    for (r, o) in out.iter_mut().enumerate() {
+        *o = dot32_portable(&rows[r * n..(r + 1) * n], &v[..n]);
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-unsafe fn dot32_avx512(a: &[f32], b: &[f32]) -> f32 {
-    dot32_portable(a, b)
+mod x86 {
+    use std::arch::x86_64::*;
+
+    /// Four rows at a time, 32 lanes per row in two zmm accumulators.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn rows_avx512(rows: &[f32], n: usize, v: &[f32], out: &mut [f32]) {
+        let (rp, vp) = (rows.as_ptr(), v.as_ptr());
+        let mut r = 0;
+        while r < out.len() {
+            let m = (out.len() - r).min(4);
+            let mut acc = [[_mm512_setzero_ps(); 2]; 4];
+            let mut i = 0;
+            while i < n {
+                let v0 = _mm512_loadu_ps(vp.add(i));
+                let v1 = _mm512_loadu_ps(vp.add(i + 16));
+                for j in 0..4 {
+                    if j < m {
+                        let p = rp.add((r + j) * n + i);
+                        acc[j][0] = _mm512_fmadd_ps(_mm512_loadu_ps(p), v0, acc[j][0]);
+                        acc[j][1] = _mm512_fmadd_ps(_mm512_loadu_ps(p.add(16)), v1, acc[j][1]);
+                    }
+                }
+                i += 32;
+            }
+            for j in 0..m {
+                out[r + j] = _mm512_reduce_add_ps(_mm512_add_ps(acc[j][0], acc[j][1]));
+            }
+            r += m;
+        }
+    }
+
+    /// Four rows at a time, 16 lanes per row in two ymm accumulators.
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn rows_avx2(rows: &[f32], n: usize, v: &[f32], out: &mut [f32]) {
+        let (rp, vp) = (rows.as_ptr(), v.as_ptr());
+        let mut r = 0;
+        while r < out.len() {
+            let m = (out.len() - r).min(4);
+            let mut acc = [[_mm256_setzero_ps(); 2]; 4];
+            let mut i = 0;
+            while i < n {
+                let v0 = _mm256_loadu_ps(vp.add(i));
+                let v1 = _mm256_loadu_ps(vp.add(i + 8));
+                for j in 0..4 {
+                    if j < m {
+                        let p = rp.add((r + j) * n + i);
+                        acc[j][0] = _mm256_fmadd_ps(_mm256_loadu_ps(p), v0, acc[j][0]);
+                        acc[j][1] = _mm256_fmadd_ps(_mm256_loadu_ps(p.add(8)), v1, acc[j][1]);
+                    }
+                }
+                i += 16;
+            }
+            for j in 0..m {
+                let s = _mm256_add_ps(acc[j][0], acc[j][1]);
+                let h = _mm_add_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps(s, 1));
+                let h = _mm_add_ps(h, _mm_movehl_ps(h, h));
+                let h = _mm_add_ss(h, _mm_shuffle_ps(h, h, 1));
+                out[r + j] = _mm_cvtss_f32(h);
+            }
+            r += m;
+        }
+    }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn dot32_avx2(a: &[f32], b: &[f32]) -> f32 {
-    dot32_portable(a, b)
-}
-
-#[inline(always)]
+/// 16 lanes, then pairwise.
 fn dot32_portable(a: &[f32], b: &[f32]) -> f32 {
-    debug_assert!(a.len() == b.len() && a.len() % LANES32 == 0);
-    let mut acc = [0.0f32; LANES32];
-    for (x, y) in a.chunks_exact(LANES32).zip(b.chunks_exact(LANES32)) {
-        for l in 0..LANES32 {
+    let mut acc = [0.0f32; BOUND_LANES];
+    for (x, y) in a.chunks_exact(BOUND_LANES).zip(b.chunks_exact(BOUND_LANES)) {
+        for l in 0..BOUND_LANES {
             acc[l] = x[l].mul_add(y[l], acc[l]);
         }
     }
-    let mut w = LANES32;
+    let mut w = BOUND_LANES;
     while w > 1 {
         w /= 2;
         for l in 0..w {
@@ -191,9 +261,10 @@ mod tests {
             assert!(s.convert(&eta, &mut e32));
             let mut m = Vec::new();
             s.elongations(&e32, &mut m);
+            let m: Vec<f64> = m.iter().map(|&x| x as f64).collect();
             let norm = round_up(eta.iter().map(|x| x * x).sum::<f64>().sqrt());
             for d in 0..s.droppers() {
-                let exact = super::super::dynamics::dot(&rows[d * k..(d + 1) * k], &eta);
+                let exact = super::super::kernels::dot(&rows[d * k..(d + 1) * k], &eta);
                 let bound = (s.g32 + s.g64) * s.chi_norm[d] * norm + s.abs_allowance(norm);
                 let err = (m[d] - exact).abs();
                 assert!(err <= bound, "dropper {d}: error {err:e} above the bound {bound:e}");

@@ -1,23 +1,233 @@
-//! `contactline bench`: cost of one catenary step (a strip moving at 300 km/h under the default
-//! pantograph's force) against the modal resolution, and of the default coupled run.
-use contactline::catenary::{Catenary, CatenarySpec, CatenaryState, ModalModel, PenaltyContact};
+//! `contactline bench`: what a step of the default scenario costs, and where the time goes.
+//!
+//! For each formulation (modal; finite elements once built): the model's build time cold (built)
+//! and warm (loaded from the model cache), then the default coupled run stepped `--repeat`
+//! times (best kept, CPU time of this thread where the platform has it, else wall time): µs per
+//! step, real-time factor, and the split — pantograph (predictor and corrector), free modal
+//! update, dropper check, implicit solve (contact and slack-dropper unknowns, the solves, the
+//! commit), recording (wire height under the head, uplift at every steady arm). The modal model
+//! runs with the screened dropper check and with the plain full check, which must give the same
+//! contact forces (checked: the bench fails otherwise). `--cutoffs-hz` adds the cost of a bare
+//! catenary step (one contact at 300 km/h) against the modal cut-off.
+use contactline::catenary::{Catenary, CatenaryModel, CatenarySpec, CatenaryState, CheckMode, Formulation, ModalModel, PenaltyContact, StepProfile};
+use contactline::pantograph::PantographSpec;
+use contactline::sim::run::{build_model, Coupled};
+use contactline::sim::Scenario;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// Modal cut-off frequencies to measure, Hz.
-    #[arg(long, value_delimiter = ',', default_value = "25,40,60")]
+    /// Runs of the default scenario per configuration (the best is reported).
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+    /// Also time a bare catenary step against these modal cut-offs, Hz (comma-separated).
+    #[arg(long = "cutoffs-hz", value_delimiter = ',')]
     cutoffs_hz: Vec<f64>,
-    /// Steps per measurement.
+    /// Steps per cut-off measurement.
     #[arg(long, default_value_t = 4000)]
     steps: usize,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    cache: super::CacheArgs,
+}
+
+/// CPU time of the calling thread, s (wall time where the platform does not say).
+fn thread_time() -> f64 {
+    #[cfg(target_os = "linux")]
+    {
+        #[repr(C)]
+        struct Timespec {
+            sec: i64,
+            nsec: i64,
+        }
+        extern "C" {
+            fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+        }
+        const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+        let mut t = Timespec { sec: 0, nsec: 0 };
+        // SAFETY: clock_gettime writes one timespec (two 64-bit fields on 64-bit Linux).
+        if std::mem::size_of::<usize>() == 8 && unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0 {
+            return t.sec as f64 + t.nsec as f64 * 1e-9;
+        }
+    }
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
+}
+
+/// One stepping of the default scenario.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+struct Stepping {
+    formulation: &'static str,
+    check: &'static str,
+    steps: usize,
+    us_per_step: f64,
+    real_time_factor: f64,
+    pantograph_us: f64,
+    free_us: Option<f64>,
+    check_us: Option<f64>,
+    solve_us: Option<f64>,
+    /// The catenary's step as a whole, where the formulation does not split it.
+    catenary_us: f64,
+    recording_us: f64,
+    /// Dropper checks per step and the share decided in f64.
+    checks_per_step: Option<f64>,
+    exact_share: Option<f64>,
+    #[serde(skip)]
+    forces: Vec<u64>,
+}
+
+#[derive(Debug, Default, serde::Serialize)]
+struct FormulationBench {
+    formulation: &'static str,
+    dofs: usize,
+    build_cold_s: Option<f64>,
+    load_warm_s: Option<f64>,
+    stepping: Vec<Stepping>,
+    unavailable: Option<String>,
+}
+
+/// The default scenario's coupled run, recording what `contactline run` records; `profiled`:
+/// time the parts (wall clock, a few reads per step) instead of the whole (thread CPU time).
+fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool) -> anyhow::Result<Stepping> {
+    let s = Scenario { dropper_check: check, ..Scenario::default() };
+    let uplift = s.mean_uplift_n();
+    let panto = PantographSpec::from_arg(&s.pantograph)?.build(uplift)?;
+    let spec = &model.layout().spec;
+    let v = s.speed_kmh / 3.6;
+    let x0 = spec.extra_length_m + s.start_m;
+    let line_end = spec.extra_length_m + spec.spans.count as f64 * spec.spans.length_m - 2.0;
+    let steps = ((line_end - x0) / (v * s.dt_s)).floor() as usize;
+    let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
+    c.catenary.set_check_mode(check);
+    c.settle()?;
+    c.catenary.set_profiling(profiled);
+    let wall = Instant::now();
+    let clock = |p: bool| if p { wall.elapsed().as_secs_f64() } else { thread_time() };
+    let counts0 = c.catenary.check_counts();
+    let mut uplifts = vec![0.0; model.support_x_m().len()];
+    let mut forces = Vec::with_capacity(steps);
+    let (mut t_step, mut t_rec) = (0.0, 0.0);
+    let mut sink = 0.0;
+    let t_all = clock(false);
+    for _ in 0..steps {
+        let t = if profiled { clock(true) } else { 0.0 };
+        c.step(s.dt_s);
+        let t1 = if profiled { clock(true) } else { 0.0 };
+        sink += c.catenary.height_m(c.position_m);
+        c.catenary.support_uplifts_into(&mut uplifts);
+        sink += uplifts.iter().sum::<f64>();
+        if profiled {
+            t_rec += clock(true) - t1;
+            t_step += t1 - t;
+        }
+        forces.push(c.forces_n().iter().sum::<f64>().to_bits());
+    }
+    let t_all = clock(false) - t_all;
+    std::hint::black_box(sink);
+    let n = steps as f64;
+    let prof = c.catenary.step_profile().unwrap_or_default();
+    let StepProfile { free_s, check_s, solve_s, .. } = prof;
+    let split = prof.steps > 0;
+    let cat = if split { free_s + check_s + solve_s } else { 0.0 };
+    // Without a split the pantograph's share is not known apart from the catenary's.
+    let (pantograph_us, catenary_us) = if split { ((t_step - cat) / n * 1e6, cat / n * 1e6) } else { (0.0, t_step / n * 1e6) };
+    let counts = match (counts0, c.catenary.check_counts()) {
+        (Some(a), Some(b)) => Some((b.checks - a.checks, b.exact - a.exact)),
+        _ => None,
+    };
+    let total = if profiled { t_step + t_rec } else { t_all };
+    Ok(Stepping {
+        formulation: model.formulation().name(),
+        check: check.name(),
+        steps,
+        us_per_step: total / n * 1e6,
+        real_time_factor: n * s.dt_s / total,
+        pantograph_us,
+        free_us: split.then(|| free_s / n * 1e6),
+        check_us: split.then(|| check_s / n * 1e6),
+        solve_us: split.then(|| solve_s / n * 1e6),
+        catenary_us,
+        recording_us: t_rec / n * 1e6,
+        checks_per_step: counts.map(|(c, _)| c as f64 / n),
+        exact_share: counts.map(|(c, e)| e as f64 / c.max(1) as f64),
+        forces,
+    })
+}
+
+/// The best of `repeat` plain runs for the totals, the best profiled one for the split (its
+/// shares scaled onto the plain total: the clock reads cost a little themselves).
+fn best_of(model: &Arc<dyn CatenaryModel>, check: CheckMode, repeat: usize) -> anyhow::Result<Stepping> {
+    let best = |profiled: bool| -> anyhow::Result<Stepping> {
+        let mut best: Option<Stepping> = None;
+        for _ in 0..repeat.max(1) {
+            let r = step_default(model, check, profiled)?;
+            if best.as_ref().is_none_or(|b| r.us_per_step < b.us_per_step) {
+                best = Some(r);
+            }
+        }
+        Ok(best.expect("at least one run"))
+    };
+    let plain = best(false)?;
+    let prof = best(true)?;
+    if prof.forces != plain.forces {
+        anyhow::bail!("profiling changed the contact forces");
+    }
+    let f = plain.us_per_step / prof.us_per_step;
+    let scale = |v: Option<f64>| v.map(|x| x * f);
+    Ok(Stepping {
+        pantograph_us: prof.pantograph_us * f,
+        free_us: scale(prof.free_us),
+        check_us: scale(prof.check_us),
+        solve_us: scale(prof.solve_us),
+        catenary_us: prof.catenary_us * f,
+        recording_us: prof.recording_us * f,
+        ..plain
+    })
+}
+
+fn bench_formulation(f: Formulation, a: &Args) -> anyhow::Result<FormulationBench> {
+    let spec = CatenarySpec::benchmark();
+    let mut out = FormulationBench { formulation: f.name(), ..Default::default() };
+    let t = Instant::now();
+    let model = match build_model(&spec, f) {
+        Ok(m) => m,
+        Err(e) => {
+            out.unavailable = Some(e.to_string());
+            return Ok(out);
+        }
+    };
+    out.build_cold_s = Some(t.elapsed().as_secs_f64());
+    out.dofs = model.dofs();
+    let cache = a.cache.cache();
+    if f == Formulation::Modal && cache.dir().is_some() {
+        // make sure the file is there, then time a load
+        cache.modal(&spec).map_err(anyhow::Error::msg)?;
+        let (_, outcome, s) = cache.modal_timed(&spec).map_err(anyhow::Error::msg)?;
+        if outcome.loaded() {
+            out.load_warm_s = Some(s);
+        }
+    }
+    let checks: &[CheckMode] = if f == Formulation::Modal { &[CheckMode::Screened, CheckMode::Full] } else { &[CheckMode::Screened] };
+    for &ch in checks {
+        out.stepping.push(best_of(&model, ch, a.repeat)?);
+    }
+    if out.stepping.len() == 2 && out.stepping[0].forces != out.stepping[1].forces {
+        anyhow::bail!("the screened and the full dropper check gave different contact forces");
+    }
+    Ok(out)
+}
+
+fn us(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "—".into())
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    println!("catenary step, benchmark catenary (10 spans), one penalty contact at 300 km/h, dt = 1 ms");
-    println!("{:>10} {:>7} {:>11} {:>9} {:>10} {:>11}", "cutoff_hz", "modes", "basis_size", "build_s", "us_per_step", "x_real_time");
+    let benches: Vec<FormulationBench> = [Formulation::Modal, Formulation::Fe].into_iter().map(|f| bench_formulation(f, &a)).collect::<Result<_, _>>()?;
+    let mut cutoffs = Vec::new();
     for &fc in &a.cutoffs_hz {
         let mut spec = CatenarySpec::benchmark();
         spec.discretization.modal_cutoff_hz = fc;
@@ -26,13 +236,63 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let build = t.elapsed().as_secs_f64();
         let mut c = Catenary::new(m.clone());
         let (dt, v) = (1e-3, 300.0 / 3.6);
-        let t = Instant::now();
+        let t = thread_time();
         for i in 0..a.steps {
             let x = 100.0 + v * dt * i as f64;
             c.step_with_contacts(dt, &[], &[PenaltyContact { x_m: x, z_m: m.static_height_m(x) + 0.05, stiffness_n_per_m: 50_000.0 }]);
         }
-        let us = t.elapsed().as_secs_f64() / a.steps as f64 * 1e6;
-        println!("{fc:>10} {:>7} {:>11} {build:>9.2} {us:>10.1} {:>11.0}", m.modes(), m.basis_size, 1e3 / us);
+        let us = (thread_time() - t) / a.steps as f64 * 1e6;
+        cutoffs.push(serde_json::json!({"cutoff_hz": fc, "modes": m.modes(), "basis_size": m.basis_size, "build_s": build, "us_per_step": us}));
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"default_scenario": benches, "cutoffs": cutoffs}))?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("default scenario (multibody pantograph, 300 km/h, dt 1 ms, benchmark catenary): best of {} runs, CPU time of the stepping thread;", a.repeat.max(1));
+    println!("the split (µs per step) from the best of {} profiled runs (wall clock per part), scaled to that total", a.repeat.max(1));
+    for b in &benches {
+        if let Some(why) = &b.unavailable {
+            println!("\n{}: not available ({why})", b.formulation);
+            continue;
+        }
+        println!(
+            "\n{} ({} dofs): model build cold {:.2} s, warm {}",
+            b.formulation,
+            b.dofs,
+            b.build_cold_s.unwrap_or(f64::NAN),
+            b.load_warm_s.map(|s| format!("{s:.3} s (loaded from the model cache)")).unwrap_or_else(|| "— (no cache)".into())
+        );
+        println!(
+            "  {:>9} {:>7} {:>8} {:>7} | {:>10} {:>7} {:>7} {:>7} {:>9} | {:>10} {:>8}",
+            "check", "us/step", "x real", "steps", "pantograph", "free", "check", "solve", "recording", "checks/step", "in f64"
+        );
+        for s in &b.stepping {
+            println!(
+                "  {:>9} {:>7.2} {:>8.0} {:>7} | {:>10.2} {:>7} {:>7} {:>7} {:>9.2} | {:>10} {:>8}",
+                s.check,
+                s.us_per_step,
+                s.real_time_factor,
+                s.steps,
+                s.pantograph_us,
+                us(s.free_us),
+                us(s.check_us),
+                us(s.solve_us.or(Some(s.catenary_us))),
+                s.recording_us,
+                s.checks_per_step.map(|c| format!("{c:.1}")).unwrap_or_else(|| "—".into()),
+                s.exact_share.map(|e| format!("{:.3} %", e * 100.0)).unwrap_or_else(|| "—".into()),
+            );
+        }
+        if b.stepping.len() == 2 {
+            println!("  screened and full checks: the same contact force at every step (bit for bit)");
+        }
+    }
+    if !cutoffs.is_empty() {
+        println!("\nbare catenary step (one penalty contact at 300 km/h, dt = 1 ms) against the modal cut-off");
+        println!("{:>10} {:>7} {:>11} {:>9} {:>11} {:>11}", "cutoff_hz", "modes", "basis_size", "build_s", "us_per_step", "x_real_time");
+        for c in &cutoffs {
+            let us = c["us_per_step"].as_f64().unwrap_or(f64::NAN);
+            println!("{:>10} {:>7} {:>11} {:>9.2} {:>11.2} {:>11.0}", c["cutoff_hz"], c["modes"], c["basis_size"], c["build_s"].as_f64().unwrap_or(f64::NAN), us, 1e3 / us);
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

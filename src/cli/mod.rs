@@ -27,12 +27,43 @@ enum Command {
     Run(run::Args),
     /// Rust co-simulation master: Pantograph.fmu + Catenary.fmu (FMI 2.0) over the default scenario, the statistics of `run`.
     Cosim(cosim::Args),
-    /// Benchmark: µs per catenary step against the modal resolution.
+    /// Benchmark: µs per step of the default scenario and where the time goes; model build cold and warm.
     Bench(bench::Args),
     /// EN 50318:2002 validation of the two-mass pantograph at 250 and 300 km/h (on a reconstructed catenary).
     Validate(validate::Args),
     /// The paper's study: σ of the contact force per size parameter × ratio × speed, e (eq. 36), the paper's laws, Figs. 14, 16–18.
     Study(study::Args),
+}
+
+/// The modal-model cache options of every command that builds a catenary model.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct CacheArgs {
+    /// Directory of the modal-model cache (default: $XDG_CACHE_HOME/contactline, else ~/.cache/contactline).
+    #[arg(long = "cache-dir", value_name = "DIR")]
+    pub cache_dir: Option<std::path::PathBuf>,
+    /// Build the catenary's modal model anew: neither read nor write the cache.
+    #[arg(long = "no-cache", conflicts_with = "cache_dir")]
+    pub no_cache: bool,
+}
+
+impl CacheArgs {
+    pub fn cache(&self) -> contactline::sim::ModelCache {
+        contactline::sim::ModelCache::from_options(self.cache_dir.clone(), self.no_cache)
+    }
+
+    /// The catenary model of `spec`, through the cache; a note on stderr if the cache file was
+    /// unusable or could not be written.
+    pub fn build(
+        &self,
+        spec: &contactline::catenary::CatenarySpec,
+        formulation: contactline::catenary::Formulation,
+    ) -> anyhow::Result<std::sync::Arc<dyn contactline::catenary::CatenaryModel>> {
+        let (m, outcome) = self.cache().build_model(spec, formulation)?;
+        if let Some(n) = outcome.note() {
+            eprintln!("note: {n}");
+        }
+        Ok(m)
+    }
 }
 
 pub fn main() -> ExitCode {

@@ -44,6 +44,12 @@ pub struct Args {
     /// Write a CSV of the time series and PNG plots into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// How the droppers' tension is checked: screened (default) or full (f64 every check, the
+    /// reference; the results are the same).
+    #[arg(long = "dropper-check")]
+    dropper_check: Option<contactline::catenary::CheckMode>,
+    #[command(flatten)]
+    cache: super::CacheArgs,
 }
 
 /// The scenario with command-line overrides applied.
@@ -79,18 +85,23 @@ pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
     if a.linear_droppers {
         s.linear_droppers = true;
     }
+    if let Some(c) = a.dropper_check {
+        s.dropper_check = c;
+    }
     Ok(s)
 }
 
-/// Run with a progress bar on a terminal.
-pub fn run_with_progress(s: &Scenario) -> anyhow::Result<RunResult> {
+/// Run with a progress bar on a terminal, the catenary's model from `cache`.
+pub fn run_with_progress(s: &Scenario, cache: &super::CacheArgs) -> anyhow::Result<RunResult> {
+    let spec = s.catenary_spec().map_err(anyhow::Error::msg)?;
+    let model = cache.build(&spec, s.catenary_model)?;
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}%").expect("template"));
         b.set_message(format!("{} km/h", s.speed_kmh));
         b
     });
-    let r = sim::run(s, None, &mut |f| {
+    let r = sim::run(s, Some(model), &mut |f| {
         if let Some(b) = &bar {
             b.set_position((f * 1000.0) as u64);
         }
@@ -156,7 +167,7 @@ pub fn write_outputs(dir: &Path, r: &RunResult) -> anyhow::Result<()> {
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let s = scenario_from(&a)?;
-    let r = run_with_progress(&s)?;
+    let r = run_with_progress(&s, &a.cache)?;
     if let Some(dir) = &a.out {
         write_outputs(dir, &r)?;
     }

@@ -2,7 +2,7 @@
 //! size parameter of the main frame varied −15 … +15 %, at each speed; e of eq. (36); which of
 //! the paper's three laws hold; Figs. 14, 16, 17, 18 and study.csv in `--out`.
 use anyhow::Context;
-use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
+use contactline::catenary::{CatenaryModel, CatenarySpec, Formulation};
 use contactline::csv_out::OutDir;
 use contactline::pantograph::FrameParameter;
 use contactline::plot::{Linkage, LinePlot, Panel, PanelGrid, Polyline, Series, PALETTE};
@@ -41,6 +41,8 @@ pub struct Args {
     /// exactly one run per case, for distributing cases (scripts/study.py).
     #[arg(long)]
     no_reference: bool,
+    #[command(flatten)]
+    cache: super::CacheArgs,
 }
 
 fn list<T>(flag: &str, text: &str, parse: impl Fn(&str) -> Result<T, String>) -> anyhow::Result<Vec<T>> {
@@ -69,7 +71,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--jobs 0: at least one thread is needed");
     }
     let t0 = Instant::now();
-    let model: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&CatenarySpec::benchmark()).context("benchmark catenary")?);
+    let model: Arc<dyn CatenaryModel> = a.cache.build(&CatenarySpec::benchmark(), Formulation::Modal).context("benchmark catenary")?;
     let frames = spec.frames(model.as_ref())?; // checks every list before anything runs
     let mut out = a.out.as_ref().map(OutDir::create).transpose()?;
     if let Some(out) = out.as_mut() {

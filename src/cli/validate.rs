@@ -14,6 +14,8 @@ pub struct Args {
     /// Print the runs' statistics as JSON as well.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    cache: super::CacheArgs,
 }
 
 /// The reconstructed EN 50318:2002 reference catenary.
@@ -54,6 +56,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     println!("NOTE: the 2002 reference catenary is not public; this runs a RECONSTRUCTION of it");
     println!("      (10 × 60 m spans, 9 droppers, 20 kN / 16 kN, 1.35 / 1.07 kg/m, droppers ≈ 1e5 N/m; other data from the 2015 benchmark).");
     let spec = en50318_2002_reconstruction();
+    let model = a.cache.build(&spec, contactline::catenary::Formulation::Modal)?;
     let mut all_pass = true;
     let mut results = Vec::new();
     for (col, speed) in [250.0, 300.0].into_iter().enumerate() {
@@ -64,7 +67,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             uplift_n: Some(VALIDATION_UPLIFT_N),
             ..Scenario::default()
         };
-        let r = sim::run(&sc, None, &mut |_| {})?;
+        let r = sim::run(&sc, Some(model.clone()), &mut |_| {})?;
         println!("\n{speed} km/h");
         for (name, unit, get, r250, r300) in CHECKS {
             let range = if col == 0 { r250 } else { r300 };

@@ -1,0 +1,340 @@
+//! The loops over the modes that every step runs, each compiled twice — for any x86-64 and with
+//! AVX2 (chosen at run time) — and portable elsewhere.
+//!
+//! Every kernel does the same IEEE operations in the same order in both builds (Rust never
+//! contracts a multiply and an add into an FMA, and the vector lanes of a loop without a
+//! reduction are independent elements), so the choice changes the speed, never a bit.
+//! [`dot`] is the reduction that defines the bits of every modal projection: sixteen interleaved
+//! partial sums added pairwise in a fixed order and the tail last, whatever the instruction set.
+
+/// `$name(args)` runs `$body` compiled for AVX2 when the CPU has it, else for the baseline.
+macro_rules! multiversion {
+    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
+        $(#[$m])*
+        #[inline]
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[inline(always)]
+            fn body($($arg: $ty),*) $(-> $ret)? $body
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
+                    body($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2, checked just above.
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            body($($arg),*)
+        }
+    };
+}
+
+/// Lanes of partial sums of [`dot`]: four AVX2 vectors in flight, enough to hide the adder's latency.
+pub const LANES: usize = 16;
+
+multiversion! {
+    /// Dot product with sixteen interleaved partial sums, added in a fixed order: vectorizes, and
+    /// gives the same bits on every run and every x86-64 CPU.
+    pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+        dot_portable(a, b)
+    }
+}
+
+#[inline(always)]
+pub(crate) fn dot_portable(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0f64; LANES];
+    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..LANES {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    reduce(acc) + tail
+}
+
+/// The lanes of [`dot`], pairwise in its fixed order.
+#[inline(always)]
+fn reduce(mut acc: [f64; LANES]) -> f64 {
+    let mut w = LANES;
+    while w > 1 {
+        w /= 2;
+        for l in 0..w {
+            acc[l] += acc[l + w];
+        }
+    }
+    acc[0]
+}
+
+/// `out[r] = dot(rows[r], v)` for every row of the row-major `rows` (`k` per row).
+pub fn dot_rows(rows: &[f64], k: usize, v: &[f64], out: &mut [f64]) {
+    for (r, o) in out.iter_mut().enumerate() {
+        *o = dot(&rows[r * k..(r + 1) * k], &v[..k]);
+    }
+}
+
+multiversion! {
+    /// y += a·x.
+    pub fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+        for (yi, xi) in y.iter_mut().zip(x) {
+            *yi += a * xi;
+        }
+    }
+}
+
+multiversion! {
+    /// out = a ∘ b (element by element).
+    pub fn mul_into(a: &[f64], b: &[f64], out: &mut [f64]) {
+        for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+            *o = x * y;
+        }
+    }
+}
+
+multiversion! {
+    /// y += (u·r) ∘ c, element by element: y_q ← y_q + (u r_q) c_q.
+    pub fn add_scaled_product(u: f64, r: &[f64], c: &[f64], y: &mut [f64]) {
+        for ((yq, rq), cq) in y.iter_mut().zip(r).zip(c) {
+            *yq += u * rq * cq;
+        }
+    }
+}
+
+multiversion! {
+    /// out = w₀ r₀ + w₁ r₁ + w₂ r₂ + w₃ r₃ (left to right), element by element.
+    pub fn interpolate4(w: [f64; 4], r0: &[f64], r1: &[f64], r2: &[f64], r3: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        let (r0, r1, r2, r3) = (&r0[..n], &r1[..n], &r2[..n], &r3[..n]);
+        for i in 0..n {
+            out[i] = w[0] * r0[i] + w[1] * r1[i] + w[2] * r2[i] + w[3] * r3[i];
+        }
+    }
+}
+
+/// Σ_t c_t x_t[i], accumulated from 0 in the order of `terms`: what repeated [`axpy`] into a
+/// zeroed vector leaves at i.
+#[inline(always)]
+fn accumulate<const W: usize>(terms: &[(f64, &[f64])], i: usize) -> [f64; W] {
+    let mut s = [0.0f64; W];
+    for (c, x) in terms {
+        let x = &x[i..i + W];
+        for l in 0..W {
+            s[l] += c * x[l];
+        }
+    }
+    s
+}
+
+multiversion! {
+    /// One free modal step: ef = e₀η + e₁η̇ + (e_s + e_e)·held + e_s·start, vf likewise, where
+    /// start = Σ c_t x_t (the unknown loads' values at the start of the step, accumulated in the
+    /// order of `terms`) and held = 0 when None — the same operations as forming both vectors
+    /// first. Also ef in f32 into `ef32` (zero beyond ef) and dot(ef, ef) (as [`dot`] computes it).
+    #[allow(clippy::too_many_arguments)]
+    pub fn free_step(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
+        let n = ef.len();
+        let (e0, e1, es, ee) = (&e[0][..n], &e[1][..n], &e[2][..n], &e[3][..n]);
+        let (v0, v1, vs, ve) = (&v[0][..n], &v[1][..n], &v[2][..n], &v[3][..n]);
+        let (eta, vel, vf) = (&eta[..n], &vel[..n], &mut vf[..n]);
+        let mut acc = [0.0f64; LANES];
+        let full = n / LANES * LANES;
+        let mut one = |i: usize, st: f64| {
+            let h = held.map_or(0.0, |h| h[i]);
+            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * h + es[i] * st;
+            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * h + vs[i] * st;
+            ef[i]
+        };
+        let mut i = 0;
+        while i < full {
+            let st: [f64; LANES] = accumulate(terms, i);
+            for l in 0..LANES {
+                let x = one(i + l, st[l]);
+                acc[l] += x * x;
+            }
+            i += LANES;
+        }
+        let mut tail = [0.0f64; LANES];
+        for i in full..n {
+            let st = terms.iter().fold(0.0, |s, (c, x)| s + c * x[i]);
+            tail[i - full] = one(i, st);
+        }
+        let tail: f64 = tail[..n - full].iter().map(|x| x * x).sum();
+        for (o, &x) in ef32.iter_mut().zip(ef.iter()) {
+            *o = x as f32;
+        }
+        ef32.iter_mut().skip(n).for_each(|o| *o = 0.0);
+        reduce(acc) + tail
+    }
+}
+
+multiversion! {
+    /// The end of a step: η = ef + r ∘ added, η̇ = vf + r_v ∘ added, where added = Σ u_t χ_t
+    /// accumulated in the order of `terms` (as repeated [`axpy`] into zeros).
+    pub fn commit(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f64])], eta: &mut [f64], vel: &mut [f64]) {
+        let n = eta.len();
+        let (ef, vf, r, rv, vel) = (&ef[..n], &vf[..n], &r[..n], &rv[..n], &mut vel[..n]);
+        let full = n / LANES * LANES;
+        let mut i = 0;
+        while i < full {
+            let a: [f64; LANES] = accumulate(terms, i);
+            for l in 0..LANES {
+                eta[i + l] = ef[i + l] + r[i + l] * a[l];
+                vel[i + l] = vf[i + l] + rv[i + l] * a[l];
+            }
+            i += LANES;
+        }
+        for q in full..n {
+            let a = terms.iter().fold(0.0, |s, (c, x)| s + c * x[q]);
+            eta[q] = ef[q] + r[q] * a;
+            vel[q] = vf[q] + rv[q] * a;
+        }
+    }
+}
+
+/// What [`contact_unknown`] returns: the dots, each as [`dot`] computes it.
+pub struct ContactDots {
+    /// dot(χ_b, w) for each earlier direction b.
+    pub cross: Vec<f64>,
+    /// dot(χ, w).
+    pub own: f64,
+    /// dot(χ, η_f).
+    pub free: f64,
+    /// dot(w, w).
+    pub ww: f64,
+}
+
+multiversion! {
+    /// A contact's unknown in one pass: χ = w₀r₀ + w₁r₁ + w₂r₂ + w₃r₃ (the grid interpolation,
+    /// into `chi`), w = χ ∘ r, and the dots of [`ContactDots`] — the same bits as
+    /// `contact_modes_into`, `mul_into` and one [`dot`] each.
+    pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: &[&[f64]], chi: &mut [f64]) -> ContactDots {
+        let n = chi.len();
+        let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
+        let (resp, eta_f) = (&resp[..n], &eta_f[..n]);
+        let full = n / LANES * LANES;
+        let mut acc_cross = vec![[0.0f64; LANES]; earlier.len()];
+        let (mut acc_own, mut acc_free, mut acc_ww) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+        let mut i = 0;
+        while i < full {
+            let mut c = [0.0f64; LANES];
+            let mut w = [0.0f64; LANES];
+            for l in 0..LANES {
+                let j = i + l;
+                c[l] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
+                w[l] = c[l] * resp[j];
+            }
+            chi[i..i + LANES].copy_from_slice(&c);
+            for (acc, e) in acc_cross.iter_mut().zip(earlier) {
+                let e = &e[i..i + LANES];
+                for l in 0..LANES {
+                    acc[l] += e[l] * w[l];
+                }
+            }
+            for l in 0..LANES {
+                acc_own[l] += c[l] * w[l];
+                acc_free[l] += c[l] * eta_f[i + l];
+                acc_ww[l] += w[l] * w[l];
+            }
+            i += LANES;
+        }
+        let mut w_tail = [0.0f64; LANES];
+        for j in full..n {
+            chi[j] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
+            w_tail[j - full] = chi[j] * resp[j];
+        }
+        let m = n - full;
+        let w_tail = &w_tail[..m];
+        let c_tail = &chi[full..n];
+        let cross = acc_cross
+            .into_iter()
+            .zip(earlier)
+            .map(|(acc, e)| reduce(acc) + e[full..n].iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>())
+            .collect();
+        ContactDots {
+            cross,
+            own: reduce(acc_own) + c_tail.iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>(),
+            free: reduce(acc_free) + c_tail.iter().zip(&eta_f[full..n]).map(|(x, y)| x * y).sum::<f64>(),
+            ww: reduce(acc_ww) + w_tail.iter().map(|x| x * x).sum::<f64>(),
+        }
+    }
+}
+
+multiversion! {
+    /// out = x rounded to f32 (the rest of out, if longer, set to zero).
+    pub fn to_f32(x: &[f64], out: &mut [f32]) {
+        let n = x.len().min(out.len());
+        for (o, &v) in out[..n].iter_mut().zip(&x[..n]) {
+            *o = v as f32;
+        }
+        out[n..].iter_mut().for_each(|o| *o = 0.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_dispatched_kernels_give_the_portable_bits() {
+        let n = 993;
+        let a: Vec<f64> = (0..n).map(|i| ((i * 7919 % 1000) as f64 - 500.0) * 1.1e-3).collect();
+        let b: Vec<f64> = (0..n).map(|i| ((i * 104729 % 997) as f64 - 498.0).sin()).collect();
+        assert_eq!(dot(&a, &b).to_bits(), dot_portable(&a, &b).to_bits());
+        let rows: Vec<f64> = a.iter().chain(&b).chain(&a).copied().collect();
+        let mut out = [0.0; 3];
+        dot_rows(&rows, n, &b, &mut out);
+        assert_eq!(out.map(f64::to_bits), [dot_portable(&a, &b), dot_portable(&b, &b), dot_portable(&a, &b)].map(f64::to_bits));
+    }
+
+    fn vecs(n: usize, m: usize) -> Vec<Vec<f64>> {
+        (0..m).map(|j| (0..n).map(|i| (((i * 31 + j * 17) % 101) as f64 - 50.0).sin() * (1.0 + j as f64)).collect()).collect()
+    }
+
+    #[test]
+    fn the_fused_kernels_give_the_bits_of_their_parts() {
+        for n in [993, 16, 7, 40] {
+            let v = vecs(n, 14);
+            // free step with two start terms, no held load
+            let (mut ef, mut vf, mut e32) = (vec![0.0; n], vec![0.0; n], vec![0.0f32; n + 5]);
+            let terms = [(1.5, &v[8][..]), (-0.25, &v[9][..])];
+            let e = [&v[0][..], &v[1][..], &v[2][..], &v[3][..]];
+            let w = [&v[4][..], &v[5][..], &v[6][..], &v[7][..]];
+            let nn = free_step(e, w, &v[10], &v[11], None, &terms, &mut ef, &mut vf, &mut e32);
+            let mut start = vec![0.0; n];
+            axpy(1.5, &v[8], &mut start);
+            axpy(-0.25, &v[9], &mut start);
+            let held = vec![0.0; n];
+            for i in 0..n {
+                let x = v[0][i] * v[10][i] + v[1][i] * v[11][i] + (v[2][i] + v[3][i]) * held[i] + v[2][i] * start[i];
+                let y = v[4][i] * v[10][i] + v[5][i] * v[11][i] + (v[6][i] + v[7][i]) * held[i] + v[6][i] * start[i];
+                assert_eq!((ef[i].to_bits(), vf[i].to_bits(), e32[i]), (x.to_bits(), y.to_bits(), x as f32));
+            }
+            assert_eq!(nn.to_bits(), dot_portable(&ef, &ef).to_bits());
+            assert!(e32[n..].iter().all(|&x| x == 0.0));
+            // commit
+            let (mut eta, mut vel) = (vec![0.0; n], vec![0.0; n]);
+            commit(&v[0], &v[1], &v[2], &v[3], &terms, &mut eta, &mut vel);
+            for i in 0..n {
+                assert_eq!(eta[i].to_bits(), (v[0][i] + v[2][i] * start[i]).to_bits());
+                assert_eq!(vel[i].to_bits(), (v[1][i] + v[3][i] * start[i]).to_bits());
+            }
+            // contact unknown
+            let wt = [0.1, 0.7, 0.3, -0.1];
+            let mut chi = vec![0.0; n];
+            let d = contact_unknown(wt, [&v[0], &v[1], &v[2], &v[3]], &v[4], &v[5], &[&v[6][..]], &mut chi);
+            let mut c2 = vec![0.0; n];
+            interpolate4(wt, &v[0], &v[1], &v[2], &v[3], &mut c2);
+            let mut w = vec![0.0; n];
+            mul_into(&c2, &v[4], &mut w);
+            assert_eq!(chi.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), c2.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            assert_eq!(d.cross[0].to_bits(), dot(&v[6], &w).to_bits());
+            assert_eq!(d.own.to_bits(), dot(&c2, &w).to_bits());
+            assert_eq!(d.free.to_bits(), dot(&c2, &v[5]).to_bits());
+            assert_eq!(d.ww.to_bits(), dot(&w, &w).to_bits());
+        }
+    }
+}
