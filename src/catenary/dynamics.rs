@@ -60,14 +60,21 @@ struct Scratch {
     eta_f: Vec<f64>,
     vel_f: Vec<f64>,
     eta_end: Vec<f64>,
+    w: Vec<f64>,
     /// Mode shapes of this step's contacts.
     contact_chi: Vec<Vec<f64>>,
     /// Mode shapes of the last step's contacts, keyed by the bits of their position (the same
     /// bits as computing them again).
     prev_chi: Vec<(u64, Vec<f64>)>,
     eta32: Vec<f32>,
-    m32: Vec<f32>,
+    /// Screened elongation of every dropper and the radius of its interval.
+    m_screen: Vec<f64>,
+    r_screen: Vec<f64>,
     exact0: Vec<Option<f64>>,
+    /// Whether this step's screened interval of a dropper has been refined.
+    refined: Vec<bool>,
+    /// Droppers proven taut by the first screened interval.
+    taut0: Vec<bool>,
     is_unknown: Vec<bool>,
 }
 
@@ -373,9 +380,17 @@ impl Catenary {
             chi.resize(k, 0.0);
             let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i, x: c.x_m };
             let (wt, rows) = model.contact_stencil(c.x_m);
-            let earlier: Vec<&[f64]> = unknowns.iter().map(|b| chi_of(b.chi, &model, &sc.contact_chi)).collect();
-            let dots = contact_unknown(wt, rows, resp, &eta_f, &earlier, &mut chi);
-            let mut g: Vec<f64> = unknowns.iter().zip(&dots.cross).map(|(b, x)| x + kind.residual(&model, &b.kind)).collect();
+            sc.w.resize(k, 0.0);
+            let first = unknowns.first().map(|b| chi_of(b.chi, &model, &sc.contact_chi));
+            let dots = contact_unknown(wt, rows, resp, &eta_f, first, &mut chi, &mut sc.w);
+            let mut g: Vec<f64> = Vec::with_capacity(unknowns.len() + 1);
+            for (j, b) in unknowns.iter().enumerate() {
+                let x = match (j, dots.cross) {
+                    (0, Some(x)) => x,
+                    _ => dot(chi_of(b.chi, &model, &sc.contact_chi), &sc.w),
+                };
+                g.push(x + kind.residual(&model, &b.kind));
+            }
             g.push(dots.own + kind.residual(&model, &kind));
             let w_norm = round_up(dots.ww.sqrt());
             sc.contact_chi[i] = chi;
@@ -400,11 +415,12 @@ impl Catenary {
         // holds eta_f in f32 (from the free step).
         let screened = screened && eta_f_norm < 1e30;
         if screened {
-            screen.elongations(&sc.eta32, &mut sc.m32);
+            screen.elongations(&sc.eta32, eta_f_norm, &mut sc.m_screen, &mut sc.r_screen);
         }
         sc.exact0.clear();
         sc.exact0.resize(nd, None);
-        let abs = screen.abs_allowance(eta_f_norm);
+        sc.refined.clear();
+        sc.refined.resize(nd, false);
         // The screening pass counts as checking time.
         let mut t_check = match (clock, t_screen) {
             (Some(c), Some(t)) => c.elapsed().as_secs_f64() - t,
@@ -432,8 +448,22 @@ impl Catenary {
             if self.tension_only {
                 let t_loop = clock.map(|c| c.elapsed().as_secs_f64());
                 let n_loads = load_x.len();
+                if iter == 0 && screened {
+                    // First the droppers the screened interval alone proves taut (no loads are
+                    // solved yet, so no residual terms): one tight loop.
+                    sc.taut0.clear();
+                    sc.taut0.extend((0..nd).map(|d| {
+                        let (t0, kd) = (model.statics.dropper_tension_n[d], model.statics.dropper_stiffness_n_per_m[d]);
+                        let (lo, hi) = interval(sc.m_screen[d], sc.r_screen[d] + screen.g64 * screen.chi_norm[d] * eta_f_norm);
+                        matches!(verdict(lo, hi, kd, t0), Verdict::Taut)
+                    }));
+                }
                 for d in 0..nd {
                     if sc.is_unknown[d] {
+                        continue;
+                    }
+                    if iter == 0 && screened && sc.taut0[d] {
+                        self.counts.checks += 1;
                         continue;
                     }
                     let xd = model.layout.droppers[d].x_m;
@@ -449,27 +479,46 @@ impl Catenary {
                     if screened {
                         let cn = screen.chi_norm[d];
                         let (c, r) = if iter == 0 {
-                            (sc.m32[d] as f64, (screen.g32 + screen.g64) * cn * eta_f_norm + abs)
+                            (sc.m_screen[d], sc.r_screen[d] + screen.g64 * cn * eta_f_norm)
                         } else {
                             let (c, r0) = match sc.exact0[d] {
                                 Some(m0) => (m0, screen.g64 * cn * eta_f_norm),
-                                None => (sc.m32[d] as f64, screen.g32 * cn * eta_f_norm + abs),
+                                None => (sc.m_screen[d], sc.r_screen[d]),
                             };
                             (c, r0 + cn * delta + screen.g64 * cn * (eta_f_norm + delta))
                         };
-                        let (mut lo, mut hi) = interval(c, r);
-                        for (b, un) in unknowns.iter().enumerate() {
-                            if active[b] && u[b] != 0.0 {
-                                let t = probe.residual(&model, &un.kind) * u[b];
-                                lo += t;
-                                hi += t;
+                        let residual_sum = |lo: &mut f64, hi: &mut f64| {
+                            for (b, un) in unknowns.iter().enumerate() {
+                                if active[b] && u[b] != 0.0 {
+                                    let t = probe.residual(&model, &un.kind) * u[b];
+                                    *lo += t;
+                                    *hi += t;
+                                }
                             }
-                        }
+                        };
+                        let (mut lo, mut hi) = interval(c, r);
+                        residual_sum(&mut lo, &mut hi);
                         slack = match verdict(lo, hi, kd, t0) {
                             Verdict::Slack => Some(true),
                             Verdict::Taut => Some(false),
                             Verdict::Undecided => None,
                         };
+                        if slack.is_none() && !sc.refined[d] && sc.exact0[d].is_none() {
+                            // the sharper bound of this dropper's row
+                            sc.refined[d] = true;
+                            self.counts.refined += 1;
+                            let (c1, r1) = screen.refine(d, &sc.eta32, eta_f_norm);
+                            sc.m_screen[d] = c1;
+                            sc.r_screen[d] = r1;
+                            let r = if iter == 0 { r1 + screen.g64 * cn * eta_f_norm } else { r1 + cn * delta + screen.g64 * cn * (eta_f_norm + delta) };
+                            let (mut lo, mut hi) = interval(c1, r);
+                            residual_sum(&mut lo, &mut hi);
+                            slack = match verdict(lo, hi, kd, t0) {
+                                Verdict::Slack => Some(true),
+                                Verdict::Taut => Some(false),
+                                Verdict::Undecided => None,
+                            };
+                        }
                     }
                     let mut free = None;
                     let slack = match slack {

@@ -115,13 +115,24 @@ multiversion! {
     }
 }
 
+/// The LANES elements of `x` from i, as an array (no bounds checks in the loops over it).
+#[inline(always)]
+fn at(x: &[f64], i: usize) -> &[f64; LANES] {
+    x[i..i + LANES].try_into().expect("LANES elements")
+}
+
+#[inline(always)]
+fn at_mut(x: &mut [f64], i: usize) -> &mut [f64; LANES] {
+    (&mut x[i..i + LANES]).try_into().expect("LANES elements")
+}
+
 /// Σ_t c_t x_t[i], accumulated from 0 in the order of `terms`: what repeated [`axpy`] into a
 /// zeroed vector leaves at i.
 #[inline(always)]
 fn accumulate<const W: usize>(terms: &[(f64, &[f64])], i: usize) -> [f64; W] {
     let mut s = [0.0f64; W];
     for (c, x) in terms {
-        let x = &x[i..i + W];
+        let x: &[f64; W] = x[i..i + W].try_into().expect("W elements");
         for l in 0..W {
             s[l] += c * x[l];
         }
@@ -140,27 +151,37 @@ multiversion! {
         let (e0, e1, es, ee) = (&e[0][..n], &e[1][..n], &e[2][..n], &e[3][..n]);
         let (v0, v1, vs, ve) = (&v[0][..n], &v[1][..n], &v[2][..n], &v[3][..n]);
         let (eta, vel, vf) = (&eta[..n], &vel[..n], &mut vf[..n]);
+        let zeros = [0.0f64; LANES];
         let mut acc = [0.0f64; LANES];
         let full = n / LANES * LANES;
-        let mut one = |i: usize, st: f64| {
-            let h = held.map_or(0.0, |h| h[i]);
-            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * h + es[i] * st;
-            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * h + vs[i] * st;
-            ef[i]
-        };
         let mut i = 0;
         while i < full {
             let st: [f64; LANES] = accumulate(terms, i);
+            let h: &[f64; LANES] = match held {
+                Some(h) => at(h, i),
+                None => &zeros,
+            };
+            let (e0, e1, es, ee) = (at(e0, i), at(e1, i), at(es, i), at(ee, i));
+            let (v0, v1, vs, ve) = (at(v0, i), at(v1, i), at(vs, i), at(ve, i));
+            let (x, y) = (at(eta, i), at(vel, i));
+            let mut e = [0.0f64; LANES];
+            let mut v = [0.0f64; LANES];
             for l in 0..LANES {
-                let x = one(i + l, st[l]);
-                acc[l] += x * x;
+                e[l] = e0[l] * x[l] + e1[l] * y[l] + (es[l] + ee[l]) * h[l] + es[l] * st[l];
+                v[l] = v0[l] * x[l] + v1[l] * y[l] + (vs[l] + ve[l]) * h[l] + vs[l] * st[l];
+                acc[l] += e[l] * e[l];
             }
+            *at_mut(ef, i) = e;
+            *at_mut(vf, i) = v;
             i += LANES;
         }
         let mut tail = [0.0f64; LANES];
         for i in full..n {
             let st = terms.iter().fold(0.0, |s, (c, x)| s + c * x[i]);
-            tail[i - full] = one(i, st);
+            let h = held.map_or(0.0, |h| h[i]);
+            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * h + es[i] * st;
+            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * h + vs[i] * st;
+            tail[i - full] = ef[i];
         }
         let tail: f64 = tail[..n - full].iter().map(|x| x * x).sum();
         for (o, &x) in ef32.iter_mut().zip(ef.iter()) {
@@ -181,10 +202,15 @@ multiversion! {
         let mut i = 0;
         while i < full {
             let a: [f64; LANES] = accumulate(terms, i);
+            let (ef, vf, r, rv) = (at(ef, i), at(vf, i), at(r, i), at(rv, i));
+            let mut e = [0.0f64; LANES];
+            let mut v = [0.0f64; LANES];
             for l in 0..LANES {
-                eta[i + l] = ef[i + l] + r[i + l] * a[l];
-                vel[i + l] = vf[i + l] + rv[i + l] * a[l];
+                e[l] = ef[l] + r[l] * a[l];
+                v[l] = vf[l] + rv[l] * a[l];
             }
+            *at_mut(eta, i) = e;
+            *at_mut(vel, i) = v;
             i += LANES;
         }
         for q in full..n {
@@ -197,8 +223,8 @@ multiversion! {
 
 /// What [`contact_unknown`] returns: the dots, each as [`dot`] computes it.
 pub struct ContactDots {
-    /// dot(χ_b, w) for each earlier direction b.
-    pub cross: Vec<f64>,
+    /// dot(χ_b, w) for the earlier direction b, if one was given.
+    pub cross: Option<f64>,
     /// dot(χ, w).
     pub own: f64,
     /// dot(χ, η_f).
@@ -209,53 +235,45 @@ pub struct ContactDots {
 
 multiversion! {
     /// A contact's unknown in one pass: χ = w₀r₀ + w₁r₁ + w₂r₂ + w₃r₃ (the grid interpolation,
-    /// into `chi`), w = χ ∘ r, and the dots of [`ContactDots`] — the same bits as
+    /// into `chi`), w = χ ∘ r (into `w`), and the dots of [`ContactDots`] — the same bits as
     /// `contact_modes_into`, `mul_into` and one [`dot`] each.
-    pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: &[&[f64]], chi: &mut [f64]) -> ContactDots {
+    #[allow(clippy::too_many_arguments)]
+    pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> ContactDots {
         let n = chi.len();
         let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
-        let (resp, eta_f) = (&resp[..n], &eta_f[..n]);
+        let (resp, eta_f, w) = (&resp[..n], &eta_f[..n], &mut w[..n]);
+        let e = earlier.map(|e| &e[..n]);
         let full = n / LANES * LANES;
-        let mut acc_cross = vec![[0.0f64; LANES]; earlier.len()];
-        let (mut acc_own, mut acc_free, mut acc_ww) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+        let (mut acc_cross, mut acc_own, mut acc_free, mut acc_ww) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
         let mut i = 0;
         while i < full {
             let mut c = [0.0f64; LANES];
-            let mut w = [0.0f64; LANES];
+            let mut ws = [0.0f64; LANES];
+            let (r0, r1, r2, r3, rs, ef) = (at(r0, i), at(r1, i), at(r2, i), at(r3, i), at(resp, i), at(eta_f, i));
             for l in 0..LANES {
-                let j = i + l;
-                c[l] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
-                w[l] = c[l] * resp[j];
+                c[l] = wt[0] * r0[l] + wt[1] * r1[l] + wt[2] * r2[l] + wt[3] * r3[l];
+                ws[l] = c[l] * rs[l];
+                acc_own[l] += c[l] * ws[l];
+                acc_free[l] += c[l] * ef[l];
+                acc_ww[l] += ws[l] * ws[l];
             }
-            chi[i..i + LANES].copy_from_slice(&c);
-            for (acc, e) in acc_cross.iter_mut().zip(earlier) {
-                let e = &e[i..i + LANES];
+            if let Some(e) = e {
+                let e = at(e, i);
                 for l in 0..LANES {
-                    acc[l] += e[l] * w[l];
+                    acc_cross[l] += e[l] * ws[l];
                 }
             }
-            for l in 0..LANES {
-                acc_own[l] += c[l] * w[l];
-                acc_free[l] += c[l] * eta_f[i + l];
-                acc_ww[l] += w[l] * w[l];
-            }
+            *at_mut(chi, i) = c;
+            *at_mut(w, i) = ws;
             i += LANES;
         }
-        let mut w_tail = [0.0f64; LANES];
         for j in full..n {
             chi[j] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
-            w_tail[j - full] = chi[j] * resp[j];
+            w[j] = chi[j] * resp[j];
         }
-        let m = n - full;
-        let w_tail = &w_tail[..m];
-        let c_tail = &chi[full..n];
-        let cross = acc_cross
-            .into_iter()
-            .zip(earlier)
-            .map(|(acc, e)| reduce(acc) + e[full..n].iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>())
-            .collect();
+        let (c_tail, w_tail) = (&chi[full..n], &w[full..n]);
         ContactDots {
-            cross,
+            cross: e.map(|e| reduce(acc_cross) + e[full..n].iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>()),
             own: reduce(acc_own) + c_tail.iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>(),
             free: reduce(acc_free) + c_tail.iter().zip(&eta_f[full..n]).map(|(x, y)| x * y).sum::<f64>(),
             ww: reduce(acc_ww) + w_tail.iter().map(|x| x * x).sum::<f64>(),
@@ -324,14 +342,15 @@ mod tests {
             }
             // contact unknown
             let wt = [0.1, 0.7, 0.3, -0.1];
-            let mut chi = vec![0.0; n];
-            let d = contact_unknown(wt, [&v[0], &v[1], &v[2], &v[3]], &v[4], &v[5], &[&v[6][..]], &mut chi);
+            let (mut chi, mut wk) = (vec![0.0; n], vec![0.0; n]);
+            let d = contact_unknown(wt, [&v[0], &v[1], &v[2], &v[3]], &v[4], &v[5], Some(&v[6][..]), &mut chi, &mut wk);
             let mut c2 = vec![0.0; n];
             interpolate4(wt, &v[0], &v[1], &v[2], &v[3], &mut c2);
             let mut w = vec![0.0; n];
             mul_into(&c2, &v[4], &mut w);
             assert_eq!(chi.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), c2.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
-            assert_eq!(d.cross[0].to_bits(), dot(&v[6], &w).to_bits());
+            assert_eq!(d.cross.unwrap().to_bits(), dot(&v[6], &w).to_bits());
+            assert_eq!(wk.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), w.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
             assert_eq!(d.own.to_bits(), dot(&c2, &w).to_bits());
             assert_eq!(d.free.to_bits(), dot(&c2, &v[5]).to_bits());
             assert_eq!(d.ww.to_bits(), dot(&w, &w).to_bits());

@@ -101,6 +101,8 @@ pub struct CheckCounts {
     pub checks: u64,
     /// Of those, decided with the f64 dot (all of them under [`CheckMode::Full`]).
     pub exact: u64,
+    /// Screened intervals refined with their own row's error bound.
+    pub refined: u64,
     /// Droppers found slack (each becomes an unknown load of its step).
     pub slack: u64,
 }

@@ -1,33 +1,48 @@
 //! Reduced-precision screening of the dropper tension check, with a proven error bound.
 //!
 //! The tension check of dropper d asks whether t₀ − k·m < 0, where m = χ_d·η is its elongation
-//! in the kept modes (computed by [`super::dynamics`]' f64 `dot`, plus the residual terms of the
+//! in the kept modes (computed by the f64 [`super::kernels::dot`], plus the residual terms of the
 //! loads already solved for). Only the decision matters: the value is not used otherwise. So the
 //! check can be decided from any interval that is *proven* to contain the f64 value the plain
 //! check would compute, and the f64 dot is needed only when the interval straddles the threshold.
 //!
-//! Here the interval comes from the same dot product in f32 (half the memory traffic, twice the
-//! lanes), with the a-priori bound of floating-point summation (Higham, *Accuracy and Stability
-//! of Numerical Algorithms*, §3.1 and §4.2): a sum evaluated along a tree in which every term
-//! passes through at most h roundings has an error of at most γ_h Σ|terms|, γ_h = h·u/(1 − h·u).
-//! A term of the f32 dot passes through two conversions to f32 (χ and η), one fused
-//! multiply-add per element of its lane and the pairwise reduction of the lanes, so
+//! Here the interval comes from the same dot product with χ_d stored in IEEE half precision
+//! (scaled by a power of two per dropper, so that its largest element is near the top of the
+//! f16 range) and η in f32, multiplied and summed in f32 — a quarter of the f64 table's memory
+//! traffic, which is what this pass costs. The error of m̃ = Σ χ̃ᵢ η̃ᵢ is bounded by a multiple
+//! of T = Σ |χ̃ᵢ||η̃ᵢ|, itself bounded by ‖χ̃‖₂‖η̃‖₂ (Cauchy–Schwarz) in the pass over all
+//! droppers, and computed (S̃) for a dropper whose check that bound cannot decide
+//! ([`Screen::refine`]):
 //!
-//!   |m₃₂ − χ·η| ≤ γ₃₂(h) Σ|χᵢ||ηᵢ| + a,   h = ⌈K/L⌉ + log₂L + 2 (L lanes, K padded modes),
+//! - storing: χ̃ᵢ = χᵢ(1 + δ), |δ| ≤ u₁₆ = 2⁻¹¹ for a normal f16, or an absolute error ≤ 2⁻²⁵
+//!   for a subnormal one; η̃ᵢ = ηᵢ(1 + ε), |ε| ≤ u₃₂ = 2⁻²⁴ (plus 2⁻¹⁵⁰ if it underflows);
+//! - summing (Higham, *Accuracy and Stability of Numerical Algorithms*, §3.1, §4.2): a sum
+//!   evaluated along a tree in which every term passes through at most h roundings errs by at
+//!   most γ_h Σ|terms|, γ_h = h·u/(1 − h·u); each term here passes through one fused
+//!   multiply-add per element of its lane and the pairwise reduction of the lanes,
+//!   h = K/L + log₂L (K padded modes, L = 16 lanes: the AVX2 and portable kernels; the AVX-512
+//!   kernel's 32 lanes make a shallower tree, which the same bound covers); the computed S̃ of
+//!   non-negative terms is at least (1 − γ_h) times its exact value;
 //!
-//! with a covering the products that underflow (gradual underflow: each operation's absolute
-//! error is at most 2⁻¹⁵⁰ there). The kernels use 16 lanes (AVX2, portable) or 32 (AVX-512, a
-//! shallower tree); the bound takes L = 16, which covers both. Cauchy–Schwarz gives Σ|χᵢ||ηᵢ| ≤ ‖χ‖₂‖η‖₂. The f64 dot of the
-//! plain check is within γ₆₄(K + 2)‖χ‖‖η‖ of χ·η as well. Every norm is computed in f64 and
-//! rounded up by a relative 10⁻¹², far above its own rounding error (< K·2⁻⁵³ ≈ 10⁻¹³).
+//! so |m̃ − χ·η| ≤ (u₁₆ + 2u₃₂ + γ_h)(1 + 10⁻⁶) T + 2⁻²⁴‖η̃‖₁ + a with T ≤ S̃/(1 − γ_h) or
+//! T ≤ ‖χ̃‖‖η‖(1 + u₃₂), in scaled units (2u₃₂ allows for a conversion to f16 that rounds twice)
+//! (a covers f32 underflow: ≤ 2⁻¹⁴⁹ per operation). The f64 dot of the plain check is within
+//! γ₆₄(K + 2)‖χ‖‖η‖ of χ·η as well. Norms are computed in f64 and rounded up by a relative
+//! 10⁻¹², far above their own rounding error (< K·2⁻⁵³ ≈ 10⁻¹³).
 //!
-//! In this benchmark about one dropper check in 10⁴ falls within the f32 bound of its threshold
-//! (the bound is ~2·10⁻⁶ of ‖χ‖‖η‖, the tension margins are 10⁻⁴…10⁻¹ of it).
+//! In the benchmark the bound is ~5·10⁻⁴ of T, while the tension margins are 10⁻³…10⁻¹ of
+//! ‖χ‖‖η‖ for 94 % of the checks: a few checks per step need the refinement, and about one in
+//! a thousand the f64 dot.
+use half::f16;
 
-/// Padding of the f32 rows (two AVX-512 registers).
+/// Padding of the rows (two AVX-512 registers of f32).
 pub const LANES32: usize = 32;
 
-/// Unit roundoff of f32 and f64 (round to nearest).
+/// Lanes of partial sums the error bound assumes: the fewest any kernel below uses.
+const BOUND_LANES: usize = 16;
+
+/// Unit roundoffs (round to nearest).
+const U16: f64 = 1.0 / 2048.0;
 const U32: f64 = 1.0 / (1u64 << 24) as f64;
 const U64: f64 = f64::EPSILON / 2.0;
 
@@ -44,21 +59,27 @@ pub fn round_up(x: f64) -> f64 {
     x * (1.0 + 1e-12)
 }
 
-/// The dropper elongation patterns in f32, and what the bounds need.
+/// The dropper elongation patterns in half precision, and what the bounds need.
 #[derive(Clone, Debug)]
 pub struct Screen {
     /// Modes padded to a multiple of [`LANES32`].
     pub padded: usize,
-    /// χ_d in f32, row-major, `padded` per dropper (zeros in the padding).
-    chi32: Vec<f32>,
+    /// χ_d·2^s_d as f16 bits, row-major, `padded` per dropper (zeros in the padding).
+    chi16: Vec<u16>,
+    /// 2^−s_d, exact.
+    unscale: Vec<f64>,
     /// ‖χ_d‖₂, rounded up.
     pub chi_norm: Vec<f64>,
-    /// Bound factor of the f32 dot against the exact one: |m₃₂ − χ·η| ≤ g32 ‖χ‖‖η‖ + abs.
-    pub g32: f64,
+    /// ‖χ̃_d‖₂ of the stored (scaled) row, rounded up.
+    stored_norm: Vec<f64>,
     /// Bound factor of the f64 `dot` (any summation order) against the exact one.
     pub g64: f64,
-    /// Absolute allowance for underflow per unit (1 + ‖η‖).
-    abs_per_eta: f64,
+    /// (u₁₆ + 2u₃₂ + γ_h)(1 + 10⁻⁶)/(1 − γ_h).
+    rel: f64,
+    /// (u₁₆ + 2u₃₂ + γ_h)(1 + 10⁻⁶)(1 + u₃₂): the factor of ‖χ̃‖‖η‖ in the Cauchy–Schwarz bound.
+    rel_cs: f64,
+    /// √K, to bound ‖η̃‖₁ by ‖η‖₂.
+    sqrt_k: f64,
 }
 
 impl Screen {
@@ -66,84 +87,138 @@ impl Screen {
     pub fn new(rows: &[f64], modes: usize) -> Self {
         let n = if modes == 0 { 0 } else { rows.len() / modes };
         let padded = modes.div_ceil(LANES32).max(1) * LANES32;
-        let mut chi32 = vec![0.0f32; n * padded];
+        let mut chi16 = vec![0u16; n * padded];
+        let mut unscale = vec![1.0; n];
         let mut chi_norm = vec![0.0; n];
+        let mut stored_norm = vec![0.0; n];
         for d in 0..n {
             let r = &rows[d * modes..(d + 1) * modes];
-            for (o, &x) in chi32[d * padded..].iter_mut().zip(r) {
-                *o = x as f32;
+            let max = r.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+            // the largest element scaled into [2¹⁴, 2¹⁵): well inside f16's range (≤ 65504)
+            let s = if max > 0.0 && max.is_finite() { 14 - max.log2().floor() as i32 } else { 0 };
+            let scale = 2f64.powi(s);
+            unscale[d] = 2f64.powi(-s);
+            for (o, &x) in chi16[d * padded..].iter_mut().zip(r) {
+                *o = f16::from_f64(x * scale).to_bits();
             }
             chi_norm[d] = round_up(r.iter().map(|x| x * x).sum::<f64>().sqrt());
+            stored_norm[d] = round_up(chi16[d * padded..(d + 1) * padded].iter().map(|&b| f16::from_bits(b).to_f64().powi(2)).sum::<f64>().sqrt());
         }
-        let h = padded / BOUND_LANES + BOUND_LANES.trailing_zeros() as usize + 2;
-        // Each of the ≤ padded + LANES32 operations that underflows errs by at most 2⁻¹⁵⁰ times
-        // the size of what it multiplies (≤ 1 + ‖η‖ for |χ| ≤ 1 after a conversion).
-        let max_chi = rows.iter().fold(0.0f64, |a, &x| a.max(x.abs())).max(1.0);
-        let abs_per_eta = (padded + 2 * LANES32) as f64 * 2f64.powi(-149) * max_chi;
-        Screen { padded, chi32, chi_norm, g32: gamma(h, U32), g64: gamma(modes + 2, U64), abs_per_eta }
+        let h = padded / BOUND_LANES + BOUND_LANES.trailing_zeros() as usize;
+        let g = gamma(h, U32);
+        // U16 + U32 for storing χ (in case the conversion from f64 rounds twice) and U32 for η
+        let rel = (U16 + 2.0 * U32 + g) * (1.0 + 1e-6) / (1.0 - g);
+        let rel_cs = (U16 + 2.0 * U32 + g) * (1.0 + 1e-6) * (1.0 + U32);
+        Screen { padded, chi16, unscale, chi_norm, stored_norm, g64: gamma(modes + 2, U64), rel, rel_cs, sqrt_k: (padded as f64).sqrt() }
     }
 
     pub fn droppers(&self) -> usize {
         self.chi_norm.len()
     }
 
-    /// η in f32, padded; returns false (screening off) if η is not finite or too large for f32
-    /// (the step itself checks ‖η‖ < 10³⁰ instead, which implies both).
-    pub fn convert(&self, eta: &[f64], out: &mut Vec<f32>) -> bool {
-        out.clear();
-        out.resize(self.padded, 0.0);
-        let mut ok = true;
-        for (o, &x) in out.iter_mut().zip(eta) {
-            ok &= x.abs() < 1e30;
-            *o = x as f32;
+    /// For every dropper, the screened elongation m̃ (into `center`) and a radius r such that
+    /// |m̃ − χ_d·η| ≤ r (into `radius`), from η in f32 (`eta32`, padded) and ‖η‖₂ ≤ `eta_norm`;
+    /// the radius by Cauchy–Schwarz, Σ|χ̃ᵢ||η̃ᵢ| ≤ ‖χ̃‖‖η̃‖ ([`Screen::refine`] is sharper).
+    pub fn elongations(&self, eta32: &[f32], eta_norm: f64, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
+        let n = self.droppers();
+        let mut m = vec![0.0f32; n];
+        dot16_rows(&self.chi16, self.padded, eta32, &mut m);
+        let extra = self.extra(eta_norm);
+        center.clear();
+        radius.clear();
+        for d in 0..n {
+            let u = self.unscale[d];
+            center.push(m[d] as f64 * u);
+            radius.push((self.rel_cs * self.stored_norm[d] * eta_norm + extra) * u + 1e-300);
         }
-        ok
     }
 
-    /// Absolute allowance for a vector of norm `eta_norm`.
-    pub fn abs_allowance(&self, eta_norm: f64) -> f64 {
-        self.abs_per_eta * (1.0 + eta_norm) + 1e-300
+    /// Dropper d's screened elongation and radius again, the radius from the computed Σ|χ̃ᵢ||η̃ᵢ|
+    /// (one row, both sums).
+    pub fn refine(&self, d: usize, eta32: &[f32], eta_norm: f64) -> (f64, f64) {
+        let (mut m, mut s) = ([0.0f32], [0.0f32]);
+        dot16_rows_abs(&self.chi16[d * self.padded..(d + 1) * self.padded], self.padded, eta32, &mut m, &mut s);
+        let u = self.unscale[d];
+        (m[0] as f64 * u, (self.rel * s[0] as f64 + self.extra(eta_norm)) * u + 1e-300)
     }
 
-    /// m₃₂ for every dropper into `out`.
-    pub fn elongations(&self, eta32: &[f32], out: &mut Vec<f32>) {
-        out.clear();
-        out.resize(self.droppers(), 0.0);
-        dot32_rows(&self.chi32, self.padded, eta32, out);
+    /// The f16 subnormals' and f32 underflow's share of the radius, in scaled units.
+    fn extra(&self, eta_norm: f64) -> f64 {
+        // ‖η̃‖₁ ≤ (1 + u₃₂)√K ‖η‖₂; an f16 subnormal errs by ≤ 2⁻²⁵/(1 − u₁₆), times |η̃ᵢ|
+        let subnormal = 2f64.powi(-24) * self.sqrt_k * eta_norm * (1.0 + 1e-6);
+        // ≤ 2⁻¹⁵⁰ per f32 operation that underflows, and per η̃ᵢ that does times |χ̃ᵢ| ≤ 65504
+        let underflow = (self.padded + 2 * LANES32) as f64 * 2f64.powi(-149) * (1.0 + 65504.0);
+        subnormal + underflow
     }
 }
 
-/// Lanes of partial sums the error bound assumes: the fewest any kernel below uses (the AVX2 and
-/// portable kernels 16, the AVX-512 one 32, whose tree is shallower), so it holds for all.
-const BOUND_LANES: usize = 16;
-
-/// f32 dot product of two slices of equal length, a multiple of [`LANES32`]: one fused
-/// multiply-add per element in each of the lanes, then the lanes pairwise (the tree the bound
-/// of [`Screen`] assumes).
-pub fn dot32(a: &[f32], b: &[f32]) -> f32 {
-    let mut out = [0.0f32; 1];
-    dot32_rows(a, a.len(), b, &mut out);
-    out[0]
-}
-
-/// `out[r] = dot32(rows[r], v)` for the row-major `rows` (`n` per row, a multiple of
-/// [`LANES32`]), four rows per pass over v.
-pub fn dot32_rows(rows: &[f32], n: usize, v: &[f32], out: &mut [f32]) {
-    assert!(n % LANES32 == 0 && v.len() >= n && rows.len() >= out.len() * n);
+/// `m[r] = Σ χ̃ η̃` over row r of `rows` (f16 bits, `n` per row, a multiple of [`LANES32`]),
+/// in f32 with fused multiply-adds: lanes, then pairwise.
+pub fn dot16_rows(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
+    assert!(n % LANES32 == 0 && v.len() >= n && rows.len() >= m.len() * n);
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
             // every load within the slices.
-            return unsafe { x86::rows_avx512(rows, n, v, out) };
+            return unsafe { x86::rows_avx512(rows, n, v, m) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: as above, with AVX2 and FMA.
-            return unsafe { x86::rows_avx2(rows, n, v, out) };
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
+            // SAFETY: as above, with AVX2, FMA and F16C.
+            return unsafe { x86::rows_avx2(rows, n, v, m) };
         }
     }
-    for (r, o) in out.iter_mut().enumerate() {
-        *o = dot32_portable(&rows[r * n..(r + 1) * n], &v[..n]);
+    let mut s = vec![0.0f32; m.len()];
+    dot16_rows_abs_portable(rows, n, v, m, &mut s)
+}
+
+/// [`dot16_rows`] and `s[r] = Σ |χ̃||η̃|` as well.
+pub fn dot16_rows_abs(rows: &[u16], n: usize, v: &[f32], m: &mut [f32], s: &mut [f32]) {
+    assert!(n % LANES32 == 0 && v.len() >= n && rows.len() >= m.len() * n && s.len() == m.len());
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
+            // every load within the slices.
+            for r in 0..m.len() {
+                (m[r], s[r]) = unsafe { x86::row_abs_avx512(rows.as_ptr().add(r * n), v.as_ptr(), n) };
+            }
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
+            // SAFETY: as above, with AVX2, FMA and F16C.
+            for r in 0..m.len() {
+                (m[r], s[r]) = unsafe { x86::row_abs_avx2(rows.as_ptr().add(r * n), v.as_ptr(), n) };
+            }
+            return;
+        }
+    }
+    dot16_rows_abs_portable(rows, n, v, m, s)
+}
+
+/// [`dot16_rows_abs`] in plain Rust: 16 lanes, then pairwise.
+pub fn dot16_rows_abs_portable(rows: &[u16], n: usize, v: &[f32], m: &mut [f32], s: &mut [f32]) {
+    for r in 0..m.len() {
+        let row = &rows[r * n..(r + 1) * n];
+        let mut acc = [0.0f32; BOUND_LANES];
+        let mut abs = [0.0f32; BOUND_LANES];
+        for (x, y) in row.chunks_exact(BOUND_LANES).zip(v[..n].chunks_exact(BOUND_LANES)) {
+            for l in 0..BOUND_LANES {
+                let c = f16::from_bits(x[l]).to_f32();
+                acc[l] = c.mul_add(y[l], acc[l]);
+                abs[l] = c.abs().mul_add(y[l].abs(), abs[l]);
+            }
+        }
+        let mut w = BOUND_LANES;
+        while w > 1 {
+            w /= 2;
+            for l in 0..w {
+                acc[l] += acc[l + w];
+                abs[l] += abs[l + w];
+            }
+        }
+        m[r] = acc[0];
+        s[r] = abs[0];
     }
 }
 
@@ -151,83 +226,138 @@ pub fn dot32_rows(rows: &[f32], n: usize, v: &[f32], out: &mut [f32]) {
 mod x86 {
     use std::arch::x86_64::*;
 
-    /// Four rows at a time, 32 lanes per row in two zmm accumulators.
+    #[inline(always)]
+    unsafe fn ld16(p: *const u16) -> __m512 {
+        _mm512_cvtph_ps(_mm256_loadu_si256(p as *const __m256i))
+    }
+
+    /// One row, 32 lanes in two zmm accumulators.
+    #[inline(always)]
+    unsafe fn row_avx512(p: *const u16, vp: *const f32, n: usize) -> f32 {
+        let (mut a, mut b) = (_mm512_setzero_ps(), _mm512_setzero_ps());
+        let mut i = 0;
+        while i < n {
+            a = _mm512_fmadd_ps(ld16(p.add(i)), _mm512_loadu_ps(vp.add(i)), a);
+            b = _mm512_fmadd_ps(ld16(p.add(i + 16)), _mm512_loadu_ps(vp.add(i + 16)), b);
+            i += 32;
+        }
+        _mm512_reduce_add_ps(_mm512_add_ps(a, b))
+    }
+
+    /// Four rows per pass over v, 32 lanes per row in two zmm accumulators.
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn rows_avx512(rows: &[f32], n: usize, v: &[f32], out: &mut [f32]) {
+    pub unsafe fn rows_avx512(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
         let (rp, vp) = (rows.as_ptr(), v.as_ptr());
         let mut r = 0;
-        while r < out.len() {
-            let m = (out.len() - r).min(4);
-            let mut acc = [[_mm512_setzero_ps(); 2]; 4];
+        while r + 4 <= m.len() {
+            let z = _mm512_setzero_ps();
+            let (mut a0, mut a1, mut a2, mut a3) = (z, z, z, z);
+            let (mut b0, mut b1, mut b2, mut b3) = (z, z, z, z);
+            let p = rp.add(r * n);
             let mut i = 0;
             while i < n {
                 let v0 = _mm512_loadu_ps(vp.add(i));
                 let v1 = _mm512_loadu_ps(vp.add(i + 16));
-                for j in 0..4 {
-                    if j < m {
-                        let p = rp.add((r + j) * n + i);
-                        acc[j][0] = _mm512_fmadd_ps(_mm512_loadu_ps(p), v0, acc[j][0]);
-                        acc[j][1] = _mm512_fmadd_ps(_mm512_loadu_ps(p.add(16)), v1, acc[j][1]);
-                    }
-                }
+                a0 = _mm512_fmadd_ps(ld16(p.add(i)), v0, a0);
+                b0 = _mm512_fmadd_ps(ld16(p.add(i + 16)), v1, b0);
+                a1 = _mm512_fmadd_ps(ld16(p.add(n + i)), v0, a1);
+                b1 = _mm512_fmadd_ps(ld16(p.add(n + i + 16)), v1, b1);
+                a2 = _mm512_fmadd_ps(ld16(p.add(2 * n + i)), v0, a2);
+                b2 = _mm512_fmadd_ps(ld16(p.add(2 * n + i + 16)), v1, b2);
+                a3 = _mm512_fmadd_ps(ld16(p.add(3 * n + i)), v0, a3);
+                b3 = _mm512_fmadd_ps(ld16(p.add(3 * n + i + 16)), v1, b3);
                 i += 32;
             }
-            for j in 0..m {
-                out[r + j] = _mm512_reduce_add_ps(_mm512_add_ps(acc[j][0], acc[j][1]));
-            }
-            r += m;
+            m[r] = _mm512_reduce_add_ps(_mm512_add_ps(a0, b0));
+            m[r + 1] = _mm512_reduce_add_ps(_mm512_add_ps(a1, b1));
+            m[r + 2] = _mm512_reduce_add_ps(_mm512_add_ps(a2, b2));
+            m[r + 3] = _mm512_reduce_add_ps(_mm512_add_ps(a3, b3));
+            r += 4;
+        }
+        while r < m.len() {
+            m[r] = row_avx512(rp.add(r * n), vp, n);
+            r += 1;
         }
     }
 
-    /// Four rows at a time, 16 lanes per row in two ymm accumulators.
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn rows_avx2(rows: &[f32], n: usize, v: &[f32], out: &mut [f32]) {
+    /// One row, Σ χ̃η̃ and Σ |χ̃||η̃|, 32 lanes each.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn row_abs_avx512(p: *const u16, vp: *const f32, n: usize) -> (f32, f32) {
+        let z = _mm512_setzero_ps();
+        let (mut a, mut b, mut sa, mut sb) = (z, z, z, z);
+        let mut i = 0;
+        while i < n {
+            let (c0, c1) = (ld16(p.add(i)), ld16(p.add(i + 16)));
+            let (v0, v1) = (_mm512_loadu_ps(vp.add(i)), _mm512_loadu_ps(vp.add(i + 16)));
+            a = _mm512_fmadd_ps(c0, v0, a);
+            b = _mm512_fmadd_ps(c1, v1, b);
+            sa = _mm512_fmadd_ps(_mm512_abs_ps(c0), _mm512_abs_ps(v0), sa);
+            sb = _mm512_fmadd_ps(_mm512_abs_ps(c1), _mm512_abs_ps(v1), sb);
+            i += 32;
+        }
+        (_mm512_reduce_add_ps(_mm512_add_ps(a, b)), _mm512_reduce_add_ps(_mm512_add_ps(sa, sb)))
+    }
+
+    /// One row, Σ χ̃η̃ and Σ |χ̃||η̃|, 16 lanes each.
+    #[target_feature(enable = "avx2,fma,f16c")]
+    pub unsafe fn row_abs_avx2(p: *const u16, vp: *const f32, n: usize) -> (f32, f32) {
+        let sign = _mm256_set1_ps(-0.0);
+        let z = _mm256_setzero_ps();
+        let (mut a, mut b, mut sa, mut sb) = (z, z, z, z);
+        let mut i = 0;
+        while i < n {
+            let (c0, c1) = (ld8(p.add(i)), ld8(p.add(i + 8)));
+            let (v0, v1) = (_mm256_loadu_ps(vp.add(i)), _mm256_loadu_ps(vp.add(i + 8)));
+            a = _mm256_fmadd_ps(c0, v0, a);
+            b = _mm256_fmadd_ps(c1, v1, b);
+            sa = _mm256_fmadd_ps(_mm256_andnot_ps(sign, c0), _mm256_andnot_ps(sign, v0), sa);
+            sb = _mm256_fmadd_ps(_mm256_andnot_ps(sign, c1), _mm256_andnot_ps(sign, v1), sb);
+            i += 16;
+        }
+        (hsum(_mm256_add_ps(a, b)), hsum(_mm256_add_ps(sa, sb)))
+    }
+
+    #[inline(always)]
+    unsafe fn hsum(a: __m256) -> f32 {
+        let h = _mm_add_ps(_mm256_castps256_ps128(a), _mm256_extractf128_ps(a, 1));
+        let h = _mm_add_ps(h, _mm_movehl_ps(h, h));
+        let h = _mm_add_ss(h, _mm_shuffle_ps(h, h, 1));
+        _mm_cvtss_f32(h)
+    }
+
+    #[inline(always)]
+    unsafe fn ld8(p: *const u16) -> __m256 {
+        _mm256_cvtph_ps(_mm_loadu_si128(p as *const __m128i))
+    }
+
+    /// Two rows per pass over v, 16 lanes per row in two ymm accumulators.
+    #[target_feature(enable = "avx2,fma,f16c")]
+    pub unsafe fn rows_avx2(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
         let (rp, vp) = (rows.as_ptr(), v.as_ptr());
         let mut r = 0;
-        while r < out.len() {
-            let m = (out.len() - r).min(4);
-            let mut acc = [[_mm256_setzero_ps(); 2]; 4];
+        while r < m.len() {
+            let two = r + 2 <= m.len();
+            let z = _mm256_setzero_ps();
+            let (mut a0, mut b0, mut a1, mut b1) = (z, z, z, z);
+            let p = rp.add(r * n);
+            let q = if two { p.add(n) } else { p };
             let mut i = 0;
             while i < n {
                 let v0 = _mm256_loadu_ps(vp.add(i));
                 let v1 = _mm256_loadu_ps(vp.add(i + 8));
-                for j in 0..4 {
-                    if j < m {
-                        let p = rp.add((r + j) * n + i);
-                        acc[j][0] = _mm256_fmadd_ps(_mm256_loadu_ps(p), v0, acc[j][0]);
-                        acc[j][1] = _mm256_fmadd_ps(_mm256_loadu_ps(p.add(8)), v1, acc[j][1]);
-                    }
-                }
+                a0 = _mm256_fmadd_ps(ld8(p.add(i)), v0, a0);
+                b0 = _mm256_fmadd_ps(ld8(p.add(i + 8)), v1, b0);
+                a1 = _mm256_fmadd_ps(ld8(q.add(i)), v0, a1);
+                b1 = _mm256_fmadd_ps(ld8(q.add(i + 8)), v1, b1);
                 i += 16;
             }
-            for j in 0..m {
-                let s = _mm256_add_ps(acc[j][0], acc[j][1]);
-                let h = _mm_add_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps(s, 1));
-                let h = _mm_add_ps(h, _mm_movehl_ps(h, h));
-                let h = _mm_add_ss(h, _mm_shuffle_ps(h, h, 1));
-                out[r + j] = _mm_cvtss_f32(h);
+            m[r] = hsum(_mm256_add_ps(a0, b0));
+            if two {
+                m[r + 1] = hsum(_mm256_add_ps(a1, b1));
             }
-            r += m;
+            r += if two { 2 } else { 1 };
         }
     }
-}
-
-/// 16 lanes, then pairwise.
-fn dot32_portable(a: &[f32], b: &[f32]) -> f32 {
-    let mut acc = [0.0f32; BOUND_LANES];
-    for (x, y) in a.chunks_exact(BOUND_LANES).zip(b.chunks_exact(BOUND_LANES)) {
-        for l in 0..BOUND_LANES {
-            acc[l] = x[l].mul_add(y[l], acc[l]);
-        }
-    }
-    let mut w = BOUND_LANES;
-    while w > 1 {
-        w /= 2;
-        for l in 0..w {
-            acc[l] += acc[l + w];
-        }
-    }
-    acc[0]
 }
 
 #[cfg(test)]
@@ -243,44 +373,52 @@ mod tests {
                 s ^= s >> 7;
                 s ^= s << 17;
                 let m = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
-                let e = ((s >> 3) % 24) as i32 - 12;
+                let e = ((s >> 3) % 40) as i32 - 30;
                 m * 2f64.powi(e)
             })
             .collect()
     }
 
     #[test]
-    fn the_f32_dot_lies_within_its_bound_of_the_f64_dot() {
+    fn every_kernel_lies_within_the_bound_of_the_f64_dot() {
         let k = 993;
-        let rows: Vec<f64> = (0..20).flat_map(|d| values(k, 7 + d)).collect();
+        let rows: Vec<f64> = (0..21).flat_map(|d| values(k, 7 + d)).collect();
         let s = Screen::new(&rows, k);
         let mut worst: f64 = 0.0;
-        for trial in 0..50 {
+        for trial in 0..40 {
             let eta = values(k, 1000 + trial);
-            let mut e32 = Vec::new();
-            assert!(s.convert(&eta, &mut e32));
-            let mut m = Vec::new();
-            s.elongations(&e32, &mut m);
-            let m: Vec<f64> = m.iter().map(|&x| x as f64).collect();
+            let mut e32 = vec![0.0f32; s.padded];
+            crate::catenary::kernels::to_f32(&eta, &mut e32);
             let norm = round_up(eta.iter().map(|x| x * x).sum::<f64>().sqrt());
+            let (mut c, mut r) = (Vec::new(), Vec::new());
+            s.elongations(&e32, norm, &mut c, &mut r);
+            // the portable kernel gives values within the same bound, and so does the refinement
+            let (mut m2, mut s2) = (vec![0.0f32; s.droppers()], vec![0.0f32; s.droppers()]);
+            dot16_rows_abs_portable(&s.chi16, s.padded, &e32, &mut m2, &mut s2);
             for d in 0..s.droppers() {
-                let exact = super::super::kernels::dot(&rows[d * k..(d + 1) * k], &eta);
-                let bound = (s.g32 + s.g64) * s.chi_norm[d] * norm + s.abs_allowance(norm);
-                let err = (m[d] - exact).abs();
+                let exact = crate::catenary::kernels::dot(&rows[d * k..(d + 1) * k], &eta);
+                let bound = r[d] + s.g64 * s.chi_norm[d] * norm;
+                let err = (c[d] - exact).abs();
                 assert!(err <= bound, "dropper {d}: error {err:e} above the bound {bound:e}");
+                let err2 = (m2[d] as f64 * s.unscale[d] - exact).abs();
+                assert!(err2 <= bound, "portable kernel, dropper {d}: error {err2:e} above the bound {bound:e}");
+                let (c3, r3) = s.refine(d, &e32, norm);
+                let bound3 = r3 + s.g64 * s.chi_norm[d] * norm;
+                assert!((c3 - exact).abs() <= bound3 && r3 <= r[d], "refined, dropper {d}");
                 worst = worst.max(err / bound);
             }
         }
-        // the bound is not vacuous either: the error reaches a visible part of it
-        assert!(worst > 1e-4, "worst error is only {worst:e} of the bound");
+        // and the bound is not vacuous: the error reaches a visible part of it
+        assert!(worst > 1e-3, "worst error is only {worst:e} of the bound");
     }
 
     #[test]
-    fn non_finite_states_turn_screening_off() {
-        let s = Screen::new(&[1.0, 2.0, 3.0], 3);
-        let mut e32 = Vec::new();
-        assert!(!s.convert(&[1.0, f64::NAN, 0.0], &mut e32));
-        assert!(!s.convert(&[1.0, 1e300, 0.0], &mut e32));
-        assert!(s.convert(&[1.0, 2.0, 0.0], &mut e32));
+    fn the_rows_are_scaled_into_the_half_precision_range() {
+        let rows = vec![1e-9, -3e-9, 2e-10, 7.0, -65.0, 1e-3];
+        let s = Screen::new(&rows, 3);
+        for d in 0..2 {
+            let max = s.chi16[d * s.padded..(d + 1) * s.padded].iter().map(|&b| f16::from_bits(b).to_f64().abs()).fold(0.0, f64::max);
+            assert!((16384.0..32768.0).contains(&max), "row {d}: largest scaled element {max}");
+        }
     }
 }

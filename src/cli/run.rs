@@ -91,8 +91,9 @@ pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
     Ok(s)
 }
 
-/// Run with a progress bar on a terminal, the catenary's model from `cache`.
-pub fn run_with_progress(s: &Scenario, cache: &super::CacheArgs) -> anyhow::Result<RunResult> {
+/// Run with a progress bar on a terminal, the catenary's model from `cache`; `record`: which
+/// time series to keep (the statistics are the same either way).
+pub fn run_with_progress(s: &Scenario, cache: &super::CacheArgs, record: sim::Record) -> anyhow::Result<RunResult> {
     let spec = s.catenary_spec().map_err(anyhow::Error::msg)?;
     let model = cache.build(&spec, s.catenary_model)?;
     let bar = std::io::stderr().is_terminal().then(|| {
@@ -101,7 +102,8 @@ pub fn run_with_progress(s: &Scenario, cache: &super::CacheArgs) -> anyhow::Resu
         b.set_message(format!("{} km/h", s.speed_kmh));
         b
     });
-    let r = sim::run(s, Some(model), &mut |f| {
+    let pspec = contactline::pantograph::PantographSpec::from_arg(&s.pantograph)?;
+    let r = sim::run_recording(s, &pspec, Some(model), record, &mut |f| {
         if let Some(b) = &bar {
             b.set_position((f * 1000.0) as u64);
         }
@@ -167,7 +169,9 @@ pub fn write_outputs(dir: &Path, r: &RunResult) -> anyhow::Result<()> {
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let s = scenario_from(&a)?;
-    let r = run_with_progress(&s, &a.cache)?;
+    // the wire height and the uplift series are written only with --out
+    let record = if a.out.is_some() { sim::Record::All } else { sim::Record::ContactForce };
+    let r = run_with_progress(&s, &a.cache, record)?;
     if let Some(dir) = &a.out {
         write_outputs(dir, &r)?;
     }
