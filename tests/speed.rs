@@ -1,0 +1,170 @@
+//! The fast paths give the plain paths' results: the screened dropper check against the full
+//! f64 check (same statistics, same slack-dropper events, same forces at every step), and a
+//! cached modal model against a freshly built one; damaged cache files are detected and rebuilt.
+//! Nothing here asserts on time.
+use contactline::catenary::{CatenaryModel, CatenarySpec, CheckMode, ModalModel};
+use contactline::pantograph::PantographSpec;
+use contactline::sim::run::Coupled;
+use contactline::sim::{run, CacheOutcome, ModelCache, RunResult, Scenario};
+use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
+
+fn modal() -> Arc<ModalModel> {
+    static M: OnceLock<Arc<ModalModel>> = OnceLock::new();
+    M.get_or_init(|| Arc::new(ModalModel::new(&CatenarySpec::benchmark()).unwrap())).clone()
+}
+
+fn go(s: &Scenario, m: Arc<dyn CatenaryModel>) -> RunResult {
+    run(s, Some(m), &mut |_| {}).unwrap()
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn assert_same_run(a: &RunResult, b: &RunResult, what: &str) {
+    let (x, y) = (&a.stats, &b.stats);
+    for (name, p, q) in [
+        ("mean", x.mean_n, y.mean_n),
+        ("std", x.std_n, y.std_n),
+        ("max", x.max_n, y.max_n),
+        ("min", x.min_n, y.min_n),
+        ("loss", x.loss_pct, y.loss_pct),
+        ("uplift", a.uplift_max_mm, b.uplift_max_mm),
+    ] {
+        assert_eq!(p.to_bits(), q.to_bits(), "{what}: {name} differs: {p} vs {q}");
+    }
+    assert_eq!(a.slack_dropper_steps, b.slack_dropper_steps, "{what}: slack-dropper events differ");
+    assert_eq!(bits(&a.series.total_force_n), bits(&b.series.total_force_n), "{what}: contact forces differ");
+    for (u, v) in a.series.support_uplift_m.iter().zip(&b.series.support_uplift_m) {
+        assert_eq!(bits(u), bits(v), "{what}: support uplifts differ");
+    }
+}
+
+fn screened_vs_full(s: Scenario) -> (RunResult, RunResult) {
+    let screened = go(&Scenario { dropper_check: CheckMode::Screened, ..s.clone() }, modal());
+    let full = go(&Scenario { dropper_check: CheckMode::Full, ..s }, modal());
+    (screened, full)
+}
+
+#[test]
+fn the_screened_check_gives_the_full_checks_run_on_the_default_scenario() {
+    let (a, b) = screened_vs_full(Scenario::default());
+    assert_same_run(&a, &b, "default scenario");
+    assert!(a.slack_dropper_steps > 1000, "only {} slack-dropper steps", a.slack_dropper_steps);
+}
+
+#[test]
+fn the_screened_check_gives_the_full_checks_run_with_many_slack_droppers() {
+    // the two-mass head at 350 km/h loses contact and slackens droppers in every span
+    let s = Scenario { pantograph: "en50318-2002".into(), speed_kmh: 350.0, uplift_n: Some(157.3), ..Scenario::default() };
+    let (a, b) = screened_vs_full(s);
+    assert_same_run(&a, &b, "en50318-2002 at 350 km/h");
+    assert!(a.slack_dropper_steps > 5000, "only {} slack-dropper steps", a.slack_dropper_steps);
+    assert!(a.stats.loss_pct > 0.0);
+}
+
+#[test]
+fn the_screening_decides_almost_every_check_without_the_f64_dot() {
+    let m: Arc<dyn CatenaryModel> = modal();
+    let s = Scenario::default();
+    let uplift = s.mean_uplift_n();
+    let panto = PantographSpec::from_arg(&s.pantograph).unwrap().build(uplift).unwrap();
+    let x0 = m.layout().spec.extra_length_m + 100.0;
+    let mut c = Coupled::new(m.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
+    c.settle().unwrap();
+    for _ in 0..2000 {
+        c.step(s.dt_s);
+    }
+    let n = c.catenary.check_counts().expect("the modal catenary counts its checks");
+    assert!(n.checks >= 2000 * 90, "{n:?}");
+    assert!(n.slack > 0, "{n:?}");
+    assert!((n.exact as f64) < 0.01 * n.checks as f64, "{} of {} checks needed the f64 dot", n.exact, n.checks);
+}
+
+/// A fresh directory for one test's cache.
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("contactline-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn a_cached_model_runs_bit_for_bit_like_a_freshly_built_one() {
+    let dir = temp_dir("identical");
+    let cache = ModelCache::at(&dir);
+    let spec = CatenarySpec::benchmark();
+    let (_, first) = cache.modal(&spec).unwrap();
+    assert!(matches!(first, CacheOutcome::Built { stored: Ok(()), .. }), "{first:?}");
+    let (loaded, second) = cache.modal(&spec).unwrap();
+    assert!(second.loaded(), "{second:?}");
+    let fresh = modal();
+    assert_eq!(bits(&loaded.omega), bits(&fresh.omega));
+    assert_eq!(loaded.to_bytes(), fresh.to_bytes());
+    let s = Scenario::default();
+    assert_same_run(&go(&s, loaded), &go(&s, fresh), "cached vs fresh model");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn damaged_or_foreign_cache_files_are_detected_and_rebuilt() {
+    let dir = temp_dir("damaged");
+    let cache = ModelCache::at(&dir);
+    let mut spec = CatenarySpec::benchmark();
+    spec.discretization.modal_cutoff_hz = 20.0; // small: quick to build
+    let (built, _) = cache.modal(&spec).unwrap();
+    let path = cache.path_for(&spec).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    type Damage = fn(&mut Vec<u8>);
+    let damages: [(&str, Damage); 5] = [
+        ("truncated", |b| b.truncate(b.len() - 1000)),
+        ("bit-flipped payload", |b| {
+            let i = b.len() / 2;
+            b[i] ^= 0x04
+        }),
+        ("bit-flipped key", |b| b[30] ^= 0x01),
+        ("other format version", |b| b[8..12].copy_from_slice(&99u32.to_le_bytes())),
+        ("not a model file", |b| b[0] = b'X'),
+    ];
+    for (what, damage) in damages {
+        let mut bad = good.clone();
+        damage(&mut bad);
+        std::fs::write(&path, &bad).unwrap();
+        let (m, outcome) = cache.modal(&spec).unwrap();
+        match &outcome {
+            CacheOutcome::Rebuilt { reason, stored, .. } => {
+                assert!(stored.is_ok(), "{what}: {stored:?}");
+                assert!(!reason.is_empty());
+            }
+            o => panic!("{what}: expected a rebuild, got {o:?}"),
+        }
+        assert_eq!(m.to_bytes(), built.to_bytes(), "{what}: the rebuilt model differs");
+        // the file was replaced by a good one
+        assert_eq!(std::fs::read(&path).unwrap(), good, "{what}: file not restored");
+        assert!(cache.modal(&spec).unwrap().1.loaded(), "{what}: not loaded after the rebuild");
+    }
+    // a file of another catenary under this one's name is refused too
+    let mut other = spec.clone();
+    other.contact_wire.tension_n += 1.0;
+    let other_file = contactline::sim::cache::encode(&ModelCache::key(&other), &built.to_bytes());
+    std::fs::write(&path, other_file).unwrap();
+    let (_, outcome) = cache.modal(&spec).unwrap();
+    assert!(matches!(&outcome, CacheOutcome::Rebuilt { reason, .. } if reason.contains("another model")), "{outcome:?}");
+    // no temporary files are left behind
+    let names: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names.len(), 1, "{names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn without_a_cache_directory_nothing_is_written() {
+    let (m, outcome) = ModelCache::disabled().modal(&{
+        let mut s = CatenarySpec::benchmark();
+        s.discretization.modal_cutoff_hz = 20.0;
+        s
+    })
+    .unwrap();
+    assert_eq!(outcome, CacheOutcome::Disabled);
+    assert!(m.modes() > 0);
+}
