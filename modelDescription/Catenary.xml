@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{0357c213-d935-eb23-b559-cae2a5e07ce2}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{f8190633-183c-2f88-b5e7-801f921a568f}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Catenary" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -46,6 +46,9 @@
     <ScalarVariable name="contact_wire_height_m" valueReference="6" description="Height of the contact wire&apos;s support level above rail level" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="5.3"/>
     </ScalarVariable>
+    <ScalarVariable name="use_model_cache" valueReference="20" description="Load the catenary&apos;s modal model from the user&apos;s model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
     <ScalarVariable name="speed_kmh" valueReference="100" description="Train speed (integrated to the position unless use_position_input)" causality="input" variability="continuous">
       <Real unit="km/h" start="300"/>
     </ScalarVariable>
@@ -79,20 +82,20 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
       <Unknown index="14" dependencies=""/>
       <Unknown index="15" dependencies=""/>
       <Unknown index="16" dependencies=""/>
       <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
       <Unknown index="17"/>
+      <Unknown index="18"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

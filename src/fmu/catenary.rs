@@ -10,7 +10,9 @@
 //! `contact_wire_height_m`) is put at the wire's mean height under `pantograph_uplift_n`, as the
 //! in-process run does ([`crate::sim::run::working_height_m`]). Strip 1 is `strip_offset_m`/2
 //! ahead of `position_m`, strip 2 as far behind. The physics is [`crate::catenary::Catenary`]; its
-//! modal model is built once per catenary description and process, and shared by instances.
+//! modal model is built once per catenary description and process, and shared by instances;
+//! with `use_model_cache` (the default) it comes from the user's model cache
+//! ([`crate::sim::ModelCache`]) when a valid file is there, and is stored there otherwise.
 //!
 //! Room for a second pantograph: value references 110–119 (inputs) and 210–219 (outputs) are
 //! reserved for pantograph 2's strips, to be switched on by a parameter `pantograph_count`.
@@ -32,6 +34,7 @@ pub mod vr {
     pub const USE_POSITION_INPUT: u32 = 4;
     pub const PANTOGRAPH_UPLIFT_N: u32 = 5;
     pub const CONTACT_WIRE_HEIGHT_M: u32 = 6;
+    pub const USE_MODEL_CACHE: u32 = 20;
     // inputs 100.. (pantograph 1)
     pub const SPEED_KMH: u32 = 100;
     pub const PANTOGRAPH_POSITION_M: u32 = 101;
@@ -87,6 +90,12 @@ impl Fmi2Model for Catenary {
                 .min(0.0),
             Variable::parameter(CONTACT_WIRE_HEIGHT_M, "contact_wire_height_m", 5.3, "Height of the contact wire's support level above rail level")
                 .unit(Unit::M),
+            Variable::parameter(
+                USE_MODEL_CACHE,
+                "use_model_cache",
+                true,
+                "Load the catenary's modal model from the user's model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it",
+            ),
             Variable::input(SPEED_KMH, "speed_kmh", 300.0, "Train speed (integrated to the position unless use_position_input)")
                 .unit(Unit::KmPerH),
             Variable::input(PANTOGRAPH_POSITION_M, "pantograph_position_m", 0.0, "Position of strip 1 along the line (if use_position_input)")
@@ -164,15 +173,20 @@ use crate::catenary::{CatenaryModel, CatenarySpec, CatenaryState, Formulation, P
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Catenary models by catenary description (JSON), built once per process.
-fn modal_model(spec_json: &str) -> Result<Arc<dyn CatenaryModel>, String> {
+/// Catenary models by catenary description (JSON), built (or loaded from the model cache, if
+/// `disk_cache`) once per process.
+fn modal_model(spec_json: &str, disk_cache: bool) -> Result<Arc<dyn CatenaryModel>, String> {
     static CACHE: OnceLock<Mutex<BTreeMap<String, Arc<dyn CatenaryModel>>>> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(BTreeMap::new()));
     if let Some(m) = cache.lock().map_err(|_| "model cache poisoned")?.get(spec_json) {
         return Ok(m.clone());
     }
     let spec = CatenarySpec::from_json_str(spec_json).map_err(|e| e.to_string())?;
-    let m = crate::sim::run::build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?;
+    let m = if disk_cache {
+        crate::sim::ModelCache::from_options(None, false).build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?.0
+    } else {
+        crate::sim::run::build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?
+    };
     cache.lock().map_err(|_| "model cache poisoned")?.insert(spec_json.to_string(), m.clone());
     Ok(m)
 }
@@ -210,7 +224,7 @@ impl Physics {
         if f.len() < 6 {
             return Err(bad());
         }
-        let model = modal_model(json)?;
+        let model = modal_model(json, true)?;
         let mut cat = model.clone().start();
         cat.restore(&f[6..])?;
         Ok(Physics {
@@ -233,7 +247,7 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
         }
     };
     let json = serde_json::to_string(&spec).map_err(|e| e.to_string())?;
-    let model = modal_model(&json)?;
+    let model = modal_model(&json, v.boolean(vr::USE_MODEL_CACHE))?;
     let kc = v.real(vr::CONTACT_STIFFNESS_N_PER_M);
     let uplift = v.real(vr::PANTOGRAPH_UPLIFT_N);
     let offset = crate::sim::run::working_height_m(model.as_ref(), uplift, 2, kc);
