@@ -168,3 +168,19 @@ fn without_a_cache_directory_nothing_is_written() {
     assert_eq!(outcome, CacheOutcome::Disabled);
     assert!(m.modes() > 0);
 }
+
+#[test]
+fn the_study_shares_each_frames_start_between_speeds_bit_for_bit() {
+    use contactline::pantograph::FrameParameter;
+    use contactline::sim::study::StudySpec;
+    let m: Arc<dyn CatenaryModel> = modal();
+    let spec = StudySpec { parameters: vec![FrameParameter::L1], ratios: vec![0.05], speeds_kmh: vec![250.0, 300.0], ..StudySpec::default() };
+    let rows = spec.run(m.clone(), 2, &|| {}).unwrap();
+    let frames = spec.frames(m.as_ref()).unwrap();
+    let varied = frames.iter().find(|f| f.ratio == 0.05).unwrap().params;
+    for r in &rows {
+        let params = if r.ratio == 0.0 { spec.base.frame } else { varied };
+        let alone = spec.run_case(params, r.speed_kmh, &m, None).unwrap();
+        assert_eq!(r.std_n.unwrap().to_bits(), alone.to_bits(), "{} {} at {} km/h", r.parameter, r.ratio, r.speed_kmh);
+    }
+}

@@ -153,7 +153,7 @@ fn study_runs_stop_one_span_after_the_window_without_changing_sigma() {
     use contactline::sim::{run_with, Scenario};
     let s = StudySpec::default();
     for v in [200.0, 350.0] {
-        let short = s.run_case(s.base.frame, v, &model()).unwrap();
+        let short = s.run_case(s.base.frame, v, &model(), None).unwrap();
         let sc = Scenario { speed_kmh: v, uplift_n: Some(70.0), ..Scenario::default() };
         assert_eq!(sc.end_m, None);
         let full = run_with(&sc, &PantographSpec::default(), Some(model()), &mut |_| {}).unwrap();

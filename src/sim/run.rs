@@ -245,6 +245,48 @@ pub fn run_recording(
     record: Record,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
+    run_memo(s, pspec, model, record, None, progress)
+}
+
+/// The joint static equilibria found so far, by everything they depend on (catenary model,
+/// pantograph, uplift, start position, contact stiffness, dropper law — not the speed): a run
+/// that starts where an earlier one did restores that start bit for bit instead of settling
+/// again. The paper's study runs each frame at four speeds under the same static uplift.
+#[derive(Default)]
+pub struct StartMemo {
+    starts: std::sync::Mutex<std::collections::HashMap<String, Arc<std::sync::OnceLock<Result<SettledStart, String>>>>>,
+}
+
+/// Catenary state, pantograph state and contact forces after [`Coupled::settle`].
+type SettledStart = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+impl StartMemo {
+    fn settle(&self, c: &mut Coupled, key: String) -> Result<(), RunError> {
+        let cell = self.starts.lock().unwrap_or_else(|e| e.into_inner()).entry(key).or_default().clone();
+        let mut fresh = false;
+        let start = cell.get_or_init(|| {
+            fresh = true;
+            c.settle().map(|_| (c.catenary.state(), c.pantograph.state(), c.forces.clone())).map_err(|e| e.to_string())
+        });
+        let (cat, panto, forces) = start.as_ref().map_err(|e| invalid(e.clone()))?;
+        if !fresh {
+            c.catenary.restore(cat).map_err(invalid)?;
+            c.pantograph.restore(panto).map_err(invalid)?;
+            c.forces.clone_from(forces);
+        }
+        Ok(())
+    }
+}
+
+/// [`run_recording`], the start from `memo` when it has it (see [`StartMemo`]).
+pub fn run_memo(
+    s: &Scenario,
+    pspec: &PantographSpec,
+    model: Option<Arc<dyn CatenaryModel>>,
+    record: Record,
+    memo: Option<&StartMemo>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunResult, RunError> {
     for (name, v) in [("speed_kmh", s.speed_kmh), ("dt_s", s.dt_s), ("contact_stiffness_n_per_m", s.contact_stiffness_n_per_m), ("start_m", s.start_m)] {
         if !v.is_finite() {
             return Err(invalid(format!("{name} must be a finite number, got {v}")));
@@ -307,7 +349,23 @@ pub fn run_recording(
     c.catenary.set_tension_only(!s.linear_droppers);
     c.catenary.set_check_mode(s.dropper_check);
     if s.start_state == StartState::Equilibrium {
-        c.settle()?;
+        match memo {
+            None => {
+                c.settle()?;
+            }
+            Some(m) => {
+                let key = format!(
+                    "{:p} {} {:x} {:x} {:x} {}",
+                    Arc::as_ptr(&model) as *const (),
+                    serde_json::to_string(pspec).map_err(|e| invalid(e.to_string()))?,
+                    uplift.to_bits(),
+                    x0.to_bits(),
+                    s.contact_stiffness_n_per_m.to_bits(),
+                    s.linear_droppers
+                );
+                m.settle(&mut c, key)?;
+            }
+        }
     }
     let n_strips = c.pantograph.strip_count();
     let all = record == Record::All;

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-use super::run::{run_recording, Record};
+use super::run::{run_memo, Record, StartMemo};
 use super::scenario::{en50367_mean_force_n, Scenario};
 
 /// The static contact force of the paper's study (and of Table 4's torques), N.
@@ -193,8 +193,9 @@ impl StudySpec {
         v
     }
 
-    /// One coupled run of frame `params` at `speed_kmh`: σ of the contact force, N.
-    pub fn run_case(&self, params: FrameParameters, speed_kmh: f64, model: &Arc<dyn CatenaryModel>) -> Result<f64, String> {
+    /// One coupled run of frame `params` at `speed_kmh`: σ of the contact force, N. `memo`
+    /// shares the frame's static start between its speeds (the same bits as settling anew).
+    pub fn run_case(&self, params: FrameParameters, speed_kmh: f64, model: &Arc<dyn CatenaryModel>, memo: Option<&StartMemo>) -> Result<f64, String> {
         let spec = PantographSpec::Multibody(MultibodySpec { frame: params, ..self.base.clone() });
         let mut s = Scenario { speed_kmh, uplift_n: Some(self.uplift_n(speed_kmh)), ..self.scenario.clone() };
         if s.end_m.is_none() {
@@ -202,7 +203,7 @@ impl StudySpec {
             let last = (s.stats_spans[1] + STUDY_TAIL_SPANS).min(spans.count);
             s.end_m = Some((last as f64 * spans.length_m).min(spans.count as f64 * spans.length_m - 2.0));
         }
-        run_recording(&s, &spec, Some(model.clone()), Record::ContactForce, &mut |_| {}).map(|r| r.stats.std_n).map_err(|e| e.to_string())
+        run_memo(&s, &spec, Some(model.clone()), Record::ContactForce, memo, &mut |_| {}).map(|r| r.stats.std_n).map_err(|e| e.to_string())
     }
 
     /// Number of coupled runs the study makes (the shared reference counted once per speed).
@@ -240,6 +241,7 @@ impl StudySpec {
                 }
             }
         }
+        let memo = StartMemo::default();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
@@ -248,7 +250,7 @@ impl StudySpec {
             work.par_iter()
                 .map(|&(si, fi)| {
                     let params = fi.map_or(reference, |fi| frames[fi].params);
-                    let r = self.run_case(params, speeds[si], &model);
+                    let r = self.run_case(params, speeds[si], &model, Some(&memo));
                     progress();
                     r
                 })
