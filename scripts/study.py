@@ -1,9 +1,14 @@
 #!/usr/bin/env python3
 """The paper's parametric study distributed on Dask.
 
-Each task is one run of the contactline CLI for one (parameter, ratio, speed) case:
+Each Dask worker keeps one contactline process (a worker plugin starts it when the worker
+starts): `contactline study --serve` loads the catenary's modal model once (from the model cache,
+in tens of milliseconds once it is warm) and then runs case after case, one JSON line in, one
+row out. Each task is one (parameter, ratio, speed) case, answered with the row that
 
     contactline study --parameters L1 --ratios 0.05 --speeds 300 --json --no-reference
+
+prints, so the model is built or loaded once per worker, not per task.
 
 The reference frame (ratio 0) is the same for every parameter, so it is run once per speed, and
 e = (sigma - sigma0) / sigma0 (eq. 36) is computed here against it, exactly as
@@ -15,6 +20,7 @@ Usage:
     python scripts/study.py                          # the whole study on a LocalCluster
     python scripts/study.py --scheduler tcp://host:8786 --out study.json
     python scripts/study.py --parameters L1,La --ratios -0.15,0,0.05 --speeds 250
+    python scripts/study.py --scaling                # wall time on 1 worker, then on --workers
 
 On an existing cluster every worker must be able to run the binary given by --binary.
 """
@@ -24,8 +30,10 @@ import json
 import os
 import subprocess
 import sys
+import threading
+import time
 
-from dask.distributed import Client, LocalCluster
+from dask.distributed import Client, LocalCluster, WorkerPlugin, get_worker
 
 # the seven size parameters in the column order of Table 4 (the CLI's names)
 PARAMETERS = ["L1", "L2", "L4", "L5", "theta5", "La", "Lb"]
@@ -57,22 +65,47 @@ def number_list(flag, text):
         raise ValueError(f"{flag}: {e}") from None
 
 
-def run_case(binary, parameter, ratio, speed_kmh, aero):
-    """One case on a worker: the CLI's JSON row for (parameter, ratio, speed)."""
-    command = [
-        binary, "study", "--json", "--no-reference", "--jobs", "1",
-        "--parameters", parameter, f"--ratios={ratio!r}", f"--speeds={speed_kmh!r}",
-    ]
-    if aero:
-        command.append("--aero")
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        message = result.stderr.strip().splitlines()[-1] if result.stderr.strip() else f"exit code {result.returncode}"
-        raise RuntimeError(f"{' '.join(command)}: {message}")
-    rows = json.loads(result.stdout)
-    if len(rows) != 1:
-        raise RuntimeError(f"{' '.join(command)}: expected one row, got {len(rows)}")
-    return rows[0]
+PLUGIN = "contactline-serve"
+
+
+class ContactlineServer(WorkerPlugin):
+    """One `contactline study --serve` process per worker, started with the worker."""
+
+    name = PLUGIN
+
+    def __init__(self, binary, aero):
+        self.binary = binary
+        self.aero = aero
+        self.servers = {}  # by worker address (in-process workers may share this object)
+
+    def setup(self, worker):
+        command = [self.binary, "study", "--serve"] + (["--aero"] if self.aero else [])
+        process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, bufsize=1)
+        self.servers[worker.address] = (process, threading.Lock())
+
+    def teardown(self, worker):
+        process, _ = self.servers.pop(worker.address, (None, None))
+        if process is not None:
+            process.stdin.close()
+            process.wait(timeout=60)
+
+    def ask(self, address, case):
+        process, lock = self.servers[address]
+        with lock:
+            process.stdin.write(json.dumps(case) + "\n")
+            line = process.stdout.readline()
+        if not line:
+            raise RuntimeError(f"{self.binary} study --serve ended (exit code {process.poll()})")
+        return json.loads(line)
+
+
+def run_case(parameter, ratio, speed_kmh):
+    """One case on a worker, by its contactline process: the CLI's JSON row for (parameter, ratio, speed)."""
+    worker = get_worker()
+    row = worker.plugins[PLUGIN].ask(worker.address, {"parameter": parameter, "ratio": ratio, "speed_kmh": speed_kmh})
+    if set(row) == {"error"}:
+        raise RuntimeError(f"study --serve, {parameter} {ratio:+} at {speed_kmh} km/h: {row['error']}")
+    return row
 
 
 def relative_change(std_n, reference_std_n):
@@ -80,16 +113,16 @@ def relative_change(std_n, reference_std_n):
     return (std_n - reference_std_n) / reference_std_n
 
 
-def study(client, binary, parameters, ratios, speeds, aero=False):
-    """Submits every case to `client` and returns the rows, in the CLI's order."""
+def study(client, parameters, ratios, speeds):
+    """Submits every case to `client` (its workers running the plugin) and returns the rows, in the CLI's order."""
     parameters = [p for p in PARAMETERS if p in parameters]
     ratios = sorted(ratios)
     speeds = sorted(speeds)
 
     # the reference frame once per speed (parameter L1 at ratio 0 is the reference frame)
-    reference = {v: client.submit(run_case, binary, "L1", 0.0, v, aero, pure=False) for v in speeds}
+    reference = {v: client.submit(run_case, "L1", 0.0, v, pure=False) for v in speeds}
     varied = {
-        (v, p, r): client.submit(run_case, binary, p, r, v, aero, pure=False)
+        (v, p, r): client.submit(run_case, p, r, v, pure=False)
         for v in speeds
         for p in parameters
         for r in ratios
@@ -121,7 +154,8 @@ def main(argv=None):
     parser.add_argument("--ratios", default="-0.15,-0.10,-0.05,0,0.05,0.10,0.15", help="change ratios, comma-separated")
     parser.add_argument("--aero", action="store_true", help="uplift = EN 50367 mean force at each speed")
     parser.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a LocalCluster)")
-    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster: cases run at once")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster: workers (each one contactline process)")
+    parser.add_argument("--scaling", action="store_true", help="LocalCluster: time the sweep on 1 worker, then on --workers, and print the speed-up (stderr)")
     parser.add_argument("--binary", default=DEFAULT_BINARY, help="the contactline binary")
     parser.add_argument("--out", help="write the JSON rows to this file instead of stdout")
     args = parser.parse_args(argv)
@@ -144,22 +178,38 @@ def main(argv=None):
         print(f"error: {e}", file=sys.stderr)
         return 2
 
-    cluster = None
-    if args.scheduler:
-        client = Client(args.scheduler)
-    else:
-        # each task waits on a subprocess: threads in one worker process are enough
-        cluster = LocalCluster(n_workers=1, threads_per_worker=args.workers, processes=False, dashboard_address=None)
-        client = Client(cluster)
+    binary = os.path.abspath(args.binary)
+
+    def run_on(workers):
+        """(rows, wall seconds) on a LocalCluster of `workers` workers, or on --scheduler."""
+        cluster = None
+        if args.scheduler:
+            client = Client(args.scheduler)
+        else:
+            # each worker waits on its contactline process: one thread per worker is enough
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=False, dashboard_address=None)
+            client = Client(cluster)
+        try:
+            client.register_plugin(ContactlineServer(binary, args.aero))
+            start = time.perf_counter()
+            rows = study(client, parameters, ratios, speeds)
+            return rows, time.perf_counter() - start
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
     try:
-        rows = study(client, os.path.abspath(args.binary), parameters, ratios, speeds, args.aero)
+        if args.scaling and not args.scheduler:
+            _, one = run_on(1)
+            rows, many = run_on(args.workers)
+            print(f"{len(rows)} rows: 1 worker {one:.1f} s, {args.workers} workers {many:.1f} s, speed-up {one / many:.2f}x", file=sys.stderr)
+        else:
+            rows, wall = run_on(args.workers)
+            print(f"{len(rows)} rows in {wall:.1f} s on {args.workers if not args.scheduler else 'the cluster'}'s workers", file=sys.stderr)
     except RuntimeError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
 
     text = json.dumps(rows, indent=2)
     if args.out:

@@ -41,8 +41,56 @@ pub struct Args {
     /// exactly one run per case, for distributing cases (scripts/study.py).
     #[arg(long)]
     no_reference: bool,
+    /// Serve cases: load the catenary's model once, then read one JSON case per line on stdin,
+    /// {"parameter": "L1", "ratio": 0.05, "speed_kmh": 300}, and answer each with its row (the
+    /// row `--json --no-reference` prints for that case alone) on one line of stdout, or
+    /// {"error": "..."}; ends at the end of stdin. For workers that run many cases
+    /// (scripts/study.py). Honours --aero.
+    #[arg(long)]
+    serve: bool,
     #[command(flatten)]
     cache: super::CacheArgs,
+}
+
+/// One case of `--serve`.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Case {
+    parameter: String,
+    ratio: f64,
+    speed_kmh: f64,
+}
+
+fn serve(a: &Args) -> anyhow::Result<ExitCode> {
+    use std::io::{BufRead, Write};
+    let model: Arc<dyn CatenaryModel> = a.cache.build(&CatenarySpec::benchmark(), Formulation::Modal).context("benchmark catenary")?;
+    let memo = contactline::sim::run::StartMemo::default();
+    let stdout = std::io::stdout();
+    for line in std::io::stdin().lock().lines() {
+        let line = line?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let answer = (|| -> anyhow::Result<serde_json::Value> {
+            let c: Case = serde_json::from_str(&line).map_err(|e| anyhow::anyhow!("case {line:?}: {e}"))?;
+            let spec = StudySpec {
+                parameters: vec![c.parameter.parse::<FrameParameter>().map_err(anyhow::Error::msg)?],
+                ratios: vec![c.ratio],
+                speeds_kmh: vec![c.speed_kmh],
+                aero: a.aero,
+                reference: false,
+                ..StudySpec::default()
+            };
+            let rows = spec.run_with_memo(model.clone(), 1, &|| {}, &memo)?;
+            let row = rows.into_iter().next().ok_or_else(|| anyhow::anyhow!("no row"))?;
+            Ok(serde_json::to_value(row)?)
+        })()
+        .unwrap_or_else(|e| serde_json::json!({ "error": format!("{e:#}") }));
+        let mut out = stdout.lock();
+        writeln!(out, "{answer}")?;
+        out.flush()?;
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn list<T>(flag: &str, text: &str, parse: impl Fn(&str) -> Result<T, String>) -> anyhow::Result<Vec<T>> {
@@ -58,6 +106,9 @@ fn number(s: &str) -> Result<f64, String> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    if a.serve {
+        return serve(&a);
+    }
     let spec = StudySpec {
         parameters: list("--parameters", &a.parameters, |s| s.parse::<FrameParameter>())?,
         ratios: list("--ratios", &a.ratios, number)?,

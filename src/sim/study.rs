@@ -222,6 +222,18 @@ impl StudySpec {
         jobs: usize,
         progress: &(dyn Fn() + Sync),
     ) -> Result<Vec<StudyRow>, StudyError> {
+        self.run_with_memo(model, jobs, progress, &StartMemo::default())
+    }
+
+    /// [`StudySpec::run`] with the static starts of `memo` (kept across studies by a process
+    /// that runs many, e.g. `contactline study --serve`).
+    pub fn run_with_memo(
+        &self,
+        model: Arc<dyn CatenaryModel>,
+        jobs: usize,
+        progress: &(dyn Fn() + Sync),
+        memo: &StartMemo,
+    ) -> Result<Vec<StudyRow>, StudyError> {
         if jobs == 0 {
             return Err(invalid("jobs", "must be at least 1"));
         }
@@ -241,7 +253,6 @@ impl StudySpec {
                 }
             }
         }
-        let memo = StartMemo::default();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
@@ -250,7 +261,7 @@ impl StudySpec {
             work.par_iter()
                 .map(|&(si, fi)| {
                     let params = fi.map_or(reference, |fi| frames[fi].params);
-                    let r = self.run_case(params, speeds[si], &model, Some(&memo));
+                    let r = self.run_case(params, speeds[si], &model, Some(memo));
                     progress();
                     r
                 })
