@@ -2,6 +2,7 @@
 //! determinism.
 use contactline::catenary::network::Network;
 use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
+use contactline::sim::scenario::StartState;
 use contactline::sim::{en50367_mean_force_n, run, RunResult, Scenario};
 use std::sync::{Arc, OnceLock};
 
@@ -111,4 +112,65 @@ fn bad_scenarios_are_refused_with_the_reason() {
     assert!(e.to_string().contains("stats_spans"), "{e}");
     let e = run(&Scenario { pantograph: "no-such-pantograph".into(), ..Scenario::default() }, Some(model()), &mut |_| {}).unwrap_err();
     assert!(e.to_string().contains("no-such-pantograph"), "{e}");
+}
+
+/// σ of the filtered contact force over the positions [a, b] as a time integral (trapezoidal
+/// rule, the window's edges interpolated), N. The sample statistic over a half-open window is a
+/// rectangle rule, first order in dt at the window's edges whatever the integrator's order; the
+/// integral form shows the time integration's own order.
+fn sigma_integral(r: &RunResult, a: f64, b: f64) -> f64 {
+    let (x, f) = (&r.series.position_m, &r.series.filtered_force_n);
+    let at = |p: f64| -> f64 {
+        let i = x.partition_point(|&v| v < p).clamp(1, x.len() - 1);
+        let t = (p - x[i - 1]) / (x[i] - x[i - 1]);
+        f[i - 1] + t * (f[i] - f[i - 1])
+    };
+    let mut pts: Vec<(f64, f64)> = vec![(a, at(a))];
+    pts.extend(x.iter().zip(f).filter(|(&xi, _)| xi > a && xi < b).map(|(&xi, &fi)| (xi, fi)));
+    pts.push((b, at(b)));
+    let (mut s1, mut s2) = (0.0, 0.0);
+    for w in pts.windows(2) {
+        let h = w[1].0 - w[0].0;
+        s1 += 0.5 * h * (w[0].1 + w[1].1);
+        s2 += 0.5 * h * (w[0].1 * w[0].1 + w[1].1 * w[1].1);
+    }
+    let (m1, m2) = (s1 / (b - a), s2 / (b - a));
+    (m2 - m1 * m1).sqrt()
+}
+
+#[test]
+fn sigma_converges_at_second_order_in_the_time_step() {
+    // Loads linear over the step (contacts and slack droppers), the pantograph corrector, the
+    // exact modal propagator: second order. The two-mass head on the benchmark at 300 km/h loses
+    // no contact but slackens droppers at every passage.
+    let s = |dt_s: f64| Scenario { pantograph: "en50318-2002".into(), uplift_n: Some(157.3), dt_s, ..Scenario::default() };
+    let (a, b) = (165.0, 385.0);
+    let sig: Vec<f64> = [1e-3, 0.5e-3, 0.25e-3].iter().map(|&dt| sigma_integral(&go(&s(dt)), a, b)).collect();
+    let (d1, d2) = ((sig[0] - sig[1]).abs(), (sig[1] - sig[2]).abs());
+    eprintln!("σ (time integral) at 1, 0.5, 0.25 ms: {:?} N; changes {d1:.2e}, {d2:.2e}, ratio {:.3}", sig, d2 / d1);
+    assert!(d1 / sig[1] < 0.005, "dt → dt/2 changes σ by {:.3} %", d1 / sig[1] * 100.0);
+    assert!(d2 / d1 > 0.12 && d2 / d1 < 0.4, "dt/2 → dt/4 changes σ by {d2:.2e} N, dt → dt/2 by {d1:.2e} N: not second order");
+}
+
+#[test]
+fn the_equilibrium_start_has_no_start_up_impulse() {
+    // Worst relative departure of the raw contact force from the uplift in the first 10 ms.
+    let departure = |r: &RunResult, f: f64| r.series.total_force_n[..10].iter().map(|&x| (x - f).abs() / f).fold(0.0, f64::max);
+    for p in ["multibody", "en50318-2002"] {
+        for v in [250.0, 300.0] {
+            let s = Scenario { pantograph: p.into(), speed_kmh: v, ..Scenario::default() };
+            let f = s.mean_uplift_n();
+            let eq = departure(&go(&s), f);
+            // At rest, the strips meet the undeflected wire: the old start's impulse.
+            let rest = departure(&go(&Scenario { start_state: StartState::AtRest, ..s }), f);
+            eprintln!("{p} at {v} km/h: first 10 ms depart by {:.1} % (equilibrium) and {:.0} % (at rest)", eq * 100.0, rest * 100.0);
+            assert!(rest > 2.0, "{p} at {v} km/h: the at-rest start departs by only {:.0} %", rest * 100.0);
+            assert!(eq < 0.05 * rest, "{p} at {v} km/h: equilibrium start {:.1} % against at rest {:.0} %", eq * 100.0, rest * 100.0);
+            if v <= 250.0 {
+                // At 300 km/h (65 % of the wave speed) the static shape does not travel with the
+                // load: the moving-load transient reaches 20–30 % within 10 ms.
+                assert!(eq < 0.1, "{p} at {v} km/h: the raw force departs from the uplift by {:.1} % in the first 10 ms", eq * 100.0);
+            }
+        }
+    }
 }

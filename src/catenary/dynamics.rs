@@ -36,6 +36,9 @@ pub struct Catenary {
     contact_forces: Vec<f64>,
     /// Wire heights under each contact at the end of the last step, m.
     contact_heights: Vec<f64>,
+    /// The given point forces of the last step (they deflect the wire through the dropped
+    /// modes too).
+    held: Vec<PointForce>,
     /// Step coefficients of the last few distinct dt, most recent last (a master whose clock
     /// counts whole nanoseconds, like libcosim, passes steps that differ by an ulp now and then).
     steps: Vec<(f64, Propagator)>,
@@ -61,12 +64,13 @@ struct Unknown {
 }
 
 impl Unknown {
-    /// A new unknown, with its flexibilities to the ones already there.
-    fn new(model: &ModalModel, chi: Vec<f64>, kind: Kind, resp: &[f64], eta_free: &[f64], earlier: &[Unknown]) -> Self {
+    /// A new unknown, with its flexibilities to the ones already there. Its free displacement
+    /// includes the residual deflection by the given (known) point forces.
+    fn new(model: &ModalModel, chi: Vec<f64>, kind: Kind, resp: &[f64], eta_free: &[f64], forces: &[PointForce], earlier: &[Unknown]) -> Self {
         let w: Vec<f64> = chi.iter().zip(resp).map(|(c, r)| c * r).collect();
         let mut g: Vec<f64> = earlier.iter().map(|b| dot(&b.chi, &w) + kind.residual(model, &b.kind)).collect();
         g.push(dot(&chi, &w) + kind.residual(model, &kind));
-        Unknown { free: dot(&chi, eta_free), chi, kind, g }
+        Unknown { free: dot(&chi, eta_free) + kind.known_residual(model, forces), chi, kind, g }
     }
 
     /// Flexibility between unknowns a and b.
@@ -98,6 +102,17 @@ impl Kind {
             (Kind::Dropper { d, .. }, Kind::Dropper { d: e, .. }) => model.residual_dropper_pair(d, e),
         }
     }
+
+    /// Residual deflection of this unknown's pattern by given point forces on the contact wire, m.
+    fn known_residual(&self, model: &ModalModel, forces: &[PointForce]) -> f64 {
+        forces
+            .iter()
+            .map(|f| match *self {
+                Kind::Contact { x, .. } => model.residual_contact_pair(x, f.x_m) * f.force_n,
+                Kind::Dropper { d, .. } => model.residual_contact_dropper(f.x_m, d) * f.force_n,
+            })
+            .sum()
+    }
 }
 
 impl Catenary {
@@ -113,6 +128,7 @@ impl Catenary {
             contact_x: Vec::new(),
             contact_forces: Vec::new(),
             contact_heights: Vec::new(),
+            held: Vec::new(),
             steps: Vec::new(),
             slack_count: 0,
             tension_only: true,
@@ -144,7 +160,7 @@ impl Catenary {
     /// slack-dropper loads through the dropped modes, m.
     fn residual_deflection_m(&self, x_m: f64) -> f64 {
         let m = &self.model;
-        let mut r = 0.0;
+        let mut r: f64 = self.held.iter().map(|f| m.residual_contact_pair(x_m, f.x_m) * f.force_n).sum();
         for (&xc, &f) in self.contact_x.iter().zip(&self.contact_forces) {
             if f != 0.0 {
                 r += m.residual_contact_pair(x_m, xc) * f;
@@ -175,7 +191,7 @@ impl Catenary {
         let m = &self.model;
         let t0 = m.statics.dropper_tension_n[d];
         let k = m.statics.dropper_stiffness_n_per_m[d];
-        let mut e = dot(m.dropper_modes(d), &self.eta);
+        let mut e = dot(m.dropper_modes(d), &self.eta) + self.held.iter().map(|f| m.residual_contact_dropper(f.x_m, d) * f.force_n).sum::<f64>();
         for (&xc, &f) in self.contact_x.iter().zip(&self.contact_forces) {
             e += m.residual_contact_dropper(xc, d) * f;
         }
@@ -238,7 +254,7 @@ impl Catenary {
             let mut chi = vec![0.0; k];
             model.contact_modes_into(c.x_m, &mut chi);
             let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i, x: c.x_m };
-            let un = Unknown::new(&model, chi, kind, resp, &eta_f, &unknowns);
+            let un = Unknown::new(&model, chi, kind, resp, &eta_f, forces, &unknowns);
             unknowns.push(un);
         }
         let nd = model.statics.dropper_tension_n.len();
@@ -280,7 +296,7 @@ impl Catenary {
                     let t0 = model.statics.dropper_tension_n[d];
                     let kd = model.statics.dropper_stiffness_n_per_m[d];
                     let probe = Kind::Dropper { k: kd, t0, d };
-                    let mut m = dot(model.dropper_modes(d), &eta_end);
+                    let mut m = dot(model.dropper_modes(d), &eta_end) + probe.known_residual(&model, forces);
                     for (b, un) in unknowns.iter().enumerate() {
                         if active[b] && u[b] != 0.0 {
                             m += probe.residual(&model, &un.kind) * u[b];
@@ -288,7 +304,7 @@ impl Catenary {
                     }
                     if t0 - kd * m < 0.0 {
                         is_unknown[d] = true;
-                        let un = Unknown::new(&model, model.dropper_modes(d).to_vec(), probe, resp, &eta_f, &unknowns);
+                        let un = Unknown::new(&model, model.dropper_modes(d).to_vec(), probe, resp, &eta_f, forces, &unknowns);
                         unknowns.push(un);
                         active.push(true);
                         u.push(0.0);
@@ -368,6 +384,7 @@ impl Catenary {
             self.vel[q] = vel_f[q] + resp_v[q] * added[q];
         }
         self.slack_count = slack;
+        self.held = forces.to_vec();
     }
 }
 
@@ -387,12 +404,25 @@ impl CatenaryState for Catenary {
         &self.contact_forces
     }
 
-    fn settle(&mut self, forces: &[PointForce]) {
-        self.contact_x.clear();
-        self.contact_forces.clear();
-        self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
+    fn settle(&mut self, forces: &[PointForce], speed_m_per_s: f64) {
         let prop = Propagator::static_limit(&self.model);
-        self.advance(&prop, forces, &[]);
+        let mut at = |this: &mut Self, shift: f64| {
+            this.contact_x.clear();
+            this.contact_forces.clear();
+            this.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
+            let moved: Vec<PointForce> = forces.iter().map(|f| PointForce { x_m: f.x_m + shift, ..*f }).collect();
+            this.advance(&prop, &moved, &[]);
+            this.eta.clone()
+        };
+        let vel = if speed_m_per_s != 0.0 {
+            let (ahead, behind) = (at(self, SETTLE_SHIFT_M), at(self, -SETTLE_SHIFT_M));
+            ahead.iter().zip(&behind).map(|(a, b)| speed_m_per_s * (a - b) / (2.0 * SETTLE_SHIFT_M)).collect()
+        } else {
+            vec![0.0; self.eta.len()]
+        };
+        at(self, 0.0);
+        self.vel = vel;
+        self.held.clear();
         self.contact_x = forces.iter().map(|f| f.x_m).collect();
         self.contact_forces = forces.iter().map(|f| f.force_n).collect();
         self.contact_heights = forces.iter().map(|f| self.height_m(f.x_m)).collect();
@@ -426,11 +456,11 @@ impl CatenaryState for Catenary {
         self.tension_only = on;
     }
 
-    /// η, η̇, the droppers' cancelling loads, then the number of contacts, their positions,
-    /// forces and heights.
+    /// η, η̇, the droppers' cancelling loads, the number of contacts, their positions, forces
+    /// and heights, then the number of given point forces, their positions and forces.
     fn state(&self) -> Vec<f64> {
         let nc = self.contact_forces.len();
-        let mut s = Vec::with_capacity(2 * self.eta.len() + self.dropper_loads.len() + 3 * nc + 1);
+        let mut s = Vec::with_capacity(2 * self.eta.len() + self.dropper_loads.len() + 3 * nc + 2 + 2 * self.held.len());
         s.extend(&self.eta);
         s.extend(&self.vel);
         s.extend(&self.dropper_loads);
@@ -438,30 +468,41 @@ impl CatenaryState for Catenary {
         s.extend(&self.contact_x);
         s.extend(&self.contact_forces);
         s.extend(&self.contact_heights);
+        s.push(self.held.len() as f64);
+        s.extend(self.held.iter().map(|f| f.x_m));
+        s.extend(self.held.iter().map(|f| f.force_n));
         s
     }
 
     fn restore(&mut self, s: &[f64]) -> Result<(), String> {
         let k = self.eta.len();
         let nd = self.dropper_loads.len();
-        let head = 2 * k + nd + 1;
-        if s.len() < head {
-            return Err(format!("catenary state has {} values, needs at least {head}", s.len()));
-        }
-        let nc = s[head - 1];
-        if !(nc >= 0.0 && nc.fract() == 0.0 && s.len() as f64 == head as f64 + 3.0 * nc) {
-            return Err(format!("catenary state of {} values does not match {k} modes, {nd} droppers and {nc} contacts", s.len()));
-        }
+        let bad = || format!("catenary state of {} values does not match {k} modes and {nd} droppers", s.len());
         if s.iter().any(|v| !v.is_finite()) {
             return Err("catenary state holds a value that is not finite".into());
         }
-        let nc = nc as usize;
+        let count = |at: usize| -> Result<usize, String> {
+            let n = *s.get(at).ok_or_else(bad)?;
+            if n >= 0.0 && n.fract() == 0.0 && n <= s.len() as f64 {
+                Ok(n as usize)
+            } else {
+                Err(bad())
+            }
+        };
+        let nc = count(2 * k + nd)?;
+        let c0 = 2 * k + nd + 1;
+        let nh = count(c0 + 3 * nc)?;
+        let h0 = c0 + 3 * nc + 1;
+        if s.len() != h0 + 2 * nh {
+            return Err(bad());
+        }
         self.eta.copy_from_slice(&s[..k]);
         self.vel.copy_from_slice(&s[k..2 * k]);
         self.dropper_loads.copy_from_slice(&s[2 * k..2 * k + nd]);
-        self.contact_x = s[head..head + nc].to_vec();
-        self.contact_forces = s[head + nc..head + 2 * nc].to_vec();
-        self.contact_heights = s[head + 2 * nc..].to_vec();
+        self.contact_x = s[c0..c0 + nc].to_vec();
+        self.contact_forces = s[c0 + nc..c0 + 2 * nc].to_vec();
+        self.contact_heights = s[c0 + 2 * nc..c0 + 3 * nc].to_vec();
+        self.held = (0..nh).map(|i| PointForce { x_m: s[h0 + i], force_n: s[h0 + nh + i] }).collect();
         Ok(())
     }
 
@@ -493,6 +534,10 @@ impl CatenaryModel for ModalModel {
         Box::new(Catenary::new(self))
     }
 }
+
+/// Half the shift of the forces between the two static states whose difference gives the
+/// quasi-static velocity of a settled line under moving forces, m.
+const SETTLE_SHIFT_M: f64 = 0.05;
 
 /// Number of distinct time steps whose coefficients a [`Catenary`] keeps.
 const PROPAGATOR_CACHE: usize = 16;

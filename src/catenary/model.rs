@@ -90,10 +90,12 @@ pub trait CatenaryState: Send {
     /// an active set) and given point forces. Returns the contact forces, N (≥ 0, pressing the
     /// wire up), one per contact.
     fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64];
-    /// Put the line at rest in static equilibrium under `forces` (tension-only droppers). The
+    /// Put the line into static equilibrium under `forces` (tension-only droppers), moving with
+    /// them along the line at `speed_m_per_s`: the displacements of the static equilibrium, the
+    /// velocities with which that equilibrium follows the forces (zero at zero speed). The
     /// forces count as the last step's contact forces, in order, so a run that starts here with
     /// one contact per force starts without an impulse.
-    fn settle(&mut self, forces: &[PointForce]);
+    fn settle(&mut self, forces: &[PointForce], speed_m_per_s: f64);
     /// Contact-wire height at x relative to the support level, m.
     fn height_m(&self, x_m: f64) -> f64;
     /// Uplift of the contact wire at interior support `s` (index into

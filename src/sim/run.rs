@@ -156,7 +156,7 @@ impl Coupled {
             let loads: Vec<PointForce> = (0..n)
                 .map(|i| PointForce { x_m: self.position_m + self.pantograph.strip_offset_m(i), force_n: self.forces[i] })
                 .collect();
-            self.catenary.settle(&loads);
+            self.catenary.settle(&loads, self.speed_m_per_s);
             let wire: Vec<f64> = self.catenary.contact_heights_m().to_vec();
             // Relax the pantograph against the settled wire.
             self.pantograph.restore(&start).map_err(invalid)?;
@@ -173,7 +173,7 @@ impl Coupled {
                 let loads: Vec<PointForce> = (0..n)
                     .map(|i| PointForce { x_m: self.position_m + self.pantograph.strip_offset_m(i), force_n: self.forces[i] })
                     .collect();
-                self.catenary.settle(&loads);
+                self.catenary.settle(&loads, self.speed_m_per_s);
                 return Ok(iter);
             }
         }
