@@ -11,6 +11,7 @@ pub use spec::CatenarySpec;
 pub use statics::{solve_static, StaticState};
 pub mod dynamics;
 pub mod elasticity;
+pub mod fe;
 pub mod integrator;
 pub mod modes;
 pub mod network;
@@ -20,5 +21,6 @@ pub mod residual;
 pub mod ritz;
 
 pub use dynamics::Catenary;
+pub use fe::{FeCatenary, FeModel};
 pub use model::{CatenaryModel, CatenaryState, Formulation, PenaltyContact, PointForce};
 pub use modes::ModalModel;

@@ -89,6 +89,18 @@ pub struct Discretization {
     /// Modes of the assembled catenary kept in the time stepping; higher modes enter only
     /// through their static flexibility at the loaded points, Hz.
     pub modal_cutoff_hz: f64,
+    /// Finite-element formulation (`--catenary-model fe`) only: the longest beam element, m.
+    /// Nodes sit at every dropper and support; each interval between them is cut into equal
+    /// elements no longer than this. Absent: [`DEFAULT_FE_ELEMENT_LENGTH_M`].
+    #[serde(default = "default_fe_element_length_m")]
+    pub fe_element_length_m: f64,
+}
+
+/// Default longest finite element, m (σ changes by well under 1 % when it is halved).
+pub const DEFAULT_FE_ELEMENT_LENGTH_M: f64 = 0.25;
+
+fn default_fe_element_length_m() -> f64 {
+    DEFAULT_FE_ELEMENT_LENGTH_M
 }
 
 /// A bad catenary description: names the field and the value.
@@ -151,7 +163,7 @@ impl CatenarySpec {
                 steady_arm_mass_kg: 1.0,
             },
             damping: Damping { rayleigh_alpha_per_s: 0.0125, rayleigh_beta_s: 1.0e-4 },
-            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0 },
+            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0, fe_element_length_m: DEFAULT_FE_ELEMENT_LENGTH_M },
         }
     }
 
@@ -221,6 +233,10 @@ impl CatenarySpec {
         non_negative("damping.rayleigh_alpha_per_s", self.damping.rayleigh_alpha_per_s)?;
         non_negative("damping.rayleigh_beta_s", self.damping.rayleigh_beta_s)?;
         positive("discretization.modal_cutoff_hz", self.discretization.modal_cutoff_hz)?;
+        let h = self.discretization.fe_element_length_m;
+        if !(h.is_finite() && h > 0.0 && h <= self.spans.length_m) {
+            return Err(err("discretization.fe_element_length_m", format!("must be positive, finite and at most the span length ({} m), got {h}", self.spans.length_m)));
+        }
         // Resolution: the shortest half-wave L/n must be well below the smallest spacing of
         // loaded points (droppers, supports), or the point loads are smeared out.
         let n = self.discretization.sine_terms_per_wire;

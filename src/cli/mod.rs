@@ -3,6 +3,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod bench;
+mod compare;
 mod cosim;
 mod frame;
 mod run;
@@ -25,6 +26,8 @@ enum Command {
     Frame(frame::Args),
     /// Coupled run of one pantograph under the catenary: EN 50317 contact-force statistics, CSV, plots.
     Run(run::Args),
+    /// The same scenario with the modal and the finite-element catenary: every statistic side by side, exit 1 when σ differs beyond --tolerance.
+    Compare(compare::Args),
     /// Rust co-simulation master: Pantograph.fmu + Catenary.fmu (FMI 2.0) over the default scenario, the statistics of `run`.
     Cosim(cosim::Args),
     /// Benchmark: µs per catenary step against the modal resolution.
@@ -41,6 +44,7 @@ pub fn main() -> ExitCode {
         Command::Static(a) => static_cmd::run(a),
         Command::Frame(a) => frame::run(a),
         Command::Run(a) => run::run(a),
+        Command::Compare(a) => compare::run(a),
         Command::Cosim(a) => cosim::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Validate(a) => validate::run(a),

@@ -40,10 +40,10 @@ pub struct Args {
     linear_droppers: bool,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
-    json: bool,
+    pub json: bool,
     /// Write a CSV of the time series and PNG plots into this directory.
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub out: Option<PathBuf>,
 }
 
 /// The scenario with command-line overrides applied.

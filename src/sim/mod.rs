@@ -1,8 +1,10 @@
 //! Simulation: scenarios, the in-process coupled run of pantograph and catenary (the reference
 //! the FMU co-simulation is checked against), and the paper's parametric study.
+pub mod compare;
 pub mod run;
 pub mod scenario;
 
+pub use compare::{compare, Comparison};
 pub use run::{run, run_recording, run_with, Record, RunError, RunResult, Series};
 pub use scenario::{en50367_mean_force_n, Scenario};
 pub mod study;

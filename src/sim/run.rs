@@ -5,7 +5,7 @@
 //! then advances with the strips' new heights and solves the penalty contact implicitly with its
 //! own flexibility ([`crate::catenary::Catenary::step_with_contacts`]); the pantograph redoes its
 //! step under the mean of the old and new forces ([`Coupled::step`]).
-use crate::catenary::{CatenaryModel, CatenaryState, ModalModel, PenaltyContact, PointForce};
+use crate::catenary::{CatenaryModel, CatenaryState, FeModel, ModalModel, PenaltyContact, PointForce};
 use crate::pantograph::{Pantograph, PantographSpec, RoofMotion};
 use crate::stats::{lowpass_20hz, window_by_position, ContactStats};
 use serde::Serialize;
@@ -19,7 +19,7 @@ use crate::catenary::{CatenarySpec, Formulation};
 pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<dyn CatenaryModel>, RunError> {
     match formulation {
         Formulation::Modal => Ok(Arc::new(ModalModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
-        Formulation::Fe => Err(invalid("the finite-element catenary is not built yet")),
+        Formulation::Fe => Ok(Arc::new(FeModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
     }
 }
 

@@ -1,0 +1,249 @@
+//! The unknown loads at the end of a step, solved together: the same laws as the modal model
+//! ([`crate::catenary::dynamics`]), on the FE influence columns.
+//!
+//! - Penalty contact at x: F = k_c max(0, z − y_C(x)), compression only, y_C(x) = bᵀq with b the
+//!   Hermite weights of x's element.
+//! - Dropper in tension only: tension T₀ − k (q_C − q_M) at its node; when it would turn negative
+//!   the dropper gets the load u = k (q_C − q_M) − T₀ (up on the contact wire, down on the
+//!   messenger) that cancels its spring and its static tension.
+//!
+//! With q = q_free + Σ u_b g_b (g_b = K_eff⁻¹ b_b), each unknown's displacement is
+//! m_a = b_aᵀ q_free + Σ_b (b_aᵀ g_b) u_b, and the active ones satisfy
+//!   contact: m_a + u_a/k_c = z − y_static,   dropper: m_a − u_a/k = T₀/k
+//! — a small dense system, with an active-set iteration (contacts that would pull, droppers that
+//! slacken or tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
+use super::mesh::Mesh;
+use super::newmark::Stepper;
+use crate::catenary::layout::WireId;
+use crate::catenary::model::PenaltyContact;
+use nalgebra::{DMatrix, DVector};
+use std::borrow::Cow;
+use std::collections::VecDeque;
+use std::sync::Arc;
+
+/// Contact-wire node columns of recent steppers, most recently used last.
+#[derive(Clone, Default)]
+pub struct NodeColumns {
+    entries: VecDeque<(u64, usize, Arc<[Vec<f64>; 2]>)>,
+}
+
+/// Node columns kept per line: enough for the strips of a pantograph over a few steps.
+const NODE_COLUMNS_KEPT: usize = 48;
+
+impl NodeColumns {
+    /// K_eff⁻¹ e_w, K_eff⁻¹ e_θ of the contact wire at `node` for `stepper` (computed on a miss;
+    /// the same bits either way).
+    pub fn get(&mut self, stepper: &Stepper, mesh: &Mesh, node: usize) -> Arc<[Vec<f64>; 2]> {
+        let key = stepper.dt.to_bits();
+        if let Some(i) = self.entries.iter().rposition(|(k, n, _)| *k == key && *n == node) {
+            let e = self.entries.remove(i).expect("an entry");
+            let c = e.2.clone();
+            self.entries.push_back(e);
+            return c;
+        }
+        let c = Arc::new(stepper.node_columns(mesh, node));
+        if self.entries.len() >= NODE_COLUMNS_KEPT {
+            self.entries.pop_front();
+        }
+        self.entries.push_back((key, node, c.clone()));
+        c
+    }
+
+    /// K_eff⁻¹ b for a point load at x on the contact wire, and b itself.
+    pub fn point(&mut self, stepper: &Stepper, mesh: &Mesh, x_m: f64) -> (Vec<(usize, f64)>, Vec<f64>) {
+        let p = mesh.point(WireId::Contact, x_m);
+        let (e, xi) = mesh.locate(x_m);
+        let h = mesh.x_m[e + 1] - mesh.x_m[e];
+        let w = super::beam::shape(xi, h);
+        let (c0, c1) = (self.get(stepper, mesh, e), self.get(stepper, mesh, e + 1));
+        let parts: [(&[f64], f64); 4] = [(&c0[0], w[0]), (&c0[1], w[1]), (&c1[0], w[2]), (&c1[1], w[3])];
+        let mut col = vec![0.0; mesh.dofs];
+        for (c, wk) in parts {
+            if wk != 0.0 {
+                for (o, v) in col.iter_mut().zip(c) {
+                    *o += wk * v;
+                }
+            }
+        }
+        (p.terms().to_vec(), col)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub enum Kind {
+    /// Penalty contact `index`: stiffness, strip height minus static wire height.
+    Contact { k: f64, gap0: f64, index: usize },
+    /// Dropper d: stiffness, static tension.
+    Dropper { k: f64, t0: f64, d: usize },
+}
+
+struct Unknown<'a> {
+    /// The load pattern b: (unknown, weight).
+    b: Vec<(usize, f64)>,
+    /// K_eff⁻¹ b.
+    col: Cow<'a, [f64]>,
+    kind: Kind,
+    /// bᵀ q_free.
+    free: f64,
+    /// bᵀ g of every earlier unknown and itself.
+    g: Vec<f64>,
+}
+
+fn dot_b(b: &[(usize, f64)], v: &[f64]) -> f64 {
+    b.iter().map(|&(i, c)| c * v[i]).sum()
+}
+
+impl<'a> Unknown<'a> {
+    fn new(b: Vec<(usize, f64)>, col: Cow<'a, [f64]>, kind: Kind, q_free: &[f64], earlier: &[Unknown<'a>]) -> Self {
+        let mut g: Vec<f64> = earlier.iter().map(|e| dot_b(&b, &e.col)).collect();
+        g.push(dot_b(&b, &col));
+        Unknown { free: dot_b(&b, q_free), b, col, kind, g }
+    }
+
+    fn flex(all: &[Unknown], a: usize, b: usize) -> f64 {
+        if a >= b {
+            all[a].g[b]
+        } else {
+            all[b].g[a]
+        }
+    }
+}
+
+/// The droppers as the active set sees them.
+pub struct DropperLaw<'a> {
+    /// Messenger and contact-wire unknowns at each dropper's node.
+    pub dofs: &'a [(usize, usize)],
+    pub stiffness: &'a [f64],
+    pub tension0: &'a [f64],
+    /// false: linear springs, never slack.
+    pub tension_only: bool,
+}
+
+/// The end of a step.
+pub struct Solution {
+    pub q: Vec<f64>,
+    /// Per contact: force (≥ 0) and the wire's displacement under it (bᵀq).
+    pub contact_force_n: Vec<f64>,
+    pub contact_displacement_m: Vec<f64>,
+    /// Cancelling load of each dropper (0 when taut), N.
+    pub dropper_loads: Vec<f64>,
+    pub slack: usize,
+}
+
+/// Solve the unknown loads of a step whose free end state is `q_free`: `contacts` with their
+/// load patterns and columns (as [`NodeColumns::point`] gives them) and static wire heights.
+pub fn solve(
+    stepper: &Stepper,
+    q_free: Vec<f64>,
+    contacts: &[PenaltyContact],
+    contact_loads: Vec<(Vec<(usize, f64)>, Vec<f64>)>,
+    static_heights: &[f64],
+    droppers: &DropperLaw,
+) -> Solution {
+    let mut unknowns: Vec<Unknown> = Vec::new();
+    for (i, ((c, (b, col)), &y0)) in contacts.iter().zip(contact_loads).zip(static_heights).enumerate() {
+        let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - y0, index: i };
+        let un = Unknown::new(b, Cow::Owned(col), kind, &q_free, &unknowns);
+        unknowns.push(un);
+    }
+    let nd = droppers.dofs.len();
+    let mut is_unknown = vec![false; nd];
+    let mut active = vec![false; unknowns.len()];
+    let mut u = vec![0.0; unknowns.len()];
+    for _ in 0..50 {
+        let mut changed = false;
+        for a in 0..unknowns.len() {
+            let m = unknowns[a].free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(&unknowns, a, b) * u[b]).sum::<f64>();
+            let unloaded = match unknowns[a].kind {
+                Kind::Contact { gap0, .. } => gap0 - m > 0.0,
+                Kind::Dropper { k, t0, .. } => t0 - k * m < 0.0,
+            };
+            if active[a] && u[a] < 0.0 {
+                active[a] = false;
+                changed = true;
+            } else if !active[a] && unloaded {
+                active[a] = true;
+                changed = true;
+            }
+        }
+        if droppers.tension_only {
+            for d in 0..nd {
+                if is_unknown[d] {
+                    continue;
+                }
+                let (dm, dc) = droppers.dofs[d];
+                let mut m = q_free[dc] - q_free[dm];
+                for (b, un) in unknowns.iter().enumerate() {
+                    if active[b] && u[b] != 0.0 {
+                        m += u[b] * (un.col[dc] - un.col[dm]);
+                    }
+                }
+                let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
+                if t0 - k * m < 0.0 {
+                    is_unknown[d] = true;
+                    let b = vec![(dc, 1.0), (dm, -1.0)];
+                    let un = Unknown::new(b, Cow::Borrowed(stepper.dropper_column(d)), Kind::Dropper { k, t0, d }, &q_free, &unknowns);
+                    unknowns.push(un);
+                    active.push(true);
+                    u.push(0.0);
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+        let act: Vec<usize> = (0..unknowns.len()).filter(|&a| active[a]).collect();
+        let n = act.len();
+        let mut a_mat = DMatrix::zeros(n, n);
+        let mut rhs = DVector::zeros(n);
+        for (i, &ai) in act.iter().enumerate() {
+            for (j, &aj) in act.iter().enumerate().skip(i) {
+                let g = Unknown::flex(&unknowns, ai, aj);
+                a_mat[(i, j)] = g;
+                a_mat[(j, i)] = g;
+            }
+            let mfree = unknowns[ai].free;
+            match unknowns[ai].kind {
+                Kind::Contact { k, gap0, .. } => {
+                    a_mat[(i, i)] += 1.0 / k;
+                    rhs[i] = gap0 - mfree;
+                }
+                Kind::Dropper { k, t0, .. } => {
+                    a_mat[(i, i)] -= 1.0 / k;
+                    rhs[i] = t0 / k - mfree;
+                }
+            }
+        }
+        let sol = a_mat.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(n));
+        u.iter_mut().for_each(|v| *v = 0.0);
+        for (i, &ai) in act.iter().enumerate() {
+            u[ai] = sol[i];
+        }
+    }
+
+    // The end state.
+    let mut q = q_free;
+    let mut contact_force_n = vec![0.0; contacts.len()];
+    let mut dropper_loads = vec![0.0; nd];
+    let mut slack = 0;
+    for (a, un) in unknowns.iter().enumerate() {
+        let ua = if active[a] { u[a] } else { 0.0 };
+        if ua != 0.0 {
+            for (o, v) in q.iter_mut().zip(un.col.iter()) {
+                *o += ua * v;
+            }
+        }
+        match un.kind {
+            Kind::Contact { index, .. } => contact_force_n[index] = ua,
+            Kind::Dropper { d, .. } => {
+                if ua > 0.0 {
+                    dropper_loads[d] = ua;
+                    slack += 1;
+                }
+            }
+        }
+    }
+    let contact_displacement_m = unknowns.iter().filter(|un| matches!(un.kind, Kind::Contact { .. })).map(|un| dot_b(&un.b, &q)).collect();
+    Solution { q, contact_force_n, contact_displacement_m, dropper_loads, slack }
+}

@@ -1,0 +1,178 @@
+//! The assembled finite-element catenary: mass and stiffness of both wires, the point masses, the
+//! support springs and the taut droppers, and the weight load.
+//!
+//! - Wires: per element the consistent mass and the bending + tension stiffness of
+//!   [`super::beam`].
+//! - Point masses (paper eqs. 19/23 in nodal form): clamp + half dropper on each wire at every
+//!   dropper node, the steady arm on the contact wire at every interior support — added to the
+//!   w diagonal.
+//! - Springs: messenger support and steady arm at every interior support, on the w diagonal.
+//! - Droppers: EA/l₀ between the messenger's and the contact wire's w at the dropper node,
+//!   k (e_M − e_C)(e_M − e_C)ᵀ (taut; the tension-only law is applied in time by the active set).
+//! - Weight: −ρg consistently distributed over each element, −m g at each point mass.
+use super::beam::{self, Mat4};
+use super::mesh::{Dof, Mesh};
+use crate::catenary::layout::{Layout, WireId};
+use crate::catenary::spec::GRAVITY_M_PER_S2;
+
+/// A square sparse matrix, compressed by rows, entries of a row in increasing column order.
+#[derive(Clone, Debug)]
+pub struct Csr {
+    pub n: usize,
+    pub row_ptr: Vec<usize>,
+    pub col: Vec<usize>,
+    pub val: Vec<f64>,
+}
+
+impl Csr {
+    /// From (row, column, value) triplets; duplicates are added in the order given.
+    pub fn from_triplets(n: usize, t: &[(usize, usize, f64)]) -> Self {
+        let mut order: Vec<usize> = (0..t.len()).collect();
+        order.sort_by_key(|&i| (t[i].0, t[i].1, i));
+        let mut row_ptr = vec![0usize; n + 1];
+        let mut col = Vec::with_capacity(t.len());
+        let mut val: Vec<f64> = Vec::with_capacity(t.len());
+        let mut last: Option<(usize, usize)> = None;
+        for &i in &order {
+            let (r, c, v) = t[i];
+            assert!(r < n && c < n, "entry ({r}, {c}) outside {n} × {n}");
+            if last == Some((r, c)) {
+                *val.last_mut().expect("an entry") += v;
+            } else {
+                col.push(c);
+                val.push(v);
+                row_ptr[r + 1] += 1;
+                last = Some((r, c));
+            }
+        }
+        for r in 0..n {
+            row_ptr[r + 1] += row_ptr[r];
+        }
+        Csr { n, row_ptr, col, val }
+    }
+
+    /// The triplets of this matrix, each scaled by `s`.
+    pub fn scaled_triplets(&self, s: f64) -> Vec<(usize, usize, f64)> {
+        let mut t = Vec::with_capacity(self.val.len());
+        for r in 0..self.n {
+            for k in self.row_ptr[r]..self.row_ptr[r + 1] {
+                t.push((r, self.col[k], s * self.val[k]));
+            }
+        }
+        t
+    }
+
+    /// y += A x, row by row in a fixed order.
+    #[inline]
+    pub fn mul_add(&self, x: &[f64], y: &mut [f64]) {
+        for r in 0..self.n {
+            let mut s = 0.0;
+            for k in self.row_ptr[r]..self.row_ptr[r + 1] {
+                s += self.val[k] * x[self.col[k]];
+            }
+            y[r] += s;
+        }
+    }
+
+    /// Entry (r, c), zero when not stored.
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        let cols = &self.col[self.row_ptr[r]..self.row_ptr[r + 1]];
+        match cols.binary_search(&c) {
+            Ok(k) => self.val[self.row_ptr[r] + k],
+            Err(_) => 0.0,
+        }
+    }
+}
+
+/// The assembled matrices and loads.
+#[derive(Clone, Debug)]
+pub struct Assembly {
+    /// Mass: wires (consistent) and point masses, kg.
+    pub mass: Csr,
+    /// Bare wires only (bending + tension, pinned ends; no springs, no droppers): the two wires
+    /// uncoupled, for the static design rule.
+    pub bare_stiffness: Csr,
+    /// Support springs on the w diagonal: (unknown, N/m).
+    pub springs: Vec<(usize, f64)>,
+    /// Weight of the wires and the point masses as nodal loads, N.
+    pub weight: Vec<f64>,
+}
+
+impl Assembly {
+    pub fn new(layout: &Layout, mesh: &Mesh) -> Self {
+        let n = mesh.dofs;
+        let g = GRAVITY_M_PER_S2;
+        let mut tm: Vec<(usize, usize, f64)> = Vec::with_capacity(mesh.elements() * 32);
+        let mut tk: Vec<(usize, usize, f64)> = Vec::with_capacity(mesh.elements() * 32);
+        let mut weight = vec![0.0; n];
+        let add = |t: &mut Vec<(usize, usize, f64)>, d: &[Option<usize>; 4], m: &Mat4| {
+            for i in 0..4 {
+                for j in 0..4 {
+                    if let (Some(a), Some(b)) = (d[i], d[j]) {
+                        t.push((a, b, m[i][j]));
+                    }
+                }
+            }
+        };
+        for w in [WireId::Messenger, WireId::Contact] {
+            let s = layout.wire(w);
+            for e in 0..mesh.elements() {
+                let h = mesh.x_m[e + 1] - mesh.x_m[e];
+                let d = mesh.element_dofs(e, w);
+                add(&mut tm, &d, &beam::mass(s.rho_kg_per_m, h));
+                let (kb, kg) = (beam::bending(s.ei_n_m2, h), beam::geometric(s.tension_n, h));
+                let mut k = kb;
+                for i in 0..4 {
+                    for j in 0..4 {
+                        k[i][j] += kg[i][j];
+                    }
+                }
+                add(&mut tk, &d, &k);
+                let f = beam::uniform_load(-s.rho_kg_per_m * g, h);
+                for i in 0..4 {
+                    if let Some(a) = d[i] {
+                        weight[a] += f[i];
+                    }
+                }
+            }
+        }
+        let bare_stiffness = Csr::from_triplets(n, &tk);
+        let mut springs = Vec::new();
+        let wdof = |node: usize, w: WireId| mesh.dof(node, w, Dof::W).expect("droppers and supports lie inside the line");
+        // Point masses and their weight.
+        for w in [WireId::Messenger, WireId::Contact] {
+            for (d, &node) in layout.droppers.iter().zip(&mesh.dropper_nodes) {
+                let m = layout.dropper_point_mass_kg(w, d);
+                let i = wdof(node, w);
+                tm.push((i, i, m));
+                weight[i] -= m * g;
+            }
+            let (m, k) = (layout.support_point_mass_kg(w), layout.support_stiffness_n_per_m(w));
+            for &node in &mesh.support_nodes {
+                let i = wdof(node, w);
+                tm.push((i, i, m));
+                springs.push((i, k));
+                weight[i] -= m * g;
+            }
+        }
+        Assembly { mass: Csr::from_triplets(n, &tm), bare_stiffness, springs, weight }
+    }
+
+    /// The full stiffness: bare wires, support springs and every dropper taut, a spring
+    /// k (e_M − e_C)(e_M − e_C)ᵀ of `dropper_stiffness` (EA/l₀ from the static state) each.
+    pub fn stiffness(&self, mesh: &Mesh, dropper_stiffness: &[f64]) -> Csr {
+        let mut t = self.bare_stiffness.scaled_triplets(1.0);
+        t.extend(self.springs.iter().map(|&(i, k)| (i, i, k)));
+        for (&node, &k) in mesh.dropper_nodes.iter().zip(dropper_stiffness) {
+            let (a, b) = dropper_dofs(mesh, node);
+            t.extend([(a, a, k), (b, b, k), (a, b, -k), (b, a, -k)]);
+        }
+        Csr::from_triplets(self.mass.n, &t)
+    }
+}
+
+/// The messenger's and the contact wire's w unknowns at a node inside the line.
+pub fn dropper_dofs(mesh: &Mesh, node: usize) -> (usize, usize) {
+    let w = |wire| mesh.dof(node, wire, Dof::W).expect("droppers and supports lie inside the line");
+    (w(WireId::Messenger), w(WireId::Contact))
+}

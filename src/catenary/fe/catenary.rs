@@ -1,0 +1,227 @@
+//! The FE catenary in time: explicit state (nodal deviation q from the static state, q̇, q̈, the
+//! last step's contacts and slack-dropper loads), one Newmark step at a time
+//! ([`super::newmark`]), contacts and slack droppers solved implicitly at the end of each step
+//! ([`super::active_set`]).
+use super::active_set::{self, NodeColumns};
+use super::model::FeModel;
+use super::newmark::Stepper;
+use crate::catenary::layout::WireId;
+use crate::catenary::model::{CatenaryState, PenaltyContact, PointForce};
+use std::sync::Arc;
+
+/// Steppers a line keeps at hand (a master whose clock counts whole nanoseconds passes steps
+/// that differ by an ulp now and then); more are fetched from the model.
+const STEPPERS_AT_HAND: usize = 4;
+
+#[derive(Clone)]
+pub struct FeCatenary {
+    model: Arc<FeModel>,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    /// Cancelling load of each dropper at the end of the last step (0 when taut), N.
+    dropper_loads: Vec<f64>,
+    contact_x: Vec<f64>,
+    contact_forces: Vec<f64>,
+    contact_heights: Vec<f64>,
+    slack_count: usize,
+    /// Droppers carry no compression (the default); false makes them linear springs.
+    pub tension_only: bool,
+    steps: Vec<Arc<Stepper>>,
+    columns: NodeColumns,
+}
+
+impl FeCatenary {
+    /// The line at rest in its static state.
+    pub fn new(model: Arc<FeModel>) -> Self {
+        let n = model.mesh.dofs;
+        let nd = model.dropper_dofs.len();
+        FeCatenary {
+            model,
+            q: vec![0.0; n],
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+            dropper_loads: vec![0.0; nd],
+            contact_x: Vec::new(),
+            contact_forces: Vec::new(),
+            contact_heights: Vec::new(),
+            slack_count: 0,
+            tension_only: true,
+            steps: Vec::new(),
+            columns: NodeColumns::default(),
+        }
+    }
+
+    pub fn model(&self) -> &Arc<FeModel> {
+        &self.model
+    }
+
+    /// Nodal deviation from the static state.
+    pub fn displacement(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Dynamic tension of dropper d (tension only), N.
+    pub fn dropper_tension_n(&self, d: usize) -> f64 {
+        let (m, c) = self.model.dropper_dofs[d];
+        let t0 = self.model.statics.dropper_tension_n[d];
+        let k = self.model.statics.dropper_stiffness_n_per_m[d];
+        (t0 - k * (self.q[c] - self.q[m])).max(0.0)
+    }
+
+    /// Kinetic plus elastic energy of the deviation from the static state (droppers taut), J.
+    pub fn energy_j(&self) -> f64 {
+        let n = self.q.len();
+        let (mut mv, mut kq) = (vec![0.0; n], vec![0.0; n]);
+        self.model.mass.mul_add(&self.v, &mut mv);
+        self.model.stiffness.mul_add(&self.q, &mut kq);
+        0.5 * (0..n).map(|i| self.v[i] * mv[i] + self.q[i] * kq[i]).sum::<f64>()
+    }
+
+    fn stepper(&mut self, dt: f64) -> Arc<Stepper> {
+        if let Some(i) = self.steps.iter().position(|s| s.dt == dt) {
+            let s = self.steps.remove(i);
+            self.steps.push(s.clone());
+            return s;
+        }
+        let s = self.model.stepper(dt);
+        if self.steps.len() >= STEPPERS_AT_HAND {
+            self.steps.remove(0);
+        }
+        self.steps.push(s.clone());
+        s
+    }
+
+    /// One step with `stepper` (or the static solve): the free end state, the unknown loads,
+    /// the commit.
+    fn advance(&mut self, stepper: &Stepper, forces: &[PointForce], contacts: &[PenaltyContact]) {
+        let model = Arc::clone(&self.model);
+        let n = self.q.len();
+        let mut rhs = vec![0.0; n];
+        model.add_point_forces(forces, &mut rhs);
+        if !stepper.is_static() {
+            let h = stepper.dt;
+            let (alpha, beta) = (model.alpha_per_s, model.beta_s);
+            let mut y1 = vec![0.0; n];
+            let mut y2 = vec![0.0; n];
+            for i in 0..n {
+                let c = 2.0 / h * self.q[i] + self.v[i];
+                y1[i] = 4.0 / (h * h) * self.q[i] + 4.0 / h * self.v[i] + self.a[i] + alpha * c;
+                y2[i] = beta * c;
+            }
+            model.mass.mul_add(&y1, &mut rhs);
+            model.stiffness.mul_add(&y2, &mut rhs);
+        }
+        stepper.solve_in_place(&mut rhs);
+        let q_free = rhs;
+        let loads: Vec<_> = contacts.iter().map(|c| self.columns.point(stepper, &model.mesh, c.x_m)).collect();
+        let y0: Vec<f64> = contacts.iter().map(|c| model.static_height_m(c.x_m)).collect();
+        let sol = active_set::solve(stepper, q_free, contacts, loads, &y0, &model.dropper_law(self.tension_only));
+
+        if stepper.is_static() {
+            self.q = sol.q;
+            self.v.iter_mut().for_each(|x| *x = 0.0);
+            self.a.iter_mut().for_each(|x| *x = 0.0);
+        } else {
+            let h = stepper.dt;
+            for i in 0..n {
+                let a1 = 4.0 / (h * h) * (sol.q[i] - self.q[i]) - 4.0 / h * self.v[i] - self.a[i];
+                self.v[i] += 0.5 * h * (self.a[i] + a1);
+                self.a[i] = a1;
+            }
+            self.q = sol.q;
+        }
+        self.contact_x = contacts.iter().map(|c| c.x_m).collect();
+        self.contact_forces = sol.contact_force_n;
+        self.contact_heights = y0.iter().zip(&sol.contact_displacement_m).map(|(a, b)| a + b).collect();
+        self.dropper_loads = sol.dropper_loads;
+        self.slack_count = sol.slack;
+    }
+}
+
+impl CatenaryState for FeCatenary {
+    fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64] {
+        assert!(dt > 0.0 && dt.is_finite(), "time step must be positive");
+        let st = self.stepper(dt);
+        self.advance(&st, forces, contacts);
+        &self.contact_forces
+    }
+
+    fn settle(&mut self, forces: &[PointForce]) {
+        let st = self.model.static_stepper().clone();
+        self.advance(&st, forces, &[]);
+        self.contact_x = forces.iter().map(|f| f.x_m).collect();
+        self.contact_forces = forces.iter().map(|f| f.force_n).collect();
+        self.contact_heights = forces.iter().map(|f| self.height_m(f.x_m)).collect();
+    }
+
+    fn height_m(&self, x_m: f64) -> f64 {
+        self.model.static_height_m(x_m) + self.model.mesh.eval(&self.q, WireId::Contact, x_m)
+    }
+
+    fn support_uplift_at_m(&self, s: usize) -> f64 {
+        self.q[self.model.support_dofs[s]]
+    }
+
+    fn contact_forces_n(&self) -> &[f64] {
+        &self.contact_forces
+    }
+
+    fn contact_heights_m(&self) -> &[f64] {
+        &self.contact_heights
+    }
+
+    fn slack_droppers(&self) -> usize {
+        self.slack_count
+    }
+
+    fn set_tension_only(&mut self, on: bool) {
+        self.tension_only = on;
+    }
+
+    /// q, q̇, q̈, the droppers' cancelling loads, then the number of contacts, their positions,
+    /// forces and heights.
+    fn state(&self) -> Vec<f64> {
+        let nc = self.contact_forces.len();
+        let mut s = Vec::with_capacity(3 * self.q.len() + self.dropper_loads.len() + 3 * nc + 1);
+        s.extend(&self.q);
+        s.extend(&self.v);
+        s.extend(&self.a);
+        s.extend(&self.dropper_loads);
+        s.push(nc as f64);
+        s.extend(&self.contact_x);
+        s.extend(&self.contact_forces);
+        s.extend(&self.contact_heights);
+        s
+    }
+
+    fn restore(&mut self, s: &[f64]) -> Result<(), String> {
+        let n = self.q.len();
+        let nd = self.dropper_loads.len();
+        let head = 3 * n + nd + 1;
+        if s.len() < head {
+            return Err(format!("FE catenary state has {} values, needs at least {head}", s.len()));
+        }
+        let nc = s[head - 1];
+        if !(nc >= 0.0 && nc.fract() == 0.0 && s.len() as f64 == head as f64 + 3.0 * nc) {
+            return Err(format!("FE catenary state of {} values does not match {n} unknowns, {nd} droppers and {nc} contacts", s.len()));
+        }
+        if s.iter().any(|v| !v.is_finite()) {
+            return Err("FE catenary state holds a value that is not finite".into());
+        }
+        let nc = nc as usize;
+        self.q.copy_from_slice(&s[..n]);
+        self.v.copy_from_slice(&s[n..2 * n]);
+        self.a.copy_from_slice(&s[2 * n..3 * n]);
+        self.dropper_loads.copy_from_slice(&s[3 * n..3 * n + nd]);
+        self.slack_count = self.dropper_loads.iter().filter(|&&u| u > 0.0).count();
+        self.contact_x = s[head..head + nc].to_vec();
+        self.contact_forces = s[head + nc..head + 2 * nc].to_vec();
+        self.contact_heights = s[head + 2 * nc..].to_vec();
+        Ok(())
+    }
+
+    fn clone_box(&self) -> Box<dyn CatenaryState> {
+        Box::new(self.clone())
+    }
+}

@@ -1,0 +1,179 @@
+//! The built FE catenary: mesh, static state, assembled matrices, and the factorized steps.
+use super::active_set::{self, DropperLaw, Solution};
+use super::assembly::{dropper_dofs, Assembly, Csr};
+use super::catenary::FeCatenary;
+use super::mesh::Mesh;
+use super::newmark::Stepper;
+use super::statics::FeStatics;
+use crate::catenary::layout::{Layout, WireId};
+use crate::catenary::model::{CatenaryModel, CatenaryState, Formulation, PointForce};
+use crate::catenary::spec::{CatenarySpec, SpecError};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Factorized steps a model keeps (shared by every line built from it).
+const STEPPERS_KEPT: usize = 8;
+
+/// Everything about the FE catenary that does not change while it runs.
+pub struct FeModel {
+    pub layout: Layout,
+    pub mesh: Mesh,
+    pub statics: FeStatics,
+    /// Mass and stiffness (all droppers taut) about the static state.
+    pub mass: Csr,
+    pub stiffness: Csr,
+    /// Rayleigh damping C = αM + βK on the assembled matrices.
+    pub alpha_per_s: f64,
+    pub beta_s: f64,
+    /// Messenger and contact-wire unknowns of each dropper.
+    pub dropper_dofs: Vec<(usize, usize)>,
+    /// Contact-wire w unknown of each interior support.
+    pub support_dofs: Vec<usize>,
+    pub support_x: Vec<f64>,
+    steppers: Mutex<Vec<(u64, Arc<Stepper>)>>,
+    static_stepper: OnceLock<Arc<Stepper>>,
+    loaded_mean_heights: Mutex<BTreeMap<u64, f64>>,
+}
+
+impl FeModel {
+    /// Build from a description, with elements no longer than its
+    /// `discretization.fe_element_length_m`.
+    pub fn new(spec: &CatenarySpec) -> Result<Self, SpecError> {
+        spec.validate()?;
+        let layout = Layout::new(spec);
+        let mesh = Mesh::new(&layout, spec.discretization.fe_element_length_m);
+        let asm = Assembly::new(&layout, &mesh);
+        let fail = |m: String| SpecError { field: "<finite elements>".into(), message: m };
+        let statics = FeStatics::solve(&layout, &mesh, &asm).map_err(fail)?;
+        let stiffness = asm.stiffness(&mesh, &statics.dropper_stiffness_n_per_m);
+        let support_dofs: Vec<usize> = mesh.support_nodes.iter().map(|&n| dropper_dofs(&mesh, n).1).collect();
+        let dropper_dofs: Vec<(usize, usize)> = mesh.dropper_nodes.iter().map(|&n| dropper_dofs(&mesh, n)).collect();
+        let support_x = layout.interior_supports().map(|s| s.x_m).collect();
+        Ok(FeModel {
+            alpha_per_s: spec.damping.rayleigh_alpha_per_s,
+            beta_s: spec.damping.rayleigh_beta_s,
+            layout,
+            mesh,
+            statics,
+            mass: asm.mass,
+            stiffness,
+            dropper_dofs,
+            support_dofs,
+            support_x,
+            steppers: Mutex::new(Vec::new()),
+            static_stepper: OnceLock::new(),
+            loaded_mean_heights: Mutex::new(BTreeMap::new()),
+        })
+    }
+
+    /// The factorized step for dt (computed once per distinct dt and shared).
+    pub fn stepper(&self, dt: f64) -> Arc<Stepper> {
+        if dt.is_infinite() {
+            return self.static_stepper().clone();
+        }
+        let key = dt.to_bits();
+        let mut cache = self.steppers.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, s)) = cache.iter().find(|(k, _)| *k == key) {
+            return s.clone();
+        }
+        let s = Arc::new(Stepper::new(&self.mesh, &self.mass, &self.stiffness, self.alpha_per_s, self.beta_s, dt).expect("K_eff is positive definite"));
+        if cache.len() >= STEPPERS_KEPT {
+            cache.remove(0);
+        }
+        cache.push((key, s.clone()));
+        s
+    }
+
+    /// The static problem K q = f (all droppers taut in K).
+    pub fn static_stepper(&self) -> &Arc<Stepper> {
+        self.static_stepper.get_or_init(|| {
+            Arc::new(Stepper::new(&self.mesh, &self.mass, &self.stiffness, 0.0, 0.0, f64::INFINITY).expect("K is positive definite"))
+        })
+    }
+
+    pub(crate) fn dropper_law(&self, tension_only: bool) -> DropperLaw<'_> {
+        DropperLaw {
+            dofs: &self.dropper_dofs,
+            stiffness: &self.statics.dropper_stiffness_n_per_m,
+            tension0: &self.statics.dropper_tension_n,
+            tension_only,
+        }
+    }
+
+    /// Nodal loads of point forces on the contact wire, added to `f`.
+    pub(crate) fn add_point_forces(&self, forces: &[PointForce], f: &mut [f64]) {
+        for pf in forces {
+            for &(i, c) in self.mesh.point(WireId::Contact, pf.x_m).terms() {
+                f[i] += pf.force_n * c;
+            }
+        }
+    }
+
+    /// Static deviation from the static state under point forces on the contact wire (droppers
+    /// in tension only when `tension_only`).
+    pub fn static_response(&self, forces: &[PointForce], tension_only: bool) -> Solution {
+        let st = self.static_stepper();
+        let mut f = vec![0.0; self.mesh.dofs];
+        self.add_point_forces(forces, &mut f);
+        st.solve_in_place(&mut f);
+        active_set::solve(st, f, &[], Vec::new(), &[], &self.dropper_law(tension_only))
+    }
+
+    /// Static uplift of the contact wire at x under an upward force F there (tension-only
+    /// droppers), m.
+    pub fn static_uplift_m(&self, x_m: f64, force_n: f64) -> f64 {
+        let s = self.static_response(&[PointForce { x_m, force_n }], true);
+        self.mesh.eval(&s.q, WireId::Contact, x_m)
+    }
+
+    /// Static contact-wire height at x relative to the support level, m.
+    pub fn static_height_m(&self, x_m: f64) -> f64 {
+        self.statics.height_m(&self.mesh, WireId::Contact, x_m)
+    }
+
+    /// Mean height of the contact wire over the central span under a static upward force moving
+    /// along it (12 positions, each the static height plus the FE's own static tension-only
+    /// uplift), m; computed once per force (as [`crate::catenary::ModalModel::loaded_mean_height_m`]).
+    pub fn loaded_mean_height_m(&self, uplift_n: f64) -> f64 {
+        let key = uplift_n.to_bits();
+        if let Some(h) = self.loaded_mean_heights.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+            return *h;
+        }
+        let span = self.layout.spec.spans.length_m;
+        let mid = self.layout.spec.extra_length_m + span * (self.layout.spec.spans.count / 2) as f64;
+        let samples = 12;
+        let mean = (0..samples)
+            .map(|i| {
+                let x = mid + span * (i as f64 + 0.5) / samples as f64;
+                self.static_height_m(x) + self.static_uplift_m(x, uplift_n)
+            })
+            .sum::<f64>()
+            / samples as f64;
+        self.loaded_mean_heights.lock().unwrap_or_else(|e| e.into_inner()).insert(key, mean);
+        mean
+    }
+}
+
+impl CatenaryModel for FeModel {
+    fn formulation(&self) -> Formulation {
+        Formulation::Fe
+    }
+    fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    fn dofs(&self) -> usize {
+        self.mesh.dofs
+    }
+    fn support_x_m(&self) -> &[f64] {
+        &self.support_x
+    }
+    fn static_height_m(&self, x_m: f64) -> f64 {
+        FeModel::static_height_m(self, x_m)
+    }
+    fn loaded_mean_height_m(&self, uplift_n: f64) -> f64 {
+        FeModel::loaded_mean_height_m(self, uplift_n)
+    }
+    fn start(self: Arc<Self>) -> Box<dyn CatenaryState> {
+        Box::new(FeCatenary::new(self))
+    }
+}

@@ -1,0 +1,90 @@
+//! Time integration of the FE catenary: Newmark's average-acceleration rule (β = ¼, γ = ½:
+//! trapezoidal, second order, unconditionally stable, no numerical damping) on
+//!   M q̈ + C q̇ + K q = f,   C = αM + βK (eq. 26 on the assembled matrices, all droppers taut),
+//! q the deviation from the static state. Equilibrium is imposed at the end of the step:
+//!   K_eff q₁ = f₁ + M (4/h² q₀ + 4/h q̇₀ + q̈₀) + C (2/h q₀ + q̇₀),
+//!   K_eff = K + (2/h) C + (4/h²) M,
+//!   q̈₁ = 4/h² (q₁ − q₀) − 4/h q̇₀ − q̈₀,   q̇₁ = q̇₀ + h/2 (q̈₀ + q̈₁).
+//! K_eff is factorized once per distinct h ([`Stepper`]); the static problem K q = f is the same
+//! machinery with K_eff = K (h → ∞).
+//!
+//! The loads that depend on the motion (contacts, slack droppers) are unknown loads u b at the
+//! end of the step: q₁ = q_free + Σ u K_eff⁻¹ b. The influence columns K_eff⁻¹ b are kept per
+//! dropper (b = e_C − e_M at its node) and per contact-wire node (b = e_w, e_θ), so a contact at
+//! any x is the Hermite combination of its element's node columns.
+use super::assembly::{dropper_dofs, Csr};
+use super::mesh::{Dof, Mesh};
+use super::solver::Factor;
+use crate::catenary::layout::WireId;
+
+/// One factorized step size and its influence columns.
+#[derive(Debug)]
+pub struct Stepper {
+    /// Step, s (∞ for the static problem).
+    pub dt: f64,
+    factor: Factor,
+    n: usize,
+    /// K_eff⁻¹ (e_C − e_M) of each dropper, column after column.
+    dropper_columns: Vec<f64>,
+}
+
+impl Stepper {
+    /// The step of size `dt` (`f64::INFINITY`: statics) for mass `m`, stiffness `k` and Rayleigh
+    /// coefficients α, β.
+    pub fn new(mesh: &Mesh, m: &Csr, k: &Csr, alpha: f64, beta: f64, dt: f64) -> Result<Self, String> {
+        let n = m.n;
+        let (cm, ck) = Self::coefficients(dt, alpha, beta);
+        let mut t = k.scaled_triplets(ck);
+        if cm != 0.0 {
+            t.extend(m.scaled_triplets(cm));
+        }
+        let factor = Factor::new(n, &t)?;
+        let nd = mesh.dropper_nodes.len();
+        let mut dropper_columns = vec![0.0; n * nd];
+        for (d, &node) in mesh.dropper_nodes.iter().enumerate() {
+            let (a, b) = dropper_dofs(mesh, node);
+            dropper_columns[d * n + b] = 1.0;
+            dropper_columns[d * n + a] = -1.0;
+        }
+        factor.solve_block_in_place(&mut dropper_columns);
+        Ok(Stepper { dt, factor, n, dropper_columns })
+    }
+
+    /// K_eff = c_M M + c_K K: (4/h² + 2α/h, 1 + 2β/h), or (0, 1) for statics.
+    pub fn coefficients(dt: f64, alpha: f64, beta: f64) -> (f64, f64) {
+        if dt.is_infinite() {
+            (0.0, 1.0)
+        } else {
+            (4.0 / (dt * dt) + 2.0 * alpha / dt, 1.0 + 2.0 * beta / dt)
+        }
+    }
+
+    pub fn is_static(&self) -> bool {
+        self.dt.is_infinite()
+    }
+
+    /// x ← K_eff⁻¹ x.
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        self.factor.solve_in_place(x);
+    }
+
+    /// K_eff⁻¹ (e_C − e_M) of dropper d.
+    pub fn dropper_column(&self, d: usize) -> &[f64] {
+        &self.dropper_columns[d * self.n..(d + 1) * self.n]
+    }
+
+    /// K_eff⁻¹ e_w and K_eff⁻¹ e_θ of the contact wire at `node`, one block of two columns
+    /// (zero where the unknown is pinned).
+    pub fn node_columns(&self, mesh: &Mesh, node: usize) -> [Vec<f64>; 2] {
+        let n = self.n;
+        let mut block = vec![0.0; 2 * n];
+        for (j, dof) in [Dof::W, Dof::Theta].into_iter().enumerate() {
+            if let Some(i) = mesh.dof(node, WireId::Contact, dof) {
+                block[j * n + i] = 1.0;
+            }
+        }
+        self.factor.solve_block_in_place(&mut block);
+        let theta = block.split_off(n);
+        [block, theta]
+    }
+}

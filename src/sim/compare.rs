@@ -1,0 +1,72 @@
+//! EN 50318:2018's "comparison between simulation methods", built in: the same scenario run with
+//! the modal and the finite-element catenary, every statistic side by side.
+use super::run::{build_model, run_recording, Record, RunError, RunResult};
+use super::scenario::Scenario;
+use crate::catenary::Formulation;
+use crate::pantograph::PantographSpec;
+use serde::Serialize;
+
+/// One statistic from both formulations.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    /// Key of the statistic in `run --json` (e.g. `std_n`).
+    pub key: &'static str,
+    pub label: &'static str,
+    pub unit: &'static str,
+    pub modal: f64,
+    pub fe: f64,
+    /// fe − modal.
+    pub difference: f64,
+    /// (fe − modal)/|modal| (None when the modal value is 0).
+    pub relative: Option<f64>,
+}
+
+/// Both runs and their statistics side by side.
+#[derive(Clone, Debug, Serialize)]
+pub struct Comparison {
+    pub rows: Vec<Row>,
+    pub modal: RunResult,
+    pub fe: RunResult,
+}
+
+impl Comparison {
+    /// Relative difference of σ, (σ_fe − σ_modal)/σ_modal.
+    pub fn sigma_relative(&self) -> f64 {
+        (self.fe.stats.std_n - self.modal.stats.std_n) / self.modal.stats.std_n
+    }
+
+    fn new(modal: RunResult, fe: RunResult) -> Self {
+        let pick: [(&'static str, &'static str, &'static str, fn(&RunResult) -> f64); 8] = [
+            ("mean_n", "mean contact force", "N", |r| r.stats.mean_n),
+            ("std_n", "standard deviation σ", "N", |r| r.stats.std_n),
+            ("stat_max_n", "statistical max (m+3σ)", "N", |r| r.stats.stat_max_n),
+            ("stat_min_n", "statistical min (m−3σ)", "N", |r| r.stats.stat_min_n),
+            ("max_n", "actual max", "N", |r| r.stats.max_n),
+            ("min_n", "actual min", "N", |r| r.stats.min_n),
+            ("loss_pct", "contact loss", "%", |r| r.stats.loss_pct),
+            ("uplift_max_mm", "max uplift at supports", "mm", |r| r.uplift_max_mm),
+        ];
+        let rows = pick
+            .iter()
+            .map(|&(key, label, unit, f)| {
+                let (a, b) = (f(&modal), f(&fe));
+                Row { key, label, unit, modal: a, fe: b, difference: b - a, relative: (a != 0.0).then(|| (b - a) / a.abs()) }
+            })
+            .collect();
+        Comparison { rows, modal, fe }
+    }
+}
+
+/// Run `s` with both formulations (whatever its `catenary_model`), the two runs side by side on
+/// two threads. Each run is deterministic, so the result does not depend on the threads.
+pub fn compare(s: &Scenario) -> Result<Comparison, RunError> {
+    let pspec = PantographSpec::from_arg(&s.pantograph)?;
+    let spec = s.catenary_spec().map_err(RunError::Invalid)?;
+    let one = |f: Formulation| -> Result<RunResult, RunError> {
+        let sc = Scenario { catenary_model: f, ..s.clone() };
+        let model = build_model(&spec, f)?;
+        run_recording(&sc, &pspec, Some(model), Record::All, &mut |_| {})
+    };
+    let (modal, fe) = rayon::join(|| one(Formulation::Modal), || one(Formulation::Fe));
+    Ok(Comparison::new(modal?, fe?))
+}
