@@ -13,7 +13,7 @@
 //! — a small dense system, with an active-set iteration (contacts that would pull, droppers that
 //! slacken or tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
 use super::mesh::Mesh;
-use super::newmark::Stepper;
+use super::newmark::{Column, Stepper};
 use crate::catenary::layout::WireId;
 use crate::catenary::model::PenaltyContact;
 use nalgebra::{DMatrix, DVector};
@@ -24,7 +24,7 @@ use std::sync::Arc;
 /// Contact-wire node columns of recent steppers, most recently used last.
 #[derive(Clone, Default)]
 pub struct NodeColumns {
-    entries: VecDeque<(u64, usize, Arc<[Vec<f64>; 2]>)>,
+    entries: VecDeque<(u64, usize, Arc<[Column; 2]>)>,
 }
 
 /// Node columns kept per line: enough for the strips of a pantograph over a few steps.
@@ -33,7 +33,7 @@ const NODE_COLUMNS_KEPT: usize = 48;
 impl NodeColumns {
     /// K_eff⁻¹ e_w, K_eff⁻¹ e_θ of the contact wire at `node` for `stepper` (computed on a miss;
     /// the same bits either way).
-    pub fn get(&mut self, stepper: &Stepper, mesh: &Mesh, node: usize) -> Arc<[Vec<f64>; 2]> {
+    pub fn get(&mut self, stepper: &Stepper, mesh: &Mesh, node: usize) -> Arc<[Column; 2]> {
         let key = stepper.dt.to_bits();
         if let Some(i) = self.entries.iter().rposition(|(k, n, _)| *k == key && *n == node) {
             let e = self.entries.remove(i).expect("an entry");
@@ -50,21 +50,13 @@ impl NodeColumns {
     }
 
     /// K_eff⁻¹ b for a point load at x on the contact wire, and b itself.
-    pub fn point(&mut self, stepper: &Stepper, mesh: &Mesh, x_m: f64) -> (Vec<(usize, f64)>, Vec<f64>) {
+    pub fn point(&mut self, stepper: &Stepper, mesh: &Mesh, x_m: f64) -> (Vec<(usize, f64)>, Column) {
         let p = mesh.point(WireId::Contact, x_m);
         let (e, xi) = mesh.locate(x_m);
         let h = mesh.x_m[e + 1] - mesh.x_m[e];
         let w = super::beam::shape(xi, h);
         let (c0, c1) = (self.get(stepper, mesh, e), self.get(stepper, mesh, e + 1));
-        let parts: [(&[f64], f64); 4] = [(&c0[0], w[0]), (&c0[1], w[1]), (&c1[0], w[2]), (&c1[1], w[3])];
-        let mut col = vec![0.0; mesh.dofs];
-        for (c, wk) in parts {
-            if wk != 0.0 {
-                for (o, v) in col.iter_mut().zip(c) {
-                    *o += wk * v;
-                }
-            }
-        }
+        let col = Column::combination(&[(&c0[0], w[0]), (&c0[1], w[1]), (&c1[0], w[2]), (&c1[1], w[3])]);
         (p.terms().to_vec(), col)
     }
 }
@@ -81,7 +73,7 @@ struct Unknown<'a> {
     /// The load pattern b: (unknown, weight).
     b: Vec<(usize, f64)>,
     /// K_eff⁻¹ b.
-    col: Cow<'a, [f64]>,
+    col: Cow<'a, Column>,
     kind: Kind,
     /// bᵀ q_free.
     free: f64,
@@ -93,10 +85,14 @@ fn dot_b(b: &[(usize, f64)], v: &[f64]) -> f64 {
     b.iter().map(|&(i, c)| c * v[i]).sum()
 }
 
+fn dot_col(b: &[(usize, f64)], v: &Column) -> f64 {
+    b.iter().map(|&(i, c)| c * v.at(i)).sum()
+}
+
 impl<'a> Unknown<'a> {
-    fn new(b: Vec<(usize, f64)>, col: Cow<'a, [f64]>, kind: Kind, q_free: &[f64], earlier: &[Unknown<'a>]) -> Self {
-        let mut g: Vec<f64> = earlier.iter().map(|e| dot_b(&b, &e.col)).collect();
-        g.push(dot_b(&b, &col));
+    fn new(b: Vec<(usize, f64)>, col: Cow<'a, Column>, kind: Kind, q_free: &[f64], earlier: &[Unknown<'a>]) -> Self {
+        let mut g: Vec<f64> = earlier.iter().map(|e| dot_col(&b, &e.col)).collect();
+        g.push(dot_col(&b, &col));
         Unknown { free: dot_b(&b, q_free), b, col, kind, g }
     }
 
@@ -136,7 +132,7 @@ pub fn solve(
     stepper: &Stepper,
     q_free: Vec<f64>,
     contacts: &[PenaltyContact],
-    contact_loads: Vec<(Vec<(usize, f64)>, Vec<f64>)>,
+    contact_loads: Vec<(Vec<(usize, f64)>, Column)>,
     static_heights: &[f64],
     droppers: &DropperLaw,
 ) -> Solution {
@@ -175,7 +171,7 @@ pub fn solve(
                 let mut m = q_free[dc] - q_free[dm];
                 for (b, un) in unknowns.iter().enumerate() {
                     if active[b] && u[b] != 0.0 {
-                        m += u[b] * (un.col[dc] - un.col[dm]);
+                        m += u[b] * (un.col.at(dc) - un.col.at(dm));
                     }
                 }
                 let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
@@ -230,9 +226,7 @@ pub fn solve(
     for (a, un) in unknowns.iter().enumerate() {
         let ua = if active[a] { u[a] } else { 0.0 };
         if ua != 0.0 {
-            for (o, v) in q.iter_mut().zip(un.col.iter()) {
-                *o += ua * v;
-            }
+            un.col.add_to(ua, &mut q);
         }
         match un.kind {
             Kind::Contact { index, .. } => contact_force_n[index] = ua,

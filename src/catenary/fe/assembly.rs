@@ -84,6 +84,63 @@ impl Csr {
     }
 }
 
+/// Two matrices on one pattern (the union of theirs), for y += A x₁ + B x₂ in one pass.
+#[derive(Clone, Debug)]
+pub struct CsrPair {
+    pub n: usize,
+    row_ptr: Vec<usize>,
+    col: Vec<usize>,
+    /// (A, B) entry pairs.
+    val: Vec<[f64; 2]>,
+}
+
+impl CsrPair {
+    pub fn new(a: &Csr, b: &Csr) -> Self {
+        assert_eq!(a.n, b.n);
+        let n = a.n;
+        let mut row_ptr = vec![0usize; n + 1];
+        let mut col = Vec::with_capacity(a.col.len().max(b.col.len()));
+        let mut val = Vec::with_capacity(col.capacity());
+        for r in 0..n {
+            let (mut i, ie) = (a.row_ptr[r], a.row_ptr[r + 1]);
+            let (mut j, je) = (b.row_ptr[r], b.row_ptr[r + 1]);
+            while i < ie || j < je {
+                let ca = if i < ie { a.col[i] } else { usize::MAX };
+                let cb = if j < je { b.col[j] } else { usize::MAX };
+                let c = ca.min(cb);
+                let mut v = [0.0; 2];
+                if ca == c {
+                    v[0] = a.val[i];
+                    i += 1;
+                }
+                if cb == c {
+                    v[1] = b.val[j];
+                    j += 1;
+                }
+                col.push(c);
+                val.push(v);
+            }
+            row_ptr[r + 1] = col.len();
+        }
+        CsrPair { n, row_ptr, col, val }
+    }
+
+    /// y += A x₁ + B x₂, row by row in a fixed order.
+    #[inline]
+    pub fn mul_add(&self, x1: &[f64], x2: &[f64], y: &mut [f64]) {
+        assert!(x1.len() >= self.n && x2.len() >= self.n && y.len() >= self.n);
+        for r in 0..self.n {
+            let mut s = 0.0;
+            for k in self.row_ptr[r]..self.row_ptr[r + 1] {
+                let c = self.col[k];
+                let [va, vb] = self.val[k];
+                s += va * x1[c] + vb * x2[c];
+            }
+            y[r] += s;
+        }
+    }
+}
+
 /// The assembled matrices and loads.
 #[derive(Clone, Debug)]
 pub struct Assembly {

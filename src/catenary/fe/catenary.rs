@@ -29,6 +29,8 @@ pub struct FeCatenary {
     pub tension_only: bool,
     steps: Vec<Arc<Stepper>>,
     columns: NodeColumns,
+    /// Scratch vectors of the right-hand side.
+    scratch: [Vec<f64>; 2],
 }
 
 impl FeCatenary {
@@ -49,11 +51,17 @@ impl FeCatenary {
             tension_only: true,
             steps: Vec::new(),
             columns: NodeColumns::default(),
+            scratch: [Vec::new(), Vec::new()],
         }
     }
 
     pub fn model(&self) -> &Arc<FeModel> {
         &self.model
+    }
+
+    /// Advance by dt under given point forces on the contact wire, droppers in tension only.
+    pub fn step(&mut self, dt: f64, forces: &[PointForce]) {
+        CatenaryState::step_with_contacts(self, dt, forces, &[]);
     }
 
     /// Nodal deviation from the static state.
@@ -102,15 +110,16 @@ impl FeCatenary {
         if !stepper.is_static() {
             let h = stepper.dt;
             let (alpha, beta) = (model.alpha_per_s, model.beta_s);
-            let mut y1 = vec![0.0; n];
-            let mut y2 = vec![0.0; n];
+            let [y1, y2] = &mut self.scratch;
+            y1.resize(n, 0.0);
+            y2.resize(n, 0.0);
             for i in 0..n {
                 let c = 2.0 / h * self.q[i] + self.v[i];
                 y1[i] = 4.0 / (h * h) * self.q[i] + 4.0 / h * self.v[i] + self.a[i] + alpha * c;
                 y2[i] = beta * c;
             }
-            model.mass.mul_add(&y1, &mut rhs);
-            model.stiffness.mul_add(&y2, &mut rhs);
+            // M (4/h² q + 4/h q̇ + q̈) + C (2/h q + q̇), C = αM + βK.
+            model.mass_stiffness.mul_add(y1, y2, &mut rhs);
         }
         stepper.solve_in_place(&mut rhs);
         let q_free = rhs;

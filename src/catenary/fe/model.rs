@@ -1,6 +1,6 @@
 //! The built FE catenary: mesh, static state, assembled matrices, and the factorized steps.
 use super::active_set::{self, DropperLaw, Solution};
-use super::assembly::{dropper_dofs, Assembly, Csr};
+use super::assembly::{dropper_dofs, Assembly, Csr, CsrPair};
 use super::catenary::FeCatenary;
 use super::mesh::Mesh;
 use super::newmark::Stepper;
@@ -22,6 +22,8 @@ pub struct FeModel {
     /// Mass and stiffness (all droppers taut) about the static state.
     pub mass: Csr,
     pub stiffness: Csr,
+    /// M and K on one pattern, for the step's right-hand side.
+    pub mass_stiffness: CsrPair,
     /// Rayleigh damping C = αM + βK on the assembled matrices.
     pub alpha_per_s: f64,
     pub beta_s: f64,
@@ -55,6 +57,7 @@ impl FeModel {
             layout,
             mesh,
             statics,
+            mass_stiffness: CsrPair::new(&asm.mass, &stiffness),
             mass: asm.mass,
             stiffness,
             dropper_dofs,
@@ -101,7 +104,7 @@ impl FeModel {
     }
 
     /// Nodal loads of point forces on the contact wire, added to `f`.
-    pub(crate) fn add_point_forces(&self, forces: &[PointForce], f: &mut [f64]) {
+    pub fn add_point_forces(&self, forces: &[PointForce], f: &mut [f64]) {
         for pf in forces {
             for &(i, c) in self.mesh.point(WireId::Contact, pf.x_m).terms() {
                 f[i] += pf.force_n * c;

@@ -17,15 +17,76 @@ use super::mesh::{Dof, Mesh};
 use super::solver::Factor;
 use crate::catenary::layout::WireId;
 
+/// Entries of an influence column below this fraction of its largest are dropped: within a
+/// step of 1 ms a point load reaches only a few metres of wire (K_eff⁻¹ decays like
+/// exp(−2|x|/(c h)), c the wave speed), so the dynamic columns are a few hundred entries long;
+/// the static ones (K⁻¹) keep every entry.
+pub const COLUMN_CUTOFF: f64 = 1e-20;
+
+/// An influence column: the entries from `start` on, zero outside.
+#[derive(Clone, Debug, Default)]
+pub struct Column {
+    pub start: usize,
+    pub values: Vec<f64>,
+}
+
+impl Column {
+    /// The full column `v` without the leading and trailing entries below [`COLUMN_CUTOFF`] of its
+    /// largest.
+    pub fn truncated(v: &[f64]) -> Self {
+        let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let keep = |x: &f64| x.abs() > COLUMN_CUTOFF * big;
+        match (v.iter().position(keep), v.iter().rposition(keep)) {
+            (Some(a), Some(b)) => Column { start: a, values: v[a..=b].to_vec() },
+            _ => Column::default(),
+        }
+    }
+
+    /// One past the last entry.
+    pub fn end(&self) -> usize {
+        self.start + self.values.len()
+    }
+
+    #[inline]
+    pub fn at(&self, i: usize) -> f64 {
+        match i.checked_sub(self.start) {
+            Some(k) if k < self.values.len() => self.values[k],
+            _ => 0.0,
+        }
+    }
+
+    /// q += u × this column.
+    #[inline]
+    pub fn add_to(&self, u: f64, q: &mut [f64]) {
+        for (o, v) in q[self.start..self.end()].iter_mut().zip(&self.values) {
+            *o += u * v;
+        }
+    }
+
+    /// Σ wₖ cₖ over the columns, in their order.
+    pub fn combination(parts: &[(&Column, f64)]) -> Column {
+        let live: Vec<&(&Column, f64)> = parts.iter().filter(|(c, w)| *w != 0.0 && !c.values.is_empty()).collect();
+        let (Some(a), Some(b)) = (live.iter().map(|(c, _)| c.start).min(), live.iter().map(|(c, _)| c.end()).max()) else {
+            return Column::default();
+        };
+        let mut values = vec![0.0; b - a];
+        for (c, w) in live {
+            for (o, v) in values[c.start - a..c.end() - a].iter_mut().zip(&c.values) {
+                *o += w * v;
+            }
+        }
+        Column { start: a, values }
+    }
+}
+
 /// One factorized step size and its influence columns.
 #[derive(Debug)]
 pub struct Stepper {
     /// Step, s (∞ for the static problem).
     pub dt: f64,
     factor: Factor,
-    n: usize,
-    /// K_eff⁻¹ (e_C − e_M) of each dropper, column after column.
-    dropper_columns: Vec<f64>,
+    /// K_eff⁻¹ (e_C − e_M) of each dropper.
+    dropper_columns: Vec<Column>,
 }
 
 impl Stepper {
@@ -47,7 +108,8 @@ impl Stepper {
             dropper_columns[d * n + a] = -1.0;
         }
         factor.solve_block_in_place(&mut dropper_columns);
-        Ok(Stepper { dt, factor, n, dropper_columns })
+        let dropper_columns = dropper_columns.chunks(n.max(1)).take(nd).map(Column::truncated).collect();
+        Ok(Stepper { dt, factor, dropper_columns })
     }
 
     /// K_eff = c_M M + c_K K: (4/h² + 2α/h, 1 + 2β/h), or (0, 1) for statics.
@@ -69,14 +131,14 @@ impl Stepper {
     }
 
     /// K_eff⁻¹ (e_C − e_M) of dropper d.
-    pub fn dropper_column(&self, d: usize) -> &[f64] {
-        &self.dropper_columns[d * self.n..(d + 1) * self.n]
+    pub fn dropper_column(&self, d: usize) -> &Column {
+        &self.dropper_columns[d]
     }
 
     /// K_eff⁻¹ e_w and K_eff⁻¹ e_θ of the contact wire at `node`, one block of two columns
     /// (zero where the unknown is pinned).
-    pub fn node_columns(&self, mesh: &Mesh, node: usize) -> [Vec<f64>; 2] {
-        let n = self.n;
+    pub fn node_columns(&self, mesh: &Mesh, node: usize) -> [Column; 2] {
+        let n = self.factor.n();
         let mut block = vec![0.0; 2 * n];
         for (j, dof) in [Dof::W, Dof::Theta].into_iter().enumerate() {
             if let Some(i) = mesh.dof(node, WireId::Contact, dof) {
@@ -84,7 +146,6 @@ impl Stepper {
             }
         }
         self.factor.solve_block_in_place(&mut block);
-        let theta = block.split_off(n);
-        [block, theta]
+        [Column::truncated(&block[..n]), Column::truncated(&block[n..])]
     }
 }
