@@ -52,8 +52,22 @@ fn fe_statics_match_the_sine_series_statics() {
 }
 
 #[test]
+fn fe_statics_match_with_anchors_beyond_the_end_supports() {
+    // Every support interior (springs at both end supports), the wires pinned 12 m beyond.
+    let mut spec = CatenarySpec::benchmark();
+    spec.extra_length_m = 12.0;
+    spec.spans.count = 4;
+    let sine = solve_static(&Layout::new(&spec));
+    let m = FeModel::new(&spec).unwrap();
+    assert_eq!(m.support_x.len(), 5);
+    for (d, (a, b)) in m.statics.dropper_tension_n.iter().zip(&sine.dropper_tension_n).enumerate() {
+        assert!(rel(*a, *b) < 2.5e-3, "dropper {d}: FE {a:.3} N, sine series {b:.3} N");
+    }
+}
+
+#[test]
 fn a_bad_element_length_is_refused_naming_the_field() {
-    for h in [0.0, -0.25, f64::NAN, 100.0] {
+    for h in [0.0, -0.25, f64::NAN, 100.0, 1e-4] {
         let mut s = CatenarySpec::benchmark();
         s.discretization.fe_element_length_m = h;
         let e = FeModel::new(&s).err().expect("refused");

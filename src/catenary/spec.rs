@@ -96,6 +96,9 @@ pub struct Discretization {
     pub fe_element_length_m: f64,
 }
 
+/// Most unknowns a finite-element catenary may have (about 1.5 kB of memory each).
+pub const MAX_FE_UNKNOWNS: usize = 250_000;
+
 /// Default longest finite element, m (σ changes by well under 1 % when it is halved).
 pub const DEFAULT_FE_ELEMENT_LENGTH_M: f64 = 0.25;
 
@@ -236,6 +239,15 @@ impl CatenarySpec {
         let h = self.discretization.fe_element_length_m;
         if !(h.is_finite() && h > 0.0 && h <= self.spans.length_m) {
             return Err(err("discretization.fe_element_length_m", format!("must be positive, finite and at most the span length ({} m), got {h}", self.spans.length_m)));
+        }
+        let points = self.spans.count as f64 * (self.droppers.positions_m.len() + 1) as f64 + 3.0;
+        let unknowns = 4.0 * ((self.total_length_m() / h).ceil() + points);
+        if unknowns > MAX_FE_UNKNOWNS as f64 {
+            let shortest = 4.0 * self.total_length_m() / (MAX_FE_UNKNOWNS as f64 - 4.0 * points).max(1.0);
+            return Err(err(
+                "discretization.fe_element_length_m",
+                format!("{h} m elements give about {unknowns:.0} finite-element unknowns over {:.1} m, more than {MAX_FE_UNKNOWNS}; use at least {shortest:.4} m", self.total_length_m()),
+            ));
         }
         // Resolution: the shortest half-wave L/n must be well below the smallest spacing of
         // loaded points (droppers, supports), or the point loads are smeared out.

@@ -16,6 +16,7 @@ use super::assembly::{dropper_dofs, Csr};
 use super::mesh::{Dof, Mesh};
 use super::solver::Factor;
 use crate::catenary::layout::WireId;
+use std::sync::OnceLock;
 
 /// Entries of an influence column below this fraction of its largest are dropped: within a
 /// step of 1 ms a point load reaches only a few metres of wire (K_eff⁻¹ decays like
@@ -85,8 +86,11 @@ pub struct Stepper {
     /// Step, s (∞ for the static problem).
     pub dt: f64,
     factor: Factor,
-    /// K_eff⁻¹ (e_C − e_M) of each dropper.
-    dropper_columns: Vec<Column>,
+    /// K_eff⁻¹ (e_C − e_M) of each dropper, solved when first asked for (few droppers ever
+    /// slacken; the static columns span the whole line).
+    dropper_columns: Vec<OnceLock<Column>>,
+    /// (messenger, contact-wire) w unknowns of each dropper.
+    dropper_dofs: Vec<(usize, usize)>,
 }
 
 impl Stepper {
@@ -100,16 +104,9 @@ impl Stepper {
             t.extend(m.scaled_triplets(cm));
         }
         let factor = Factor::new(n, &t)?;
-        let nd = mesh.dropper_nodes.len();
-        let mut dropper_columns = vec![0.0; n * nd];
-        for (d, &node) in mesh.dropper_nodes.iter().enumerate() {
-            let (a, b) = dropper_dofs(mesh, node);
-            dropper_columns[d * n + b] = 1.0;
-            dropper_columns[d * n + a] = -1.0;
-        }
-        factor.solve_block_in_place(&mut dropper_columns);
-        let dropper_columns = dropper_columns.chunks(n.max(1)).take(nd).map(Column::truncated).collect();
-        Ok(Stepper { dt, factor, dropper_columns })
+        let dropper_dofs: Vec<(usize, usize)> = mesh.dropper_nodes.iter().map(|&node| dropper_dofs(mesh, node)).collect();
+        let dropper_columns = dropper_dofs.iter().map(|_| OnceLock::new()).collect();
+        Ok(Stepper { dt, factor, dropper_columns, dropper_dofs })
     }
 
     /// K_eff = c_M M + c_K K: (4/h² + 2α/h, 1 + 2β/h), or (0, 1) for statics.
@@ -130,9 +127,17 @@ impl Stepper {
         self.factor.solve_in_place(x);
     }
 
-    /// K_eff⁻¹ (e_C − e_M) of dropper d.
+    /// K_eff⁻¹ (e_C − e_M) of dropper d (one solve the first time; the same bits whichever line
+    /// or thread asks first).
     pub fn dropper_column(&self, d: usize) -> &Column {
-        &self.dropper_columns[d]
+        self.dropper_columns[d].get_or_init(|| {
+            let (a, b) = self.dropper_dofs[d];
+            let mut x = vec![0.0; self.factor.n()];
+            x[b] = 1.0;
+            x[a] = -1.0;
+            self.factor.solve_in_place(&mut x);
+            Column::truncated(&x)
+        })
     }
 
     /// K_eff⁻¹ e_w and K_eff⁻¹ e_θ of the contact wire at `node`, one block of two columns
