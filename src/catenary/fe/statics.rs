@@ -46,7 +46,7 @@ impl FeStatics {
 
         // 1. Contact wire.
         let cp: Vec<usize> = mesh.dropper_nodes.iter().chain(&mesh.support_nodes).map(|&i| wdof(i, WireId::Contact)).collect();
-        let target: Vec<f64> = layout.droppers.iter().map(|d| -d.presag_m).chain(std::iter::repeat(0.0).take(ns)).collect();
+        let target: Vec<f64> = layout.droppers.iter().map(|d| -d.presag_m).chain(std::iter::repeat_n(0.0, ns)).collect();
         let mut f = asm.weight.clone();
         let forces_c = held_at(&bare, &cp, &target, &f)?;
         for (&i, &p) in cp.iter().zip(&forces_c) {
@@ -75,7 +75,7 @@ impl FeStatics {
         for (&node, &t) in mesh.dropper_nodes.iter().zip(&tension) {
             let (m, c) = dropper_dofs(mesh, node);
             let l = enc + shape[m] - shape[c];
-            if !(l > 0.0) {
+            if l.is_nan() || l <= 0.0 {
                 return Err(format!("dropper at {:.2} m has a non-positive length {l} m in the static state", mesh.x_m[node]));
             }
             length.push(l);
