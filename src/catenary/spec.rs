@@ -89,6 +89,21 @@ pub struct Discretization {
     /// Modes of the assembled catenary kept in the time stepping; higher modes enter only
     /// through their static flexibility at the loaded points, Hz.
     pub modal_cutoff_hz: f64,
+    /// Finite-element formulation (`--catenary-model fe`) only: the longest beam element, m.
+    /// Nodes sit at every dropper and support; each interval between them is cut into equal
+    /// elements no longer than this. Absent: [`DEFAULT_FE_ELEMENT_LENGTH_M`].
+    #[serde(default = "default_fe_element_length_m")]
+    pub fe_element_length_m: f64,
+}
+
+/// Most unknowns a finite-element catenary may have (about 1.5 kB of memory each).
+pub const MAX_FE_UNKNOWNS: usize = 250_000;
+
+/// Default longest finite element, m (σ changes by well under 1 % when it is halved).
+pub const DEFAULT_FE_ELEMENT_LENGTH_M: f64 = 0.25;
+
+fn default_fe_element_length_m() -> f64 {
+    DEFAULT_FE_ELEMENT_LENGTH_M
 }
 
 /// A bad catenary description: names the field and the value.
@@ -151,7 +166,7 @@ impl CatenarySpec {
                 steady_arm_mass_kg: 1.0,
             },
             damping: Damping { rayleigh_alpha_per_s: 0.0125, rayleigh_beta_s: 1.0e-4 },
-            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0 },
+            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0, fe_element_length_m: DEFAULT_FE_ELEMENT_LENGTH_M },
         }
     }
 
@@ -221,6 +236,19 @@ impl CatenarySpec {
         non_negative("damping.rayleigh_alpha_per_s", self.damping.rayleigh_alpha_per_s)?;
         non_negative("damping.rayleigh_beta_s", self.damping.rayleigh_beta_s)?;
         positive("discretization.modal_cutoff_hz", self.discretization.modal_cutoff_hz)?;
+        let h = self.discretization.fe_element_length_m;
+        if !(h.is_finite() && h > 0.0 && h <= self.spans.length_m) {
+            return Err(err("discretization.fe_element_length_m", format!("must be positive, finite and at most the span length ({} m), got {h}", self.spans.length_m)));
+        }
+        let points = self.spans.count as f64 * (self.droppers.positions_m.len() + 1) as f64 + 3.0;
+        let unknowns = 4.0 * ((self.total_length_m() / h).ceil() + points);
+        if unknowns > MAX_FE_UNKNOWNS as f64 {
+            let shortest = 4.0 * self.total_length_m() / (MAX_FE_UNKNOWNS as f64 - 4.0 * points).max(1.0);
+            return Err(err(
+                "discretization.fe_element_length_m",
+                format!("{h} m elements give about {unknowns:.0} finite-element unknowns over {:.1} m, more than {MAX_FE_UNKNOWNS}; use at least {shortest:.4} m", self.total_length_m()),
+            ));
+        }
         // Resolution: the shortest half-wave L/n must be well below the smallest spacing of
         // loaded points (droppers, supports), or the point loads are smeared out.
         let n = self.discretization.sine_terms_per_wire;
