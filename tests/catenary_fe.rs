@@ -129,7 +129,7 @@ fn settled_under_a_force_the_fe_line_has_the_exact_tension_only_statics() {
     for &x in &[302.5, 296.0, 306.1, 275.0] {
         for &f in &[100.0, 300.0] {
             let mut c = FeCatenary::new(m.clone());
-            c.settle(&[PointForce { x_m: x, force_n: f }]);
+            c.settle(&[PointForce { x_m: x, force_n: f }], 0.0);
             let settled = c.height_m(x) - m.static_height_m(x);
             let (direct, slack) = direct_static_uplift_m(&m, x, f);
             assert_eq!(c.slack_droppers(), slack, "x = {x}, {f} N: slack droppers");
@@ -147,7 +147,7 @@ fn settled_under_a_force_the_fe_line_has_the_exact_tension_only_statics() {
     assert!(any_slack, "300 N should slacken droppers");
     // The force counts as the last step's contact force; the wire sits still.
     let mut c = FeCatenary::new(m.clone());
-    c.settle(&[PointForce { x_m: 296.0, force_n: 300.0 }]);
+    c.settle(&[PointForce { x_m: 296.0, force_n: 300.0 }], 0.0);
     assert_eq!(c.contact_forces_n(), &[300.0]);
 }
 

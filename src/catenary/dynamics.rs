@@ -406,7 +406,7 @@ impl CatenaryState for Catenary {
 
     fn settle(&mut self, forces: &[PointForce], speed_m_per_s: f64) {
         let prop = Propagator::static_limit(&self.model);
-        let mut at = |this: &mut Self, shift: f64| {
+        let at = |this: &mut Self, shift: f64| {
             this.contact_x.clear();
             this.contact_forces.clear();
             this.dropper_loads.iter_mut().for_each(|v| *v = 0.0);

@@ -156,9 +156,25 @@ impl CatenaryState for FeCatenary {
         &self.contact_forces
     }
 
-    fn settle(&mut self, forces: &[PointForce]) {
+    /// The static solve at the forces' positions; at speed, the velocities are the central
+    /// difference of the static solutions with the forces shifted by ±5 cm (the velocities
+    /// with which the static shape follows the forces), and the accelerations are left zero.
+    fn settle(&mut self, forces: &[PointForce], speed_m_per_s: f64) {
+        const SHIFT_M: f64 = 0.05;
         let st = self.model.static_stepper().clone();
-        self.advance(&st, forces, &[]);
+        let at = |this: &mut Self, shift: f64| {
+            let moved: Vec<PointForce> = forces.iter().map(|f| PointForce { x_m: f.x_m + shift, ..*f }).collect();
+            this.advance(&st, &moved, &[]);
+            this.q.clone()
+        };
+        let v = if speed_m_per_s != 0.0 {
+            let (ahead, behind) = (at(self, SHIFT_M), at(self, -SHIFT_M));
+            ahead.iter().zip(&behind).map(|(a, b)| speed_m_per_s * (a - b) / (2.0 * SHIFT_M)).collect()
+        } else {
+            vec![0.0; self.q.len()]
+        };
+        at(self, 0.0);
+        self.v = v;
         self.contact_x = forces.iter().map(|f| f.x_m).collect();
         self.contact_forces = forces.iter().map(|f| f.force_n).collect();
         self.contact_heights = forces.iter().map(|f| self.height_m(f.x_m)).collect();
