@@ -16,3 +16,4 @@ pub mod fmu;
 pub mod fmi2_import;
 pub mod csv_out;
 pub mod plot;
+pub mod limits;

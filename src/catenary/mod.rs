@@ -2,6 +2,7 @@
 //! (paper §2.2, eqs. 8–29), joined by tension-only droppers, held by support springs, with
 //! dropper clamps and steady arms as point masses and Rayleigh damping (eq. 26).
 pub mod layout;
+pub mod limits;
 pub mod series;
 pub mod spec;
 pub mod statics;

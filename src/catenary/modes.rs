@@ -99,7 +99,10 @@ impl ModalModel {
             n.clamp(1, s.terms)
         });
         let asm = Assembly::new(&layout, &statics, low_terms);
-        let (omega_all, shapes) = eigenmodes(&asm.mass, &asm.stiffness);
+        let (omega_all, shapes) = try_eigenmodes(&asm.mass, &asm.stiffness).map_err(|e| SpecError {
+            field: "discretization.modal_cutoff_hz".into(),
+            message: format!("{cutoff} Hz: the modal model cannot be built ({e}); lower the cut-off or raise sine_terms_per_wire"),
+        })?;
         let kept = omega_all.iter().take_while(|&&w| w <= 2.0 * std::f64::consts::PI * cutoff).count().max(1);
         let omega: Vec<f64> = omega_all[..kept].to_vec();
         let phi = shapes.columns(0, kept).into_owned();
@@ -246,11 +249,20 @@ impl ModalModel {
 /// frequencies and the shapes (columns). The dense work is done by `faer` on one thread (fast,
 /// and the same bits on every run).
 pub fn eigenmodes(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
+    try_eigenmodes(mass, stiffness).expect("mass matrix is positive definite")
+}
+
+/// [`eigenmodes`], with an error instead of a panic when the mass matrix is not positive
+/// definite or the result is not finite.
+pub fn try_eigenmodes(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> Result<(Vec<f64>, DMatrix<f64>), String> {
     use faer::{Mat, Parallelism, Side};
     faer::set_global_parallelism(Parallelism::None);
     let n = mass.nrows();
+    if mass.iter().chain(stiffness.iter()).any(|v| !v.is_finite()) {
+        return Err("the reduced mass or stiffness matrix holds a non-finite value".into());
+    }
     let m = Mat::<f64>::from_fn(n, n, |i, j| mass[(i, j)]);
-    let l = m.cholesky(Side::Lower).expect("mass matrix is positive definite").compute_l();
+    let l = m.cholesky(Side::Lower).map_err(|_| "the reduced mass matrix is not positive definite".to_string())?.compute_l();
     let mut x = Mat::<f64>::from_fn(n, n, |i, j| stiffness[(i, j)]);
     l.solve_lower_triangular_in_place(x.as_mut());
     let mut a = x.transpose().to_owned();
@@ -264,5 +276,8 @@ pub fn eigenmodes(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> (Vec<f64>, D
     let mut v = Mat::<f64>::from_fn(n, n, |r, c| u.read(r, order[c]));
     l.transpose().solve_upper_triangular_in_place(v.as_mut());
     let phi = DMatrix::from_fn(n, n, |r, c| v.read(r, c));
-    (omega, phi)
+    if omega.iter().chain(phi.iter()).any(|v| !v.is_finite()) {
+        return Err("the eigenproblem gave non-finite modes".into());
+    }
+    Ok((omega, phi))
 }

@@ -180,6 +180,7 @@ impl CatenarySpec {
         if self.spans.count == 0 {
             return Err(err("spans.count", "must be at least 1, got 0"));
         }
+        super::limits::check_structure(self)?;
         positive("spans.length_m", self.spans.length_m)?;
         non_negative("extra_length_m", self.extra_length_m)?;
         positive("encumbrance_m", self.encumbrance_m)?;
@@ -232,7 +233,9 @@ impl CatenarySpec {
                 format!("{n} terms cannot resolve the {spacing:.3} m spacing of droppers and supports over {:.1} m; use at least {needed}", self.total_length_m()),
             ));
         }
-        Ok(())
+        // ranges of the physical values, cut-off against the terms, memory budget
+        super::limits::check_budget(self)
+
     }
 
     /// Smallest distance between two loaded points (droppers and supports), m.

@@ -51,7 +51,7 @@ pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
     let mut s = match &a.scenario {
         None => Scenario::default(),
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read scenario file {}", p.display()))?;
+            let text = contactline::limits::read_cli_input(p, "scenario file").map_err(anyhow::Error::msg)?;
             Scenario::from_json_str(&text).map_err(anyhow::Error::msg).with_context(|| format!("in {}", p.display()))?
         }
     };

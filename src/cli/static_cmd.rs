@@ -50,7 +50,7 @@ pub fn load_catenary(path: Option<&std::path::Path>) -> anyhow::Result<CatenaryS
     match path {
         None => Ok(CatenarySpec::benchmark()),
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read catenary file {}", p.display()))?;
+            let text = contactline::limits::read_cli_input(p, "catenary file").map_err(anyhow::Error::msg)?;
             CatenarySpec::from_json_str(&text).with_context(|| format!("in catenary file {}", p.display()))
         }
     }

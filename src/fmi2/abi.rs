@@ -54,6 +54,12 @@ const STATUS: &[Mode] = &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated
 
 type R = Result<fmi2Status, String>;
 
+/// Longest string value `fmi2SetString` accepts, bytes.
+pub const MAX_STRING_BYTES: usize = 65_536;
+/// Most FMU states one instance keeps alive at a time (`fmi2GetFMUstate` and
+/// `fmi2DeSerializeFMUstate` with a NULL `*FMUstate` make a new one; `fmi2FreeFMUstate` frees).
+pub const MAX_FMU_STATES: usize = 10_000;
+
 /// Runs `f` on the live instance `c` if its mode is in `allowed`; see the module docs.
 unsafe fn with<M: Fmi2Model>(
     c: fmi2Component,
@@ -537,7 +543,11 @@ pub unsafe fn set_string<M: Fmi2Model>(c: fmi2Component, vr: *const fmi2ValueRef
                 .iter()
                 .enumerate()
                 .map(|(i, &p)| {
-                    c_str(p).map(Value::from).ok_or_else(|| format!("value[{i}] is NULL or not UTF-8"))
+                    let s = c_str(p).ok_or_else(|| format!("value[{i}] is NULL or not UTF-8"))?;
+                    if s.len() > MAX_STRING_BYTES {
+                        return Err(format!("value[{i}] is a string of {} bytes, longer than the limit of {MAX_STRING_BYTES}", s.len()));
+                    }
+                    Ok(Value::from(s))
                 })
                 .collect()
         })
@@ -559,6 +569,7 @@ pub unsafe fn get_fmu_state<M: Fmi2Model>(c: fmi2Component, s: *mut fmi2FMUstate
             let saved = inst.save();
             let cur = *s;
             if cur.is_null() {
+                room_for_state(inst)?;
                 let b = Box::new(saved);
                 let key = &*b as *const Saved as usize;
                 inst.states.insert(key, b);
@@ -607,6 +618,49 @@ pub unsafe fn free_fmu_state<M: Fmi2Model>(c: fmi2Component, s: *mut fmi2FMUstat
             Ok(OK)
         })
     }
+}
+
+fn room_for_state<M: Fmi2Model>(inst: &Instance<M>) -> Result<(), String> {
+    if inst.states.len() >= MAX_FMU_STATES {
+        return Err(format!("{} FMU states of this instance are alive, the limit is {MAX_FMU_STATES}: free some with fmi2FreeFMUstate", inst.states.len()));
+    }
+    Ok(())
+}
+
+/// A deserialized state comes from outside: before it is accepted, every value must pass the
+/// checks a set would (type, finite, min/max, the model's own check), the times must be
+/// consistent, and the model must accept its bytes (tried on a fresh model, so the instance is
+/// untouched). A state that passes here restores without error at `fmi2SetFMUstate`.
+fn check_saved<M: Fmi2Model>(inst: &Instance<M>, saved: &Saved) -> Result<(), String> {
+    let bad = |what: String| Err(format!("state refused: {what}"));
+    if !saved.time.is_finite() || !saved.start_time.is_finite() {
+        return bad(format!("time {} / start time {} not finite", saved.time, saved.start_time));
+    }
+    if let Some(stop) = saved.stop_time {
+        if !(stop.is_finite() && stop >= saved.start_time && saved.time <= stop + 1e-9 * stop.abs().max(1.0)) {
+            return bad(format!("stop time {stop} not finite or before the start time {} or the time {}", saved.start_time, saved.time));
+        }
+    }
+    if let Some(h) = saved.first_step {
+        if !(h.is_finite() && h > 0.0) {
+            return bad(format!("step size {h} not finite and > 0"));
+        }
+    }
+    for (var, val) in inst.table.variables.iter().zip(&saved.values) {
+        inst.table.check_value(var, val).map_err(|e| format!("state refused: {e}"))?;
+        if let Value::String(s) = val {
+            if s.len() > MAX_STRING_BYTES {
+                return bad(format!("variable '{}' holds a string of {} bytes, longer than the limit of {MAX_STRING_BYTES}", var.name, s.len()));
+            }
+        }
+        if var.causality != super::variables::Causality::Output {
+            inst.model.check(var, val).map_err(|e| format!("state refused: variable '{}' (vr {}): value {val}: {e}", var.name, var.vr))?;
+        }
+    }
+    let ctx = InstantiateContext { instance_name: &inst.instance_name, resource_dir: inst.resource_dir.as_deref() };
+    let mut trial = M::instantiate(&ctx).map_err(|e| format!("state refused: model: {e}"))?;
+    trial.load_state(&saved.model).map_err(|e| format!("state refused by the model: {e}"))?;
+    Ok(())
 }
 
 fn saved_of<M: Fmi2Model>(inst: &Instance<M>, s: fmi2FMUstate) -> Result<&Saved, String> {
@@ -664,8 +718,10 @@ pub unsafe fn de_serialize_fmu_state<M: Fmi2Model>(
             }
             let bytes = slice(blob as *const u8, size, "serializedState")?;
             let saved = state::deserialize(bytes, &inst.guid, &inst.table)?;
+            check_saved(inst, &saved)?;
             let cur = *s;
             if cur.is_null() {
+                room_for_state(inst)?;
                 let b = Box::new(saved);
                 let key = &*b as *const Saved as usize;
                 inst.states.insert(key, b);
@@ -712,8 +768,8 @@ pub unsafe fn get_real_output_derivatives<M: Fmi2Model>(c: fmi2Component) -> fmi
 pub unsafe fn do_step<M: Fmi2Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_prior: fmi2Boolean) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2DoStep", &[Mode::StepComplete], |inst| {
-            if !t.is_finite() || !h.is_finite() || h <= 0.0 {
-                return Err(format!("currentCommunicationPoint {t} / communicationStepSize {h}: need finite values and a step > 0"));
+            if !t.is_finite() || !h.is_finite() || h <= 0.0 || !(t + h).is_finite() || t + h == t {
+                return Err(format!("currentCommunicationPoint {t} / communicationStepSize {h}: need finite values and a step > 0 that advances the time"));
             }
             let tol = 1e-9 * inst.time.abs().max(1.0);
             if (t - inst.time).abs() > tol {

@@ -25,6 +25,10 @@ pub mod vr {
     pub const LABEL_OUT: u32 = 23;
 }
 
+/// Most internal substeps one `fmi2DoStep` may take (a tiny `max_substep_s` must not hang the
+/// master).
+pub const MAX_SUBSTEPS: f64 = 1.0e6;
+
 /// The test model: the physics state is `None` until initialization.
 pub struct Oscillator {
     /// [x, v] once initialized.
@@ -86,7 +90,11 @@ impl Fmi2Model for Oscillator {
         let [mut x, mut xd] = self.state.ok_or("not initialized")?;
         if !v.boolean(vr::FREEZE) {
             let (m, k, d, f) = (v.real(vr::MASS_KG), v.real(vr::STIFFNESS_N_PER_M), v.real(vr::DAMPING_N_S_PER_M), v.real(vr::FORCE_N));
-            let n = (h / v.real(vr::MAX_SUBSTEP_S)).ceil().max(1.0) as usize;
+            let n = (h / v.real(vr::MAX_SUBSTEP_S)).ceil().max(1.0);
+            if !(n <= MAX_SUBSTEPS) {
+                return Err(format!("communicationStepSize {h} s / max_substep_s {} s = {n:e} substeps, more than the limit of {MAX_SUBSTEPS:e}", v.real(vr::MAX_SUBSTEP_S)));
+            }
+            let n = n as usize;
             let dt = h / n as f64;
             for _ in 0..n {
                 xd += dt * (f - k * x - d * xd) / m;
@@ -107,6 +115,9 @@ impl Fmi2Model for Oscillator {
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
         let xs = decode_f64s(bytes)?;
+        if xs.iter().any(|x| !x.is_finite()) {
+            return Err("Oscillator state holds a value that is not finite".into());
+        }
         match xs[..] {
             [n] => *self = Oscillator { state: None, steps: n as i32 },
             [n, x, xd] => *self = Oscillator { state: Some([x, xd]), steps: n as i32 },

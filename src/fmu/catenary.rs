@@ -110,8 +110,12 @@ impl Fmi2Model for Catenary {
     }
 
     fn check(&self, var: &Variable, value: &Value) -> Result<(), String> {
+        super::limits::check_range(RANGES, var, value)?;
         match (var.vr, value) {
             (vr::CONTACT_STIFFNESS_N_PER_M, Value::Real(k)) if *k <= 0.0 => Err("must be > 0".into()),
+            (vr::CATENARY_FILE, Value::String(f)) if f.len() > super::limits::MAX_PATH_BYTES => {
+                Err(format!("a path of {} bytes is longer than the limit of {}", f.len(), super::limits::MAX_PATH_BYTES))
+            }
             _ => Ok(()),
         }
     }
@@ -138,44 +142,55 @@ impl Fmi2Model for Catenary {
     }
 }
 
-/// Resolves `catenary_file`: absolute, or relative to the FMU's resources directory.
+/// Range of each Real parameter and input the physics is built for (see [`super::limits`]).
+pub const RANGES: &[super::limits::Range] = &[
+    (vr::CONTACT_STIFFNESS_N_PER_M, 1.0, 1.0e9),
+    (vr::START_POSITION_M, -1.0e6, 1.0e6),
+    (vr::STRIP_OFFSET_M, 0.0, 100.0),
+    (vr::PANTOGRAPH_UPLIFT_N, 0.0, 1.0e4),
+    (vr::CONTACT_WIRE_HEIGHT_M, -1.0e3, 1.0e3),
+    (vr::SPEED_KMH, -2000.0, 2000.0),
+    (vr::PANTOGRAPH_POSITION_M, -1.0e6, 1.0e6),
+    (vr::STRIP1_HEIGHT_M, -1.0e3, 1.0e3),
+    (vr::STRIP2_HEIGHT_M, -1.0e3, 1.0e3),
+];
+
+/// Resolves `catenary_file`: relative paths inside the FMU's resources folder, or an absolute
+/// path (the policy of [`super::limits`]); the file is checked when it is read.
 pub fn resolve_catenary_file(name: &str, resource_dir: Option<&Path>) -> Result<Option<PathBuf>, String> {
-    if name.is_empty() {
-        return Ok(None);
-    }
-    let p = Path::new(name);
-    let full = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        match resource_dir {
-            Some(r) => r.join(p),
-            None => return Err(format!("catenary_file {name:?} is relative but the FMU has no resource location")),
-        }
-    };
-    if !full.is_file() {
-        return Err(format!("catenary_file {:?} not found", full.display().to_string()));
-    }
-    Ok(Some(full))
+    super::limits::resolve_resource_file(name, resource_dir, "catenary_file")
 }
 
 // ----- the mapping to physics -----
 
 use crate::catenary::{CatenaryModel, CatenarySpec, CatenaryState, Formulation, PenaltyContact};
-use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Catenary models by catenary description (JSON), built once per process.
+/// Catenary models by catenary description (JSON), built once per process. The cache keeps the
+/// [`MODEL_CACHE`] most recently built descriptions (instances hold their own reference, so an
+/// evicted model lives on while it is used): a master that loads many catenaries one after the
+/// other does not accumulate their models.
 fn modal_model(spec_json: &str) -> Result<Arc<dyn CatenaryModel>, String> {
-    static CACHE: OnceLock<Mutex<BTreeMap<String, Arc<dyn CatenaryModel>>>> = OnceLock::new();
-    let cache = CACHE.get_or_init(|| Mutex::new(BTreeMap::new()));
-    if let Some(m) = cache.lock().map_err(|_| "model cache poisoned")?.get(spec_json) {
+    type Cache = Vec<(String, Arc<dyn CatenaryModel>)>;
+    static CACHE: OnceLock<Mutex<Cache>> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+    if let Some((_, m)) = cache.lock().map_err(|_| "model cache poisoned")?.iter().find(|(k, _)| k == spec_json) {
         return Ok(m.clone());
     }
     let spec = CatenarySpec::from_json_str(spec_json).map_err(|e| e.to_string())?;
     let m = crate::sim::run::build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?;
-    cache.lock().map_err(|_| "model cache poisoned")?.insert(spec_json.to_string(), m.clone());
+    let mut c = cache.lock().map_err(|_| "model cache poisoned")?;
+    if !c.iter().any(|(k, _)| k == spec_json) {
+        if c.len() >= MODEL_CACHE {
+            c.remove(0);
+        }
+        c.push((spec_json.to_string(), m.clone()));
+    }
     Ok(m)
 }
+
+/// Catenary models kept built per process (see `modal_model`).
+pub const MODEL_CACHE: usize = 4;
 
 /// The catenary, the moving pantograph position and the contact settings.
 pub struct Physics {
@@ -228,7 +243,7 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
     let spec = match resolve_catenary_file(v.string(vr::CATENARY_FILE), resource_dir)? {
         None => CatenarySpec::benchmark(),
         Some(p) => {
-            let text = std::fs::read_to_string(&p).map_err(|e| format!("catenary_file {}: {e}", p.display()))?;
+            let text = super::limits::read_resource_text(&p, "catenary_file")?;
             CatenarySpec::from_json_str(&text).map_err(|e| format!("catenary_file {}: {e}", p.display()))?
         }
     };
@@ -239,8 +254,13 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
     let offset = crate::sim::run::working_height_m(model.as_ref(), uplift, 2, kc);
     let x0 = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { v.real(vr::START_POSITION_M) };
     let line = spec.total_length_m();
+    let which = if v.boolean(vr::USE_POSITION_INPUT) { "pantograph_position_m" } else { "start_position_m" };
     if !(0.0..=line).contains(&x0) {
-        return Err(format!("start position {x0} m lies outside the line (0 … {line} m)"));
+        return Err(format!("{which} = {x0} m: the start position lies outside the line (0 … {line} m)"));
+    }
+    let half = 0.5 * v.real(vr::STRIP_OFFSET_M);
+    if !(x0 - half >= 0.0 && x0 + half <= line) {
+        return Err(format!("strip_offset_m = {} m: a strip at {which} = {x0} m would lie outside the line (0 … {line} m)", 2.0 * half));
     }
     let scalars = [x0, kc, v.real(vr::STRIP_OFFSET_M), offset, v.real(vr::CONTACT_WIRE_HEIGHT_M), 0.0];
     let p = Physics { spec_json: json, line_m: model.layout().length_m, supports: model.support_x_m().len(), cat: model.clone().start(), scalars };
@@ -264,8 +284,10 @@ fn publish_initial(p: &Physics, v: &mut Values) {
 fn step(p: &mut Physics, v: &mut Values, h: f64) -> Result<(), String> {
     let line = p.line_m;
     let x = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { p.scalars[0] + v.real(vr::SPEED_KMH) / 3.6 * h };
-    if !(0.0..=line).contains(&x) {
-        return Err(format!("pantograph position {x} m has left the line (0 … {line} m)"));
+    let half = 0.5 * p.scalars[2];
+    if !(x - half >= 0.0 && x + half <= line) {
+        let from = if v.boolean(vr::USE_POSITION_INPUT) { "pantograph_position_m" } else { "the position integrated from speed_kmh" };
+        return Err(format!("{from} = {x} m: the strips (strip_offset_m = {} m) have left the line (0 … {line} m)", p.scalars[2]));
     }
     p.scalars[0] = x;
     let contacts = p.contacts([v.real(vr::STRIP1_HEIGHT_M), v.real(vr::STRIP2_HEIGHT_M)]);

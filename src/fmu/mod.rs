@@ -12,6 +12,7 @@
 //! at initialization) and `step` (inputs → one communication step → outputs).
 
 pub mod catenary;
+pub mod limits;
 pub mod pantograph;
 
 /// Names of the FMUs that `fmu-build` packages, with their generators (model name, model

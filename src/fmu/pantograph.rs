@@ -29,6 +29,17 @@ pub mod vr {
     pub const STRIP_COUNT: u32 = 204;
 }
 
+/// Range of each Real parameter and input the physics is built for (see [`super::limits`]).
+pub const RANGES: &[super::limits::Range] = &[
+    (vr::UPLIFT_N, 0.0, 1.0e4),
+    (vr::CONTACT_STIFFNESS_N_PER_M, 1.0, 1.0e9),
+    (vr::WORKING_HEIGHT_M, -1.0e3, 1.0e3),
+    (vr::STRIP1_CONTACT_FORCE_N, -1.0e6, 1.0e6),
+    (vr::STRIP2_CONTACT_FORCE_N, -1.0e6, 1.0e6),
+    (vr::ROOF_DISPLACEMENT_M, -100.0, 100.0),
+    (vr::ROOF_VELOCITY_M_PER_S, -1.0e3, 1.0e3),
+];
+
 /// Presets the `preset` parameter accepts.
 pub const PRESETS: &[&str] = &crate::pantograph::PRESETS;
 
@@ -91,6 +102,7 @@ impl Fmi2Model for Pantograph {
     }
 
     fn check(&self, var: &Variable, value: &Value) -> Result<(), String> {
+        super::limits::check_range(RANGES, var, value)?;
         match (var.vr, value) {
             (vr::PRESET, Value::String(s)) if !PRESETS.contains(&s.as_str()) => {
                 Err(format!("unknown preset (known: {})", PRESETS.join(", ")))

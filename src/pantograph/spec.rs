@@ -162,8 +162,8 @@ impl PantographSpec {
         if !path.exists() {
             return Err(Error::NotPresetOrFile(name_or_path.to_string()));
         }
-        let text =
-            std::fs::read_to_string(path).map_err(|e| Error::Io { path: name_or_path.to_string(), source: e })?;
+        let text = crate::limits::read_cli_input(path, "pantograph file")
+            .map_err(|e| Error::Io { path: name_or_path.to_string(), source: std::io::Error::other(e) })?;
         Self::from_json_str(&text).map_err(|e| match e {
             Error::Json(m) => Error::Json(format!("{name_or_path}: {m}")),
             other => other,

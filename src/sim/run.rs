@@ -300,7 +300,7 @@ pub fn run_recording(
             x
         }
     };
-    let steps = ((x_end - x0) / (v * s.dt_s)).floor() as usize;
+    let steps = super::limits::check_steps(x_end - x0, v, s.dt_s, panto.strip_count(), model.support_x_m().len(), record == Record::All).map_err(invalid)?;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
     c.catenary.set_tension_only(!s.linear_droppers);
     if s.start_state == StartState::Equilibrium {

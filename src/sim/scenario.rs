@@ -114,7 +114,7 @@ impl Scenario {
                 Ok((**s).clone())
             }
             Some(CatenarySource::File(p)) => {
-                let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read catenary file {p}: {e}"))?;
+                let text = crate::limits::read_cli_input(std::path::Path::new(p), "catenary file")?;
                 CatenarySpec::from_json_str(&text).map_err(|e| format!("in catenary file {p}: {e}"))
             }
         }

@@ -1,0 +1,250 @@
+//! Limits of what a catenary description may ask for, checked before anything is allocated.
+//!
+//! Two kinds of check, both run by [`super::CatenarySpec::validate`] (so the CLI, the scenario
+//! reader and the Catenary FMU share them):
+//! - [`check_structure`] (first): hard caps on the counts that size the work (spans, droppers
+//!   per span, sine terms), so that no later arithmetic overflows and no huge vector is even
+//!   attempted;
+//! - [`check_budget`] (last): the range of each physical value the model is built for
+//!   ([`RANGES`]) and the line's length; then the cut-off must leave the series enough terms above it for the
+//!   attachment functions, and the estimated peak memory of building the modal model
+//!   ([`estimate`]: sine tables, Ritz basis size² for the eigenproblem, the grid tables) must fit
+//!   the memory budget ([`crate::limits::memory_budget_bytes`]).
+//!
+//! Every refusal is a [`SpecError`] naming the field, its value and the limit.
+use super::modes::{GRID_SPACING_M, LOW_TERMS_PER_CUTOFF_TERM};
+use super::residual::{DROPPER_REACH_M, PAIR_REACH_M};
+use super::spec::{CatenarySpec, SpecError};
+
+/// Most spans in one line.
+pub const MAX_SPANS: usize = 2_000;
+/// Most droppers in one span.
+pub const MAX_DROPPERS_PER_SPAN: usize = 100;
+/// Most sine terms per wire (the memory budget usually refuses far fewer).
+pub const MAX_SINE_TERMS: usize = 10_000_000;
+/// Longest line (spans plus the extra length at both ends), m.
+pub const MAX_LINE_LENGTH_M: f64 = 100_000.0;
+
+/// Range each physical value must lie in: (field, lowest, highest). Zero is allowed where the
+/// lowest is 0; the ranges are orders of magnitude around railway values, wide enough for any
+/// real catenary, narrow enough that no intermediate overflows or underflows.
+pub const RANGES: &[(&str, f64, f64)] = &[
+    ("spans.length_m", 1.0, 1_000.0),
+    ("extra_length_m", 0.0, 1_000.0),
+    ("encumbrance_m", 0.01, 20.0),
+    ("messenger.tension_n", 1.0, 1.0e7),
+    ("messenger.mass_per_length_kg_per_m", 1.0e-3, 1.0e3),
+    ("messenger.bending_stiffness_n_m2", 0.0, 1.0e7),
+    ("contact_wire.tension_n", 1.0, 1.0e7),
+    ("contact_wire.mass_per_length_kg_per_m", 1.0e-3, 1.0e3),
+    ("contact_wire.bending_stiffness_n_m2", 0.0, 1.0e7),
+    ("droppers.axial_stiffness_ea_n", 1.0, 1.0e10),
+    ("droppers.mass_per_length_kg_per_m", 0.0, 1.0e2),
+    ("droppers.messenger_clamp_mass_kg", 0.0, 1.0e3),
+    ("droppers.contact_clamp_mass_kg", 0.0, 1.0e3),
+    ("supports.messenger_stiffness_n_per_m", 0.0, 1.0e10),
+    ("supports.steady_arm_stiffness_n_per_m", 0.0, 1.0e10),
+    ("supports.steady_arm_mass_kg", 0.0, 1.0e3),
+    ("damping.rayleigh_alpha_per_s", 0.0, 1.0e3),
+    ("damping.rayleigh_beta_s", 0.0, 1.0),
+    ("discretization.modal_cutoff_hz", 0.1, 1.0e4),
+];
+
+fn err(field: &str, message: String) -> SpecError {
+    SpecError { field: field.to_string(), message }
+}
+
+fn value_of(spec: &CatenarySpec, field: &str) -> f64 {
+    let s = spec;
+    match field {
+        "spans.length_m" => s.spans.length_m,
+        "extra_length_m" => s.extra_length_m,
+        "encumbrance_m" => s.encumbrance_m,
+        "messenger.tension_n" => s.messenger.tension_n,
+        "messenger.mass_per_length_kg_per_m" => s.messenger.mass_per_length_kg_per_m,
+        "messenger.bending_stiffness_n_m2" => s.messenger.bending_stiffness_n_m2,
+        "contact_wire.tension_n" => s.contact_wire.tension_n,
+        "contact_wire.mass_per_length_kg_per_m" => s.contact_wire.mass_per_length_kg_per_m,
+        "contact_wire.bending_stiffness_n_m2" => s.contact_wire.bending_stiffness_n_m2,
+        "droppers.axial_stiffness_ea_n" => s.droppers.axial_stiffness_ea_n,
+        "droppers.mass_per_length_kg_per_m" => s.droppers.mass_per_length_kg_per_m,
+        "droppers.messenger_clamp_mass_kg" => s.droppers.messenger_clamp_mass_kg,
+        "droppers.contact_clamp_mass_kg" => s.droppers.contact_clamp_mass_kg,
+        "supports.messenger_stiffness_n_per_m" => s.supports.messenger_stiffness_n_per_m,
+        "supports.steady_arm_stiffness_n_per_m" => s.supports.steady_arm_stiffness_n_per_m,
+        "supports.steady_arm_mass_kg" => s.supports.steady_arm_mass_kg,
+        "damping.rayleigh_alpha_per_s" => s.damping.rayleigh_alpha_per_s,
+        "damping.rayleigh_beta_s" => s.damping.rayleigh_beta_s,
+        "discretization.modal_cutoff_hz" => s.discretization.modal_cutoff_hz,
+        _ => f64::NAN,
+    }
+}
+
+/// Hard caps on the counts that size the work; run before anything else.
+pub fn check_structure(spec: &CatenarySpec) -> Result<(), SpecError> {
+    let n = spec.spans.count;
+    if n > MAX_SPANS {
+        return Err(err("spans.count", format!("{n} spans is more than the limit of {MAX_SPANS}")));
+    }
+    let d = spec.droppers.positions_m.len();
+    if d > MAX_DROPPERS_PER_SPAN {
+        return Err(err("droppers.positions_m", format!("{d} droppers per span is more than the limit of {MAX_DROPPERS_PER_SPAN}")));
+    }
+    let t = spec.discretization.sine_terms_per_wire;
+    if t == 0 {
+        return Err(err("discretization.sine_terms_per_wire", "must be at least 1, got 0".into()));
+    }
+    if t > MAX_SINE_TERMS {
+        return Err(err("discretization.sine_terms_per_wire", format!("{t} terms is more than the limit of {MAX_SINE_TERMS}")));
+    }
+    Ok(())
+}
+
+/// The range of every physical value, and the line's length.
+pub fn check_ranges(spec: &CatenarySpec) -> Result<(), SpecError> {
+    let n = spec.spans.count;
+    for &(field, lo, hi) in RANGES {
+        let v = value_of(spec, field);
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(err(field, format!("{v} is outside the range the model is built for, [{lo}, {hi}]")));
+        }
+    }
+    let l = spec.total_length_m();
+    if !(l.is_finite() && l <= MAX_LINE_LENGTH_M) {
+        return Err(err("spans.count", format!("{n} spans of {} m make a {l} m line, longer than the limit of {MAX_LINE_LENGTH_M} m", spec.spans.length_m)));
+    }
+    Ok(())
+}
+
+/// Estimated sizes of the modal model a description builds (before building it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate {
+    /// Loaded points (droppers and interior supports).
+    pub points: usize,
+    /// Low sine terms kept per wire (messenger, contact wire), before clamping to the series.
+    pub low_terms: [f64; 2],
+    /// Size of the Ritz basis, the order of the dense eigenproblem.
+    pub basis: f64,
+    /// Samples of the mode-shape grid along the line.
+    pub grid: f64,
+    /// Peak bytes of the sine tables (points × terms: statics, attachment functions, network).
+    pub sine_bytes: f64,
+    /// Peak bytes of the dense eigenproblem (mass, stiffness, factor, eigenvectors: basis²).
+    pub eigen_bytes: f64,
+    /// Bytes of the grid tables (mode shapes, residual flexibilities).
+    pub grid_bytes: f64,
+}
+
+impl Estimate {
+    pub fn total_bytes(&self) -> f64 {
+        self.sine_bytes + self.eigen_bytes + self.grid_bytes
+    }
+}
+
+/// Low sine terms per wire for the cut-off, as [`super::ModalModel::new`] computes them
+/// (unclamped, in f64 so that no cast overflows).
+pub fn low_terms(spec: &CatenarySpec) -> [f64; 2] {
+    let l = spec.total_length_m();
+    let f = spec.discretization.modal_cutoff_hz;
+    [&spec.messenger, &spec.contact_wire].map(|w| {
+        let c = (w.tension_n / w.mass_per_length_kg_per_m).sqrt();
+        (LOW_TERMS_PER_CUTOFF_TERM * 2.0 * l * f / c).ceil().max(1.0)
+    })
+}
+
+/// Upper estimate of the memory [`super::ModalModel::new`] needs at its peak. All in f64 (8-byte
+/// values), summing the large transient and kept arrays; measured against the benchmark it is
+/// about 1.5× the real peak resident memory (335 MB estimated, 230 MB measured), so it errs on
+/// the safe side. Call only after [`check_structure`].
+pub fn estimate(spec: &CatenarySpec) -> Estimate {
+    let n0 = spec.discretization.sine_terms_per_wire as f64;
+    let nd = (spec.spans.count * spec.droppers.positions_m.len()) as f64;
+    let interior = if spec.extra_length_m > 0.0 { spec.spans.count + 1 } else { spec.spans.count.saturating_sub(1) };
+    let ns = interior as f64;
+    let p = nd + ns;
+    let nu = nd + 2.0 * ns;
+    let lt = low_terms(spec);
+    let nc = lt.map(|x| x.min(n0));
+    let basis = nc[0] + nc[1] + 2.0 * p;
+    let l = spec.total_length_m();
+    let grid = (l / GRID_SPACING_M).round() + 1.0;
+    let threads = rayon::current_num_threads().max(1) as f64;
+    let chunk = 256.0;
+    let offsets = (PAIR_REACH_M / GRID_SPACING_M).ceil() + 1.0;
+    let reach = (2.0 * DROPPER_REACH_M / GRID_SPACING_M).ceil() + 1.0;
+    let f = 8.0;
+    // statics, network, attachment tails and their weighted copies: 4 tables of points × terms;
+    // per thread, the sines of a chunk of grid points (and the reach beyond it) × terms.
+    let sine_bytes = f * (4.0 * p * n0 + threads * (2.0 * chunk + offsets + p) * n0);
+    // assembled mass and stiffness, the factor, the reduced matrix and its symmetric copy, the
+    // eigenvectors and the shapes: 8 dense basis × basis matrices at the peak.
+    let eigen_bytes = f * 8.0 * basis * basis;
+    // mode shapes on the grid (and their copy while concatenated), g(x) and H g(x) on the grid,
+    // pair and dropper residual tables, the network matrices.
+    let grid_bytes = f
+        * (2.0 * grid * basis
+            + 2.0 * grid * (p + nu)
+            + 2.0 * grid * offsets
+            + nd * reach.min(grid)
+            + nd * nd
+            + 3.0 * nu * nu
+            + threads * 2.0 * chunk * basis);
+    Estimate { points: p as usize, low_terms: lt, basis, grid, sine_bytes, eigen_bytes, grid_bytes }
+}
+
+/// Extra sine terms above the low terms that the attachment functions need: two per loaded
+/// point (at exactly one per point the reduced mass matrix was found singular).
+pub const TAIL_TERMS_PER_POINT: usize = 2;
+
+fn gib(b: f64) -> String {
+    if b >= 1024.0 * 1024.0 * 1024.0 {
+        format!("{:.1} GiB", b / (1024.0 * 1024.0 * 1024.0))
+    } else {
+        format!("{:.0} MiB", b / (1024.0 * 1024.0))
+    }
+}
+
+/// The cut-off against the series' resolution, and the estimated memory against the budget.
+pub fn check_budget(spec: &CatenarySpec) -> Result<(), SpecError> {
+    check_ranges(spec)?;
+    let e = estimate(spec);
+    let n0 = spec.discretization.sine_terms_per_wire;
+    let cutoff = spec.discretization.modal_cutoff_hz;
+    let tail = TAIL_TERMS_PER_POINT * e.points;
+    // The cut-off: both wires need their low terms plus the attachment functions' tail terms.
+    let worst = e.low_terms[0].max(e.low_terms[1]);
+    if worst + tail as f64 > n0 as f64 {
+        // the largest cut-off these terms allow (the low-term count scales with the cut-off)
+        let max_hz = cutoff * (n0 as f64 - tail as f64).max(0.0) / worst;
+        let need = worst as u64 + tail as u64;
+        return Err(err(
+            "discretization.modal_cutoff_hz",
+            format!(
+                "{cutoff} Hz needs {worst} low sine terms per wire plus {tail} for the {} loaded points, {need} in all, but sine_terms_per_wire is {n0}: use a cut-off of at most {max_hz:.1} Hz, or at least {need} sine terms",
+                e.points
+            ),
+        ));
+    }
+    let budget = crate::limits::memory_budget_bytes() as f64;
+    let total = e.total_bytes();
+    if total > budget {
+        let parts = [
+            ("discretization.sine_terms_per_wire", e.sine_bytes, format!("{n0} terms: sine tables of {} points × {n0} terms, {}", e.points, gib(e.sine_bytes))),
+            ("discretization.modal_cutoff_hz", e.eigen_bytes, format!("{cutoff} Hz: a Ritz basis of {} functions, its eigenproblem {}", e.basis, gib(e.eigen_bytes))),
+            ("spans.count", e.grid_bytes, format!("{} spans: a {} m line, grid tables {}", spec.spans.count, spec.total_length_m(), gib(e.grid_bytes))),
+        ];
+        let (field, _, _) = parts.iter().max_by(|a, b| a.1.total_cmp(&b.1)).expect("three parts");
+        let detail: Vec<&str> = parts.iter().map(|p| p.2.as_str()).collect();
+        return Err(err(
+            field,
+            format!(
+                "building this catenary's modal model would need about {} ({}), over the memory budget of {} ({} to change it)",
+                gib(total),
+                detail.join("; "),
+                gib(budget),
+                crate::limits::MEMORY_BUDGET_ENV
+            ),
+        ));
+    }
+    Ok(())
+}
