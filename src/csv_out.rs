@@ -81,39 +81,68 @@ pub fn write_csv<W: Write>(mut w: W, columns: &[(&str, &[f64])]) -> Result<(), O
     w.write_all(text.as_bytes()).map_err(OutError::Write)
 }
 
-/// An output directory (the CLI's `--out`). It is created if missing. A file may be written in
-/// it only if it does not exist yet, or if it is listed in the directory's manifest
-/// [`MANIFEST`] — i.e. contactline wrote it before (in this or an earlier run). Names are added
-/// to the manifest *before* the file is created, so an interrupted run can still be redone.
-/// Nothing is ever deleted.
+/// An output directory (the CLI's `--out`). It is created if missing, and checked to be
+/// writable at once (so an unwritable folder is reported before a long run, not after it). A file
+/// may be written in it only if it does not exist yet, or if it is listed in the directory's
+/// manifest [`MANIFEST`] — i.e. contactline wrote it before (in this or an earlier run) — or if
+/// the directory was opened with `force` (`--force`: foreign files may be replaced, and are then
+/// listed). Names are added to the manifest *before* the file is written, so an interrupted run
+/// can still be redone. Nothing is ever deleted.
+///
+/// Every file is written atomically: into a temporary file beside it (`.NAME.partial-PID.EXT`),
+/// flushed to the disk, then renamed over the old one. A failure (full disk, I/O error, a writer
+/// that fails) removes the temporary file and leaves the earlier result as it was.
 #[derive(Debug)]
 pub struct OutDir {
     dir: PathBuf,
     /// file names listed in the manifest (earlier runs and this one)
     owned: BTreeSet<String>,
+    force: bool,
+}
+
+/// The message of a failed write: a full disk or a file-size limit is said so plainly.
+fn write_error(path: &Path, e: io::Error) -> OutError {
+    let what = match e.raw_os_error() {
+        Some(28) => "writing (the disk is full; the earlier file, if any, is left as it was)",
+        Some(27) => "writing (the file-size limit was reached; the earlier file, if any, is left as it was)",
+        Some(122) => "writing (the disk quota is exhausted; the earlier file, if any, is left as it was)",
+        _ => "writing (the earlier file, if any, is left as it was)",
+    };
+    OutError::Io { what, path: path.to_path_buf(), source: e }
 }
 
 impl OutDir {
-    /// Creates `dir` (and parents) if needed and reads its manifest, if any.
+    /// Creates `dir` (and parents) if needed and reads its manifest, if any; never replaces a
+    /// foreign file.
     pub fn create(dir: impl AsRef<Path>) -> Result<Self, OutError> {
+        Self::create_with(dir, false)
+    }
+
+    /// [`OutDir::create`]; with `force`, files not written by contactline may be replaced.
+    pub fn create_with(dir: impl AsRef<Path>, force: bool) -> Result<Self, OutError> {
         let dir = dir.as_ref().to_path_buf();
         fs::create_dir_all(&dir).map_err(io_err("creating output directory", &dir))?;
+        // A probe file: an unwritable folder (permissions, read-only file system, full disk) is
+        // reported now, before anything runs.
+        let probe = dir.join(format!(".contactline-probe-{}", std::process::id()));
+        let written = fs::File::create(&probe).and_then(|mut f| f.write_all(b"probe").and_then(|_| f.sync_all()));
+        let _ = fs::remove_file(&probe);
+        written.map_err(|e| OutError::Io { what: "output directory is not writable:", path: dir.clone(), source: e })?;
         let manifest = dir.join(MANIFEST);
         let owned = match fs::read_to_string(&manifest) {
-            Ok(text) => text.lines().map(str::trim).filter(|l| !l.is_empty()).map(String::from).collect(),
+            Ok(text) => text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(String::from).collect(),
             Err(e) if e.kind() == io::ErrorKind::NotFound => BTreeSet::new(),
             Err(e) => return Err(OutError::Io { what: "reading", path: manifest, source: e }),
         };
-        Ok(OutDir { dir, owned })
+        Ok(OutDir { dir, owned, force })
     }
 
     pub fn path(&self) -> &Path {
         &self.dir
     }
 
-    /// Claims file `name` for writing and returns its full path (for writers that take a path,
-    /// like [`crate::plot`]). Errors if `name` is not a plain file name, or if the file exists
-    /// and is not in the manifest.
+    /// Claims file `name` for writing and returns its full path. Errors if `name` is not a
+    /// plain file name, or if the file exists, is not in the manifest and `force` is off.
     pub fn claim(&mut self, name: &str) -> Result<PathBuf, OutError> {
         let plain = !name.is_empty()
             && name != MANIFEST
@@ -127,7 +156,7 @@ impl OutDir {
         let path = self.dir.join(name);
         if !self.owned.contains(name) {
             // symlink_metadata: a dangling symlink also counts as "exists"
-            if fs::symlink_metadata(&path).is_ok() {
+            if !self.force && fs::symlink_metadata(&path).is_ok() {
                 return Err(OutError::WouldOverwrite(path));
             }
             self.owned.insert(name.to_string());
@@ -137,16 +166,25 @@ impl OutDir {
                 text.push_str(n);
                 text.push('\n');
             }
-            fs::write(&manifest, text).map_err(io_err("writing", &manifest))?;
+            atomic_write(&manifest, |tmp| fs::write(tmp, text.as_bytes()).map_err(|e| write_error(&manifest, e)))?;
         }
         Ok(path)
     }
 
-    /// Claims `name` and writes `bytes` to it.
-    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<PathBuf, OutError> {
+    /// Claims `name` and writes it atomically with `write`, which gets a temporary path (with the
+    /// same extension) to create; on success that file is renamed to `name`.
+    pub fn write_with<E: From<OutError>>(&mut self, name: &str, write: impl FnOnce(&Path) -> Result<(), E>) -> Result<PathBuf, E> {
         let path = self.claim(name)?;
-        fs::write(&path, bytes).map_err(io_err("writing", &path))?;
+        atomic_write(&path, write)?;
         Ok(path)
+    }
+
+    /// Claims `name` and writes `bytes` to it (atomically).
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<PathBuf, OutError> {
+        self.write_with(name, |tmp| {
+            let mut f = fs::File::create(tmp).map_err(|e| write_error(tmp, e))?;
+            f.write_all(bytes).map_err(|e| write_error(tmp, e))
+        })
     }
 
     /// Claims `name` and writes `columns` to it as CSV ([`write_csv`]).
@@ -155,6 +193,28 @@ impl OutDir {
         write_csv(&mut buf, columns)?; // validate before claiming anything
         self.write(name, &buf)
     }
+}
+
+/// Writes `path` through a temporary file beside it: `write` creates the temporary file, which
+/// is then flushed to the disk and renamed over `path`. On any failure the temporary file is
+/// removed and `path` is untouched.
+pub fn atomic_write<E: From<OutError>>(path: &Path, write: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), E> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let (stem, ext) = match name.rsplit_once('.') {
+        Some((s, e)) if !s.is_empty() => (s.to_string(), format!(".{e}")),
+        _ => (name.clone(), String::new()),
+    };
+    let tmp = dir.join(format!(".{stem}.partial-{}{ext}", std::process::id()));
+    let result = write(&tmp).and_then(|()| {
+        let f = fs::File::open(&tmp).map_err(|e| E::from(write_error(path, e)))?;
+        f.sync_all().map_err(|e| E::from(write_error(path, e)))?;
+        fs::rename(&tmp, path).map_err(|e| E::from(OutError::Io { what: "renaming the finished file to", path: path.to_path_buf(), source: e }))
+    });
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
 }
 
 #[cfg(test)]

@@ -48,6 +48,9 @@ pub struct Args {
     /// Write cosim.csv (SI headers) into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Let --out replace files that contactline did not write.
+    #[arg(long)]
+    force: bool,
 }
 
 /// The statistics, with the keys of scripts/cosim.py's JSON.
@@ -196,7 +199,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         dt_s: h,
     };
     if let Some(dir) = &a.out {
-        let mut out = OutDir::create(dir)?;
+        let mut out = OutDir::create_with(dir, a.force)?;
         out.write_csv(
             "cosim.csv",
             &[

@@ -5,7 +5,7 @@ use contactline::plot::{LinePlot, Series as PlotSeries};
 use contactline::sim::{self, RunResult, Scenario};
 use contactline::stats::lowpass_20hz;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args)]
@@ -44,6 +44,9 @@ pub struct Args {
     /// Write a CSV of the time series and PNG plots into this directory.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Let --out replace files that contactline did not write.
+    #[arg(long)]
+    force: bool,
 }
 
 /// The scenario with command-line overrides applied.
@@ -119,8 +122,7 @@ pub fn print_summary(r: &RunResult) {
 }
 
 /// CSV of the time series and the two plots.
-pub fn write_outputs(dir: &Path, r: &RunResult) -> anyhow::Result<()> {
-    let mut out = OutDir::create(dir)?;
+pub fn write_outputs(out: &mut OutDir, r: &RunResult) -> anyhow::Result<()> {
     let s = &r.series;
     let filtered: Vec<Vec<f64>> = s.strip_force_n.iter().map(|f| lowpass_20hz(f, r.dt_s)).collect::<Result<_, _>>()?;
     let mut cols: Vec<(String, &[f64])> = vec![("time_s".into(), &s.time_s), ("position_m".into(), &s.position_m)];
@@ -143,22 +145,30 @@ pub fn write_outputs(dir: &Path, r: &RunResult) -> anyhow::Result<()> {
     p.series.push(PlotSeries::new("raw", pick(&s.total_force_n)));
     p.series.push(PlotSeries::new("20 Hz low-pass", pick(&s.filtered_force_n)));
     p.vlines = s.support_x_m.clone();
-    p.save_png(out.claim("contact_force.png")?, (1400, 600))?;
+    out.write_with("contact_force.png", |tmp| -> anyhow::Result<()> { Ok(p.save_png(tmp, (1400, 600))?) })?;
 
     let mut u = LinePlot::new("Uplift of the contact wire at the steady arms", "time t (s)", "uplift (mm)");
     for (x, up) in s.support_x_m.iter().zip(&s.support_uplift_m) {
         let pts = s.time_s.iter().zip(up).step_by(every).map(|(t, v)| (*t, v * 1e3)).collect();
         u.series.push(PlotSeries::new(format!("support at {x:.0} m"), pts));
     }
-    u.save_png(out.claim("uplift.png")?, (1400, 600))?;
+    out.write_with("uplift.png", |tmp| -> anyhow::Result<()> { Ok(u.save_png(tmp, (1400, 600))?) })?;
     Ok(())
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let s = scenario_from(&a)?;
+    // the output directory first: an unwritable folder or a foreign file in the way is an error
+    // before the run, not after it
+    let mut out = a.out.as_ref().map(|d| OutDir::create_with(d, a.force)).transpose()?;
+    if let Some(out) = out.as_mut() {
+        for name in ["run.csv", "contact_force.png", "uplift.png"] {
+            out.claim(name)?;
+        }
+    }
     let r = run_with_progress(&s)?;
-    if let Some(dir) = &a.out {
-        write_outputs(dir, &r)?;
+    if let Some(out) = out.as_mut() {
+        write_outputs(out, &r)?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
