@@ -31,6 +31,8 @@ pub enum OutError {
     Write(#[source] io::Error),
     #[error("{what} {path}: {source}")]
     Io { what: &'static str, path: PathBuf, source: io::Error },
+    #[error("writing {path}: {message}{}; the earlier file, if any, is left as it was", if message.contains("os error 28") { " (the disk is full)" } else { "" })]
+    Writer { path: PathBuf, message: String },
 }
 
 fn io_err<'a>(what: &'static str, path: &'a Path) -> impl FnOnce(io::Error) -> OutError + 'a {
@@ -173,18 +175,21 @@ impl OutDir {
 
     /// Claims `name` and writes it atomically with `write`, which gets a temporary path (with the
     /// same extension) to create; on success that file is renamed to `name`.
-    pub fn write_with<E: From<OutError>>(&mut self, name: &str, write: impl FnOnce(&Path) -> Result<(), E>) -> Result<PathBuf, E> {
+    pub fn write_with<E: std::fmt::Display>(&mut self, name: &str, write: impl FnOnce(&Path) -> Result<(), E>) -> Result<PathBuf, OutError> {
         let path = self.claim(name)?;
-        atomic_write(&path, write)?;
+        let p = path.clone();
+        atomic_write(&path, |tmp| write(tmp).map_err(|e| OutError::Writer { path: p, message: e.to_string() }))?;
         Ok(path)
     }
 
     /// Claims `name` and writes `bytes` to it (atomically).
     pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<PathBuf, OutError> {
-        self.write_with(name, |tmp| {
-            let mut f = fs::File::create(tmp).map_err(|e| write_error(tmp, e))?;
-            f.write_all(bytes).map_err(|e| write_error(tmp, e))
-        })
+        let path = self.claim(name)?;
+        atomic_write(&path, |tmp| {
+            let mut f = fs::File::create(tmp).map_err(|e| write_error(&path, e))?;
+            f.write_all(bytes).map_err(|e| write_error(&path, e))
+        })?;
+        Ok(path)
     }
 
     /// Claims `name` and writes `columns` to it as CSV ([`write_csv`]).

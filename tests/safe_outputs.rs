@@ -1,7 +1,7 @@
 //! The CLI's outputs (`--out`): atomic writes (temporary file, then rename), no overwriting of
 //! files contactline did not write unless `--force`, a full disk or an unwritable folder reported
 //! clearly, and earlier results left intact.
-use contactline::csv_out::{OutDir, OutError};
+use contactline::csv_out::OutDir;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -44,9 +44,9 @@ fn a_failed_write_leaves_the_earlier_file_and_no_temporary() {
     let mut out = OutDir::create(&d).unwrap();
     out.write("a.csv", b"first\n").unwrap();
     let e = out
-        .write_with("a.csv", |tmp: &Path| -> Result<(), OutError> {
+        .write_with("a.csv", |tmp: &Path| -> Result<(), std::io::Error> {
             fs::write(tmp, b"half a fi").unwrap();
-            Err(OutError::Io { what: "writing", path: tmp.to_path_buf(), source: std::io::Error::from_raw_os_error(28) })
+            Err(std::io::Error::from_raw_os_error(28))
         })
         .unwrap_err();
     assert!(e.to_string().contains("No space left"), "{e}");

@@ -145,14 +145,14 @@ pub fn write_outputs(out: &mut OutDir, r: &RunResult) -> anyhow::Result<()> {
     p.series.push(PlotSeries::new("raw", pick(&s.total_force_n)));
     p.series.push(PlotSeries::new("20 Hz low-pass", pick(&s.filtered_force_n)));
     p.vlines = s.support_x_m.clone();
-    out.write_with("contact_force.png", |tmp| -> anyhow::Result<()> { Ok(p.save_png(tmp, (1400, 600))?) })?;
+    out.write_with("contact_force.png", |tmp| p.save_png(tmp, (1400, 600)))?;
 
     let mut u = LinePlot::new("Uplift of the contact wire at the steady arms", "time t (s)", "uplift (mm)");
     for (x, up) in s.support_x_m.iter().zip(&s.support_uplift_m) {
         let pts = s.time_s.iter().zip(up).step_by(every).map(|(t, v)| (*t, v * 1e3)).collect();
         u.series.push(PlotSeries::new(format!("support at {x:.0} m"), pts));
     }
-    out.write_with("uplift.png", |tmp| -> anyhow::Result<()> { Ok(u.save_png(tmp, (1400, 600))?) })?;
+    out.write_with("uplift.png", |tmp| u.save_png(tmp, (1400, 600)))?;
     Ok(())
 }
 

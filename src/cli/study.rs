@@ -272,7 +272,7 @@ fn write_outputs(out: &mut OutDir, spec: &StudySpec, frames: &[StudyFrame], rows
         panels.push(Panel::from(l));
     }
     let fig14 = PanelGrid { title: "Fig. 14: frame at the working position (H3 = 1.6 m) per varied parameter".into(), rows: grid_rows, cols, panels };
-    out.write_with("fig14_frames.png", |tmp| -> anyhow::Result<()> { Ok(fig14.save_png(tmp, (1800, 450 * grid_rows as u32 + 40))?) })?;
+    out.write_with("fig14_frames.png", |tmp| fig14.save_png(tmp, (1800, 450 * grid_rows as u32 + 40)))?;
 
     // Fig. 16: σ against the ratio per parameter, one line per speed.
     let mut panels = Vec::new();
@@ -289,7 +289,7 @@ fn write_outputs(out: &mut OutDir, spec: &StudySpec, frames: &[StudyFrame], rows
         panels.push(Panel::from(lp));
     }
     let fig16 = PanelGrid { title: "Fig. 16: standard deviation of the contact force".into(), rows: grid_rows, cols, panels };
-    out.write_with("fig16_std.png", |tmp| -> anyhow::Result<()> { Ok(fig16.save_png(tmp, (1800, 450 * grid_rows as u32 + 40))?) })?;
+    out.write_with("fig16_std.png", |tmp| fig16.save_png(tmp, (1800, 450 * grid_rows as u32 + 40)))?;
 
     // Fig. 17: e per parameter, one panel per speed.
     let mut panels = Vec::new();
@@ -308,7 +308,7 @@ fn write_outputs(out: &mut OutDir, spec: &StudySpec, frames: &[StudyFrame], rows
     let cols17 = 2.min(speeds.len());
     let rows17 = speeds.len().div_ceil(cols17);
     let fig17 = PanelGrid { title: "Fig. 17: change of σ against the reference frame (eq. 36)".into(), rows: rows17, cols: cols17, panels };
-    out.write_with("fig17_e.png", |tmp| -> anyhow::Result<()> { Ok(fig17.save_png(tmp, (1400, 500 * rows17 as u32 + 40))?) })?;
+    out.write_with("fig17_e.png", |tmp| fig17.save_png(tmp, (1400, 500 * rows17 as u32 + 40)))?;
 
     // Fig. 18: raising torque against the ratio, one line per parameter.
     let mut lp = LinePlot::new("Fig. 18: raising torque for 70 N static force (Table 4)", "change ratio (%)", "raising torque T (N·m)");
@@ -321,6 +321,6 @@ fn write_outputs(out: &mut OutDir, spec: &StudySpec, frames: &[StudyFrame], rows
             lp.markers.push((f.ratio * 100.0, t_ref.unwrap_or(0.0), format!("{p} {} infeasible", pct(f.ratio))));
         }
     }
-    out.write_with("fig18_torque.png", |tmp| -> anyhow::Result<()> { Ok(lp.save_png(tmp, (1200, 800))?) })?;
+    out.write_with("fig18_torque.png", |tmp| lp.save_png(tmp, (1200, 800)))?;
     Ok(())
 }
