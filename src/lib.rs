@@ -17,3 +17,4 @@ pub mod fmi2_import;
 pub mod csv_out;
 pub mod plot;
 pub mod limits;
+pub mod fuzzing;

@@ -313,11 +313,18 @@ pub unsafe fn enter_initialization_mode<M: Fmi2Model>(c: fmi2Component) -> fmi2S
 /// Runs the model's `initialize` if values changed since its last run (initialization mode).
 fn ensure_initialized<M: Fmi2Model>(inst: &mut Instance<M>) -> Result<(), String> {
     if inst.mode == Mode::InitializationMode && inst.needs_init {
+        // a failed computation leaves the values as they were (a master reading them in the
+        // error state never sees a half-written or non-finite output)
+        let before = inst.values.clone();
         if let Err(e) = inst.model.initialize(&mut inst.values) {
             inst.mode = Mode::Error;
+            inst.values = before;
             return Err(format!("initialization failed: {e}"));
         }
-        check_outputs(inst, "initialization")?;
+        if let Err(e) = check_outputs(inst, "initialization") {
+            inst.values = before;
+            return Err(e);
+        }
         inst.needs_init = false;
     }
     Ok(())
@@ -787,11 +794,16 @@ pub unsafe fn do_step<M: Fmi2Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, 
                 }
                 _ => {}
             }
+            let before = inst.values.clone();
             if let Err(e) = inst.model.do_step(&mut inst.values, t, h) {
                 inst.mode = Mode::Error;
+                inst.values = before;
                 return Err(format!("step from t = {t} s by {h} s failed: {e}"));
             }
-            check_outputs(inst, "the step")?;
+            if let Err(e) = check_outputs(inst, "the step") {
+                inst.values = before;
+                return Err(e);
+            }
             inst.time = t + h;
             Ok(OK)
         })

@@ -33,7 +33,7 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
 
 /// The layer's modes (FMI 2.0 §4.2.4, Fig. 10). `StepInProgress`/`StepCanceled` never occur
 /// (no asynchronous stepping); `Fatal` is not used either.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Mode {
     Instantiated,
     InitializationMode,

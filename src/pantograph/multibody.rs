@@ -329,11 +329,15 @@ impl MultibodyPantograph {
         // q̈ = A⁻¹(B + Φ_qᵀ λ), λ = (Φ_q A⁻¹ Φ_qᵀ)⁻¹ (γ − Φ_q A⁻¹ B)
         let pq = self.phi_q(&k);
         let gamma = e1 * (self.l1 * w1 * w1) + e5 * (self.l5 * w2 * w2) - e4 * (self.l4 * w4 * w4);
-        let chol = a.cholesky().expect("mass matrix not positive definite");
+        // A state far from any the frame can reach (a diverged step, a hostile FMU state) may
+        // make the mass matrix or the constraint singular: the derivative is then NaN, and the
+        // non-finite outputs are reported as an error by whoever steps the model (never a panic).
+        let Some(chol) = a.cholesky() else { return [f64::NAN; NX] };
         let a0 = chol.solve(&bvec);
         let y = chol.solve(&pq.transpose());
         let sm: Matrix2<f64> = pq * y;
-        let lambda = sm.try_inverse().expect("cut-joint constraint singular") * (gamma - pq * a0);
+        let Some(sm_inv) = sm.try_inverse() else { return [f64::NAN; NX] };
+        let lambda = sm_inv * (gamma - pq * a0);
         let qdd = a0 + y * lambda;
         [x[3], x[4], x[5], qdd[0], qdd[1], qdd[2], x[8], x[9], zdd[0], zdd[1]]
     }
@@ -347,7 +351,11 @@ impl MultibodyPantograph {
                 break;
             }
             let pq = me.phi_q(&k);
-            let dq = pq.transpose() * ((pq * pq.transpose()).try_inverse().unwrap() * ph);
+            let Some(inv) = (pq * pq.transpose()).try_inverse() else {
+                x.fill(f64::NAN);
+                return;
+            };
+            let dq = pq.transpose() * (inv * ph);
             for i in 0..3 {
                 x[i] -= dq[i];
             }
@@ -355,7 +363,11 @@ impl MultibodyPantograph {
         let k = me.kin(&x[0..3]);
         let pq = me.phi_q(&k);
         let qd = Vector3::new(x[3], x[4], x[5]);
-        let dqd = pq.transpose() * ((pq * pq.transpose()).try_inverse().unwrap() * (pq * qd));
+        let Some(inv) = (pq * pq.transpose()).try_inverse() else {
+            x.fill(f64::NAN);
+            return;
+        };
+        let dqd = pq.transpose() * (inv * (pq * qd));
         for i in 0..3 {
             x[3 + i] -= dqd[i];
         }
