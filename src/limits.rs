@@ -15,6 +15,16 @@ pub const DEFAULT_MEMORY_BUDGET_MIB: u64 = 4096;
 /// Largest input file (scenario, catenary or pantograph JSON) that is read, bytes.
 pub const MAX_INPUT_FILE_BYTES: u64 = 16 * 1024 * 1024;
 
+/// Short text of a number for messages: plain for 0 and 10⁻⁴ ≤ |v| < 10¹⁵, else exponent form
+/// (1e300 is not printed as 301 digits).
+pub fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// The memory budget in bytes: [`MEMORY_BUDGET_ENV`] if set to a positive whole number of MiB,
 /// else [`DEFAULT_MEMORY_BUDGET_MIB`].
 pub fn memory_budget_bytes() -> u64 {

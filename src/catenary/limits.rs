@@ -97,6 +97,14 @@ pub fn check_structure(spec: &CatenarySpec) -> Result<(), SpecError> {
     if t > MAX_SINE_TERMS {
         return Err(err("discretization.sine_terms_per_wire", format!("{t} terms is more than the limit of {MAX_SINE_TERMS}")));
     }
+    // upper bounds first (a 1e300 m span would otherwise be reported as too few sine terms);
+    // values that are not positive are left to the checks of `validate`, with their messages
+    for &(field, _, hi) in RANGES {
+        let v = value_of(spec, field);
+        if v.is_finite() && v > hi {
+            return Err(err(field, format!("{} is above the largest value the model is built for, {hi}", crate::limits::short(v))));
+        }
+    }
     Ok(())
 }
 
@@ -106,7 +114,7 @@ pub fn check_ranges(spec: &CatenarySpec) -> Result<(), SpecError> {
     for &(field, lo, hi) in RANGES {
         let v = value_of(spec, field);
         if !(v.is_finite() && v >= lo && v <= hi) {
-            return Err(err(field, format!("{v} is outside the range the model is built for, [{lo}, {hi}]")));
+            return Err(err(field, format!("{} is outside the range the model is built for, [{lo}, {hi}]", crate::limits::short(v))));
         }
     }
     let l = spec.total_length_m();

@@ -113,7 +113,7 @@ fn positive(field: &str, v: f64) -> Result<(), SpecError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(err(field, format!("must be a positive finite number, got {v}")))
+        Err(err(field, format!("must be a positive finite number, got {}", crate::limits::short(v))))
     }
 }
 
@@ -121,7 +121,7 @@ fn non_negative(field: &str, v: f64) -> Result<(), SpecError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(err(field, format!("must be zero or positive and finite, got {v}")))
+        Err(err(field, format!("must be zero or positive and finite, got {}", crate::limits::short(v))))
     }
 }
 

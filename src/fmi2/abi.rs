@@ -776,7 +776,11 @@ pub unsafe fn do_step<M: Fmi2Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, 
     unsafe {
         with::<M>(c, "fmi2DoStep", &[Mode::StepComplete], |inst| {
             if !t.is_finite() || !h.is_finite() || h <= 0.0 || !(t + h).is_finite() || t + h == t {
-                return Err(format!("currentCommunicationPoint {t} / communicationStepSize {h}: need finite values and a step > 0 that advances the time"));
+                return Err(format!(
+                    "currentCommunicationPoint {} / communicationStepSize {}: need finite values and a step > 0 that advances the time",
+                    crate::limits::short(t),
+                    crate::limits::short(h)
+                ));
             }
             let tol = 1e-9 * inst.time.abs().max(1.0);
             if (t - inst.time).abs() > tol {
@@ -798,7 +802,7 @@ pub unsafe fn do_step<M: Fmi2Model>(c: fmi2Component, t: fmi2Real, h: fmi2Real, 
             if let Err(e) = inst.model.do_step(&mut inst.values, t, h) {
                 inst.mode = Mode::Error;
                 inst.values = before;
-                return Err(format!("step from t = {t} s by {h} s failed: {e}"));
+                return Err(format!("step from t = {} s by {} s failed: {e}", crate::limits::short(t), crate::limits::short(h)));
             }
             if let Err(e) = check_outputs(inst, "the step") {
                 inst.values = before;

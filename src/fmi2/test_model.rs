@@ -92,7 +92,8 @@ impl Fmi2Model for Oscillator {
             let (m, k, d, f) = (v.real(vr::MASS_KG), v.real(vr::STIFFNESS_N_PER_M), v.real(vr::DAMPING_N_S_PER_M), v.real(vr::FORCE_N));
             let n = (h / v.real(vr::MAX_SUBSTEP_S)).ceil().max(1.0);
             if !(n <= MAX_SUBSTEPS) {
-                return Err(format!("communicationStepSize {h} s / max_substep_s {} s = {n:e} substeps, more than the limit of {MAX_SUBSTEPS:e}", v.real(vr::MAX_SUBSTEP_S)));
+                let short = crate::limits::short;
+                return Err(format!("communicationStepSize {} s / max_substep_s {} s = {n:e} substeps, more than the limit of {MAX_SUBSTEPS:e}", short(h), short(v.real(vr::MAX_SUBSTEP_S))));
             }
             let n = n as usize;
             let dt = h / n as f64;

@@ -62,9 +62,16 @@ impl Value {
 impl std::fmt::Display for Value {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            // exponent form outside [1e-4, 1e15), so that 1e300 in a message is not 301 digits
+            Value::Real(x) if *x != 0.0 && x.is_finite() && !(1e-4..1e15).contains(&x.abs()) => write!(f, "{x:e}"),
             Value::Real(x) => write!(f, "{x}"),
             Value::Integer(x) => write!(f, "{x}"),
             Value::Boolean(x) => write!(f, "{x}"),
+            // a long string is shown by its start and length
+            Value::String(x) if x.len() > 120 => {
+                let cut = (0..=100).rev().find(|&i| x.is_char_boundary(i)).unwrap_or(0);
+                write!(f, "{:?}… ({} bytes)", &x[..cut], x.len())
+            }
             Value::String(x) => write!(f, "{x:?}"),
         }
     }
@@ -439,7 +446,7 @@ impl Table {
         }
         if let Value::Real(x) = value {
             if !x.is_finite() {
-                return Err(format!("variable '{}' (vr {}): value {x} is not finite", var.name, var.vr));
+                return Err(format!("variable '{}' (vr {}): value {value} is not finite", var.name, var.vr));
             }
         }
         if let Some(x) = numeric(value) {

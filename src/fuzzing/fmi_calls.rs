@@ -26,7 +26,7 @@ use crate::fmi2::{Fmi2Model, Table, Type, Value};
 
 // ----- the master's logger: fmi-sys's C logger forwards to the `log` crate, counted here -----
 
-static ERRORS: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());
+static ERRORS: Mutex<BTreeMap<String, (usize, String)>> = Mutex::new(BTreeMap::new());
 static INSTALLED: Mutex<bool> = Mutex::new(false);
 
 struct Capture;
@@ -36,7 +36,10 @@ impl log::Log for Capture {
     }
     fn log(&self, r: &log::Record) {
         if r.level() == log::Level::Error {
-            *ERRORS.lock().unwrap_or_else(|e| e.into_inner()).entry(r.target().to_owned()).or_default() += 1;
+            let mut m = ERRORS.lock().unwrap_or_else(|e| e.into_inner());
+            let e = m.entry(r.target().to_owned()).or_default();
+            e.0 += 1;
+            e.1 = r.args().to_string();
         }
     }
     fn flush(&self) {}
@@ -49,7 +52,7 @@ pub fn install_log_capture() -> bool {
     ONCE.call_once(|| {
         let ok = log::set_logger(&Capture).is_ok();
         if ok {
-            log::set_max_level(log::LevelFilter::Error);
+            log::set_max_level(log::LevelFilter::Warn);
         }
         *INSTALLED.lock().unwrap_or_else(|e| e.into_inner()) = ok;
     });
@@ -81,7 +84,18 @@ fn last_panic() -> String {
 }
 
 fn errors_logged(name: &str) -> usize {
-    ERRORS.lock().unwrap_or_else(|e| e.into_inner()).get(name).copied().unwrap_or(0)
+    ERRORS.lock().unwrap_or_else(|e| e.into_inner()).get(name).map_or(0, |e| e.0)
+}
+
+/// The last error message logged by instance `name` (empty if none), and forgets it.
+pub fn take_last_error(name: &str) -> String {
+    ERRORS.lock().unwrap_or_else(|e| e.into_inner()).remove(name).map(|e| e.1).unwrap_or_default()
+}
+
+/// The callbacks a test master passes: fmi-sys's C logger, captured by [`install_log_capture`].
+pub fn master_callbacks() -> fmi2CallbackFunctions {
+    install_log_capture();
+    callbacks()
 }
 
 fn callbacks() -> fmi2CallbackFunctions {

@@ -1,0 +1,486 @@
+//! Hostile values for every parameter and input of every FMU, hostile strings and files,
+//! hostile state blobs, and oversized descriptions through the CLI: each is refused with the
+//! variable or field named (or accepted and harmless), and the instance stays usable.
+//!
+//! The full list of cases with the message each gives is written to
+//! `target/hostile-cases.md` (and printed with `--nocapture`); `docs/hostile-cases.md` is a copy.
+use contactline::fmi2::state;
+use contactline::fmi2::sys::*;
+use contactline::fmi2::test_model::Oscillator;
+use contactline::fmi2::{abi, Causality, Fmi2Model, Table, Type, Value};
+use contactline::fmu::{catenary::Catenary, pantograph::Pantograph};
+use contactline::fuzzing::fmi_calls::{master_callbacks, take_last_error};
+use std::ffi::{c_char, CString};
+use std::path::PathBuf;
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const ERR: fmi2Status = fmi2Status_fmi2Error;
+
+static CASES: Mutex<Vec<(String, String, String)>> = Mutex::new(Vec::new());
+
+fn record(group: &str, case: impl Into<String>, outcome: impl Into<String>) {
+    CASES.lock().unwrap().push((group.to_string(), case.into(), outcome.into()));
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+fn small_catenary() -> String {
+    root().join("tests/data/small-catenary.json").display().to_string()
+}
+
+struct Fmu<M: Fmi2Model> {
+    c: fmi2Component,
+    name: String,
+    _m: std::marker::PhantomData<M>,
+}
+
+impl<M: Fmi2Model> Fmu<M> {
+    fn with_resources(res: Option<&str>) -> Self {
+        static N: AtomicUsize = AtomicUsize::new(0);
+        let name = format!("hostile-{}-{}", M::MODEL_IDENTIFIER, N.fetch_add(1, Ordering::Relaxed));
+        let cb = master_callbacks();
+        let cn = CString::new(name.clone()).unwrap();
+        let g = CString::new(contactline::fmi2::guid::<M>()).unwrap();
+        let r = res.map(|r| CString::new(r).unwrap());
+        let c = unsafe { abi::instantiate::<M>(cn.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), r.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()), &cb, 0, 0) };
+        assert!(!c.is_null());
+        let f = Fmu { c, name, _m: std::marker::PhantomData };
+        if M::MODEL_IDENTIFIER == "Catenary" {
+            // a small catenary keeps each case fast; the built-in one is tested elsewhere
+            assert_eq!(f.set_string(0, &small_catenary()).0, OK);
+        }
+        f
+    }
+    fn new() -> Self {
+        let res = format!("file://{}/fmu-build/resources/{}", env!("CARGO_MANIFEST_DIR"), M::MODEL_IDENTIFIER);
+        Self::with_resources(Some(&res))
+    }
+    fn msg(&self, s: fmi2Status) -> (fmi2Status, String) {
+        (s, if s == OK { String::new() } else { take_last_error(&self.name) })
+    }
+    fn set_real(&self, vr: u32, x: f64) -> (fmi2Status, String) {
+        self.msg(unsafe { abi::set_real::<M>(self.c, &vr, 1, &x) })
+    }
+    fn set_string(&self, vr: u32, s: &str) -> (fmi2Status, String) {
+        let cs = CString::new(s).unwrap();
+        let p = cs.as_ptr();
+        self.msg(unsafe { abi::set_string::<M>(self.c, &vr, 1, &p) })
+    }
+    fn set_raw_string(&self, vr: u32, bytes: &[u8]) -> (fmi2Status, String) {
+        let mut v = bytes.to_vec();
+        v.push(0);
+        let p = v.as_ptr() as *const c_char;
+        self.msg(unsafe { abi::set_string::<M>(self.c, &vr, 1, &p) })
+    }
+    fn init(&self) -> (fmi2Status, String) {
+        unsafe {
+            let s = abi::setup_experiment::<M>(self.c, 0, 0.0, 0.0, 0, 0.0);
+            if s != OK {
+                return self.msg(s);
+            }
+            let s = abi::enter_initialization_mode::<M>(self.c);
+            if s != OK {
+                return self.msg(s);
+            }
+            self.msg(abi::exit_initialization_mode::<M>(self.c))
+        }
+    }
+    fn time(&self) -> f64 {
+        let mut t = 0.0;
+        unsafe { abi::get_real_status::<M>(self.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t) };
+        t
+    }
+    fn step(&self, h: f64) -> (fmi2Status, String) {
+        let t = self.time();
+        self.msg(unsafe { abi::do_step::<M>(self.c, t, h, 0) })
+    }
+    fn steps(&self, n: usize) -> (fmi2Status, String) {
+        for _ in 0..n {
+            let r = self.step(1e-3);
+            if r.0 != OK {
+                return r;
+            }
+        }
+        (OK, String::new())
+    }
+    fn reals_finite(&self) -> bool {
+        let t = Table::new(M::variables()).unwrap();
+        t.variables.iter().filter(|v| v.ty() == Type::Real).all(|v| {
+            let mut x = 0.0;
+            let s = unsafe { abi::get_real::<M>(self.c, &v.vr, 1, &mut x) };
+            s != OK || x.is_finite()
+        })
+    }
+    fn state_blob(&self) -> Vec<u8> {
+        unsafe {
+            let mut st: fmi2FMUstate = std::ptr::null_mut();
+            assert_eq!(abi::get_fmu_state::<M>(self.c, &mut st), OK);
+            let mut n = 0;
+            assert_eq!(abi::serialized_fmu_state_size::<M>(self.c, st, &mut n), OK);
+            let mut b = vec![0u8; n];
+            assert_eq!(abi::serialize_fmu_state::<M>(self.c, st, b.as_mut_ptr() as *mut fmi2Byte, n), OK);
+            abi::free_fmu_state::<M>(self.c, &mut st);
+            b
+        }
+    }
+    /// Deserializes `blob`; on success also sets it. Returns the status of the first failing call.
+    fn load_blob(&self, blob: &[u8]) -> (fmi2Status, String) {
+        unsafe {
+            let mut st: fmi2FMUstate = std::ptr::null_mut();
+            let s = abi::de_serialize_fmu_state::<M>(self.c, blob.as_ptr() as *const fmi2Byte, blob.len(), &mut st);
+            if s != OK {
+                return self.msg(s);
+            }
+            let s = abi::set_fmu_state::<M>(self.c, st);
+            abi::free_fmu_state::<M>(self.c, &mut st);
+            self.msg(s)
+        }
+    }
+}
+
+impl<M: Fmi2Model> Drop for Fmu<M> {
+    fn drop(&mut self) {
+        unsafe { abi::free_instance::<M>(self.c) }
+    }
+}
+
+fn outcome((s, m): &(fmi2Status, String)) -> String {
+    if *s == OK {
+        "accepted".into()
+    } else {
+        format!("refused (status {s}): {m}")
+    }
+}
+
+const HOSTILE: [(&str, f64); 7] = [("NaN", f64::NAN), ("+inf", f64::INFINITY), ("-inf", f64::NEG_INFINITY), ("1e300", 1e300), ("-1e300", -1e300), ("0", 0.0), ("-1", -1.0)];
+
+/// Every Real parameter and input of `M` with every hostile value.
+fn hostile_values<M: Fmi2Model>() {
+    let table = Table::new(M::variables()).unwrap();
+    let group = format!("{} values", M::MODEL_IDENTIFIER);
+    for v in table.variables.iter().filter(|v| v.ty() == Type::Real) {
+        let input = v.causality == Causality::Input;
+        if !(input || v.causality == Causality::Parameter) {
+            continue;
+        }
+        for (label, x) in HOSTILE {
+            let f = Fmu::<M>::new();
+            if input {
+                // inputs: set while stepping, then step
+                assert_eq!(f.init().0, OK, "{}", f.init().1);
+            }
+            let r = f.set_real(v.vr, x);
+            let mut text = outcome(&r);
+            if r.0 == OK {
+                // accepted: the physics must cope, or refuse at initialization / the step
+                let after = if input { f.steps(3) } else { let i = f.init(); if i.0 == OK { f.steps(3) } else { i } };
+                text = if after.0 == OK { "accepted; initialization and 3 steps fine".into() } else { format!("accepted; then refused (status {}): {}", after.0, after.1) };
+            } else {
+                assert_eq!(r.0, ERR);
+                assert!(r.1.contains(&v.name), "message must name the variable: {}", r.1);
+                // the refused set changed nothing: the instance initializes and steps
+                if !input {
+                    let i = f.init();
+                    assert_eq!(i.0, OK, "{} = {label}: after a refused set the instance must still initialize: {}", v.name, i.1);
+                }
+                let s = f.steps(2);
+                assert_eq!(s.0, OK, "{} = {label}: after a refused set the instance must still step: {}", v.name, s.1);
+            }
+            assert!(f.reals_finite(), "{} = {label}: a Real read with fmi2OK is not finite", v.name);
+            record(&group, format!("`{}` = {label}", v.name), text);
+        }
+    }
+}
+
+#[test]
+fn hostile_values_for_every_parameter_and_input() {
+    hostile_values::<Oscillator>();
+    hostile_values::<Pantograph>();
+    hostile_values::<Catenary>();
+    write_cases();
+}
+
+#[test]
+fn hostile_strings_and_files() {
+    let g = "strings and catenary_file";
+    // strings for every String parameter
+    let f = Fmu::<Pantograph>::new();
+    record(g, "Pantograph `preset` = \"nonsense\"", outcome(&f.set_string(0, "nonsense")));
+    record(g, "Pantograph `preset` = invalid UTF-8 (ff fe)", outcome(&f.set_raw_string(0, &[0xff, 0xfe])));
+    record(g, "Pantograph `preset` = 70 000 bytes", outcome(&f.set_string(0, &"x".repeat(70_000))));
+    let f = Fmu::<Oscillator>::new();
+    record(g, "Oscillator `label` = invalid UTF-8 (c3 28)", outcome(&f.set_raw_string(5, &[0xc3, 0x28])));
+    record(g, "Oscillator `label` = 70 000 bytes", outcome(&f.set_string(5, &"y".repeat(70_000))));
+    record(g, "Oscillator `label` = \"%s%n%x\" (printf directives)", outcome(&f.set_string(5, "%s%n%x")));
+    assert_eq!(f.init().0, OK);
+
+    let d = std::env::temp_dir().join(format!("contactline-hostile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let fifo = d.join("fifo.json");
+    let fifo_ok = Command::new("mkfifo").arg(&fifo).status().map(|s| s.success()).unwrap_or(false);
+    std::fs::write(d.join("big.json"), vec![b' '; 17 * 1024 * 1024]).unwrap();
+    std::fs::write(d.join("binary.json"), [0xff, 0xfe, 0x00, 0x7b]).unwrap();
+    std::fs::write(d.join("not-json.json"), "{ this is not json").unwrap();
+    std::fs::write(d.join("deep.json"), "[".repeat(100_000)).unwrap();
+    let mut bench: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("data/benchmark-catenary.json")).unwrap()).unwrap();
+    bench["discretization"]["sine_terms_per_wire"] = serde_json::json!(100_000_000u64);
+    std::fs::write(d.join("terms.json"), bench.to_string()).unwrap();
+    bench["discretization"]["sine_terms_per_wire"] = serde_json::json!(2_000_000u64);
+    std::fs::write(d.join("terms2m.json"), bench.to_string()).unwrap();
+    bench["discretization"]["sine_terms_per_wire"] = serde_json::json!(2400);
+    bench["discretization"]["modal_cutoff_hz"] = serde_json::json!(5000.0);
+    std::fs::write(d.join("cutoff.json"), bench.to_string()).unwrap();
+    bench["discretization"]["modal_cutoff_hz"] = serde_json::json!(60.0);
+    bench["messenger"]["tension_n"] = serde_json::json!(1e300);
+    std::fs::write(d.join("tension.json"), bench.to_string()).unwrap();
+    let unreadable = d.join("unreadable.json");
+    std::fs::write(&unreadable, "{}").unwrap();
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&unreadable, std::fs::Permissions::from_mode(0o000)).unwrap();
+    }
+    let res = d.join("res");
+    std::fs::create_dir_all(&res).unwrap();
+    std::os::unix::fs::symlink(root().join("tests/data/small-catenary.json"), res.join("link-out.json")).unwrap();
+    let res_uri = format!("file://{}", res.display());
+    let p = |n: &str| d.join(n).display().to_string();
+    let mut files: Vec<(String, String, Option<String>)> = vec![
+        ("missing file".into(), p("none.json"), None),
+        ("a directory".into(), d.display().to_string(), None),
+        ("unreadable (mode 000; root can still read it)".into(), p("unreadable.json"), None),
+        ("a 17 MiB file".into(), p("big.json"), None),
+        ("not UTF-8".into(), p("binary.json"), None),
+        ("not JSON".into(), p("not-json.json"), None),
+        ("100 000 nested `[`".into(), p("deep.json"), None),
+        ("/dev/zero".into(), "/dev/zero".into(), None),
+        ("`sine_terms_per_wire` = 1e8".into(), p("terms.json"), None),
+        ("`sine_terms_per_wire` = 2e6".into(), p("terms2m.json"), None),
+        ("`modal_cutoff_hz` = 5000".into(), p("cutoff.json"), None),
+        ("`messenger.tension_n` = 1e300".into(), p("tension.json"), None),
+        ("relative `../../etc/passwd`".into(), "../../etc/passwd".into(), None),
+        ("relative symlink leading out of resources".into(), "link-out.json".into(), Some(res_uri.clone())),
+        ("relative, no fmuResourceLocation".into(), "benchmark-catenary.json".into(), Some(String::new())),
+        ("relative, resources folder missing".into(), "benchmark-catenary.json".into(), Some(format!("file://{}", d.join("no-such-dir").display()))),
+        ("4097-byte path".into(), "a".repeat(4097), None),
+    ];
+    if fifo_ok {
+        files.push(("a FIFO (nobody writing: must not block)".into(), fifo.display().to_string(), None));
+    }
+    for (label, value, resources) in files {
+        let f = match &resources {
+            Some(r) if r.is_empty() => Fmu::<Catenary>::with_resources(None),
+            Some(r) => Fmu::<Catenary>::with_resources(Some(r)),
+            None => Fmu::<Catenary>::new(),
+        };
+        let t0 = std::time::Instant::now();
+        let set = f.set_string(0, &value);
+        let r = if set.0 == OK { f.init() } else { set };
+        let waited = t0.elapsed();
+        assert!(waited.as_secs() < 60, "{label}: took {waited:?}");
+        assert_eq!(r.0, ERR, "{label}: {} must be refused", value);
+        record(g, format!("Catenary `catenary_file`: {label}"), outcome(&r));
+        // usable afterwards: a refused initialization leaves the instance in the error state,
+        // from which fmi2Reset recovers
+        unsafe { assert_eq!(abi::reset::<Catenary>(f.c), OK) };
+        assert_eq!(f.set_string(0, &small_catenary()).0, OK);
+        assert_eq!(f.init().0, OK, "{label}: after reset");
+        assert_eq!(f.steps(2).0, OK);
+    }
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(&unreadable, std::fs::Permissions::from_mode(0o600));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}
+
+fn refit_checksum(b: &mut [u8]) {
+    let end = b.len() - 8;
+    let sum = state::fnv1a64(&b[..end]);
+    b[end..].copy_from_slice(&sum.to_le_bytes());
+}
+
+fn blobs<M: Fmi2Model>(g: &str) {
+    let f = Fmu::<M>::new();
+    assert_eq!(f.init().0, OK);
+    assert_eq!(f.steps(3).0, OK);
+    let good = f.state_blob();
+    let guid = contactline::fmi2::guid::<M>();
+    let table = Table::new(M::variables()).unwrap();
+    let saved = state::deserialize(&good, &guid, &table).unwrap();
+    let mut cases: Vec<(String, Vec<u8>)> = vec![
+        ("empty".into(), vec![]),
+        ("truncated to half".into(), good[..good.len() / 2].to_vec()),
+        ("one byte short".into(), good[..good.len() - 1].to_vec()),
+        ("16 bytes too long".into(), [good.clone(), vec![0; 16]].concat()),
+        ("one bit flipped in the payload".into(), { let mut b = good.clone(); b[40] ^= 4; b }),
+        ("one bit flipped in the checksum".into(), { let mut b = good.clone(); let n = b.len(); b[n - 1] ^= 1; b }),
+        ("wrong magic".into(), { let mut b = good.clone(); b[0] = b'X'; b }),
+        ("format version 2 (checksum fixed)".into(), { let mut b = good.clone(); b[8] = 2; refit_checksum(&mut b); b }),
+        ("another GUID (checksum fixed)".into(), { let mut b = good.clone(); b[12] ^= 0xff; refit_checksum(&mut b); b }),
+        ("payload length too large (checksum fixed)".into(), { let mut b = good.clone(); b[27] = 0x7f; refit_checksum(&mut b); b }),
+    ];
+    let mut nan = saved.clone();
+    if let Some(i) = table.variables.iter().position(|v| v.ty() == Type::Real && v.causality != Causality::Output) {
+        nan.values[i] = Value::Real(f64::NAN);
+        cases.push((format!("valid checksum, `{}` = NaN", table.variables[i].name), state::serialize(&nan, &guid)));
+    }
+    let mut neg = saved.clone();
+    neg.time = f64::INFINITY;
+    cases.push(("valid checksum, time = +inf".into(), state::serialize(&neg, &guid)));
+    let mut m = saved.clone();
+    m.model = vec![1, 2, 3];
+    cases.push(("valid checksum, model state of 3 bytes".into(), state::serialize(&m, &guid)));
+    let mut m = saved.clone();
+    if m.model.len() > 16 {
+        let n = m.model.len();
+        m.model[n - 8..].copy_from_slice(&f64::NAN.to_bits().to_le_bytes());
+        cases.push(("valid checksum, a NaN in the model state".into(), state::serialize(&m, &guid)));
+    }
+    // a blob of another FMU
+    let other = Fmu::<Oscillator>::new();
+    assert_eq!(other.init().0, OK);
+    if M::MODEL_IDENTIFIER != "Oscillator" {
+        cases.push(("a blob of the Oscillator FMU".into(), other.state_blob()));
+    }
+    for (label, blob) in cases {
+        let r = f.load_blob(&blob);
+        assert_eq!(r.0, ERR, "{label} must be refused");
+        record(g, format!("{} state blob: {label}", M::MODEL_IDENTIFIER), outcome(&r));
+        // refused at deserialization: the instance is untouched and steps on
+        assert_eq!(f.steps(1).0, OK, "{label}: the instance must step on");
+    }
+    // and the good blob still loads
+    assert_eq!(f.load_blob(&good).0, OK);
+}
+
+#[test]
+fn hostile_state_blobs() {
+    let g = "state blobs";
+    blobs::<Oscillator>(g);
+    blobs::<Pantograph>(g);
+    blobs::<Catenary>(g);
+    write_cases();
+}
+
+#[test]
+fn hostile_calls() {
+    let g = "calls";
+    let f = Fmu::<Oscillator>::new();
+    assert_eq!(f.init().0, OK);
+    for (label, h) in [("NaN", f64::NAN), ("0", 0.0), ("-1e-3", -1e-3), ("+inf", f64::INFINITY), ("1e300", 1e300)] {
+        let r = f.step(h);
+        record(g, format!("Oscillator fmi2DoStep communicationStepSize = {label}"), outcome(&r));
+    }
+    let r = f.msg(unsafe { abi::do_step::<Oscillator>(f.c, 5.0, 1e-3, 0) });
+    record(g, "Oscillator fmi2DoStep at the wrong currentCommunicationPoint", outcome(&r));
+    let f = Fmu::<Oscillator>::new();
+    assert_eq!(f.set_real(4, 1e-300).0, OK);
+    assert_eq!(f.init().0, OK);
+    let r = f.step(1e-3);
+    assert_eq!(r.0, ERR);
+    record(g, "Oscillator `max_substep_s` = 1e-300, then a 1 ms step (must not hang)", outcome(&r));
+    // too many FMU states
+    let f = Fmu::<Oscillator>::new();
+    let mut last = (OK, String::new());
+    let mut states = Vec::new();
+    for _ in 0..=abi::MAX_FMU_STATES {
+        let mut st: fmi2FMUstate = std::ptr::null_mut();
+        last = f.msg(unsafe { abi::get_fmu_state::<Oscillator>(f.c, &mut st) });
+        if last.0 != OK {
+            break;
+        }
+        states.push(st);
+    }
+    assert_eq!(last.0, ERR);
+    record(g, format!("Oscillator fmi2GetFMUstate × {} without freeing", abi::MAX_FMU_STATES + 1), outcome(&last));
+    // wrong GUID
+    let cb = master_callbacks();
+    let c = unsafe { abi::instantiate::<Oscillator>(c"guid".as_ptr(), fmi2Type_fmi2CoSimulation, c"{not-the-guid}".as_ptr(), std::ptr::null(), &cb, 0, 0) };
+    assert!(c.is_null());
+    record(g, "fmi2Instantiate with another GUID", format!("NULL: {}", take_last_error("guid")));
+    write_cases();
+}
+
+fn cli(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_contactline"));
+    c.current_dir(root()).args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    let o = c.output().unwrap();
+    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).lines().next().unwrap_or("").to_string())
+}
+
+#[test]
+fn oversized_and_hostile_cli_inputs() {
+    let g = "command line";
+    let d = std::env::temp_dir().join(format!("contactline-hostile-cli-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let bench: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("data/benchmark-catenary.json")).unwrap()).unwrap();
+    let with = |name: &str, path: &[&str], v: serde_json::Value| -> String {
+        let mut x = bench.clone();
+        let mut node = &mut x;
+        for k in &path[..path.len() - 1] {
+            node = &mut node[*k];
+        }
+        node[path[path.len() - 1]] = v;
+        let p = d.join(name);
+        std::fs::write(&p, x.to_string()).unwrap();
+        p.display().to_string()
+    };
+    let cases: Vec<(String, Vec<String>, Vec<(&str, &str)>)> = vec![
+        ("`sine_terms_per_wire` = 1e8".into(), vec!["run".into(), "--catenary".into(), with("t.json", &["discretization", "sine_terms_per_wire"], serde_json::json!(100_000_000u64))], vec![]),
+        ("`sine_terms_per_wire` = 2e6 (memory budget)".into(), vec!["static".into(), "--catenary".into(), with("t2.json", &["discretization", "sine_terms_per_wire"], serde_json::json!(2_000_000u64))], vec![]),
+        ("`sine_terms_per_wire` = 20000 with a 100 MiB budget".into(), vec!["static".into(), "--catenary".into(), with("t3.json", &["discretization", "sine_terms_per_wire"], serde_json::json!(20_000u64))], vec![("CONTACTLINE_MEMORY_BUDGET_MIB", "100")]),
+        ("`modal_cutoff_hz` = 5000".into(), vec!["run".into(), "--catenary".into(), with("c.json", &["discretization", "modal_cutoff_hz"], serde_json::json!(5000.0))], vec![]),
+        ("`spans.count` = 1e6".into(), vec!["static".into(), "--catenary".into(), with("s.json", &["spans", "count"], serde_json::json!(1_000_000u64))], vec![]),
+        ("`spans.count` = 0".into(), vec!["static".into(), "--catenary".into(), with("s0.json", &["spans", "count"], serde_json::json!(0))], vec![]),
+        ("`spans.length_m` = 1e300".into(), vec!["static".into(), "--catenary".into(), with("l.json", &["spans", "length_m"], serde_json::json!(1e300))], vec![]),
+        ("`contact_wire.tension_n` = -1".into(), vec!["static".into(), "--catenary".into(), with("n.json", &["contact_wire", "tension_n"], serde_json::json!(-1.0))], vec![]),
+        ("`contact_wire.mass_per_length_kg_per_m` = 1e-300".into(), vec!["static".into(), "--catenary".into(), with("m.json", &["contact_wire", "mass_per_length_kg_per_m"], serde_json::json!(1e-300))], vec![]),
+        ("`damping.rayleigh_beta_s` = 1e300".into(), vec!["static".into(), "--catenary".into(), with("b.json", &["damping", "rayleigh_beta_s"], serde_json::json!(1e300))], vec![]),
+        ("--dt-s 1e-300".into(), vec!["run".into(), "--scenario".into(), "tests/data/small-scenario.json".into(), "--dt-s".into(), "1e-300".into()], vec![]),
+        ("--speed-kmh 1e-300".into(), vec!["run".into(), "--scenario".into(), "tests/data/small-scenario.json".into(), "--speed-kmh".into(), "1e-300".into()], vec![]),
+        ("--speed-kmh NaN".into(), vec!["run".into(), "--scenario".into(), "tests/data/small-scenario.json".into(), "--speed-kmh".into(), "NaN".into()], vec![]),
+        ("--uplift-n inf".into(), vec!["run".into(), "--scenario".into(), "tests/data/small-scenario.json".into(), "--uplift-n".into(), "inf".into()], vec![]),
+        ("--scenario a directory".into(), vec!["run".into(), "--scenario".into(), d.display().to_string()], vec![]),
+        ("--scenario /dev/zero".into(), vec!["run".into(), "--scenario".into(), "/dev/zero".into()], vec![]),
+        ("--pantograph a directory".into(), vec!["run".into(), "--pantograph".into(), d.display().to_string()], vec![]),
+    ];
+    for (label, args, env) in cases {
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, msg) = cli(&a, &env);
+        assert_eq!(code, 2, "{label}: {msg}");
+        assert!(!msg.contains("panicked") && !msg.contains("memory allocation"), "{label}: {msg}");
+        record(g, format!("`contactline {}` {label}", a[0]), format!("exit {code}: {msg}"));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}
+
+/// Writes every case recorded so far (by all tests of this file) to target/hostile-cases.md.
+fn write_cases() {
+    let cases = CASES.lock().unwrap();
+    let mut groups: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
+    groups.dedup();
+    let mut text = String::from("# Hostile inputs and what they give\n\nGenerated by `cargo test --release --test hostile_inputs` (target/hostile-cases.md).\n");
+    let mut seen = std::collections::BTreeSet::new();
+    for g in groups {
+        if !seen.insert(g) {
+            continue;
+        }
+        text.push_str(&format!("\n## {g}\n\n| case | outcome |\n| --- | --- |\n"));
+        for c in cases.iter().filter(|c| c.0 == g) {
+            text.push_str(&format!("| {} | {} |\n", c.1.replace('|', "\\|"), c.2.replace('|', "\\|").replace('\n', " ")));
+        }
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root().join("target"));
+    let _ = std::fs::write(target.join("hostile-cases.md"), &text);
+}
