@@ -174,18 +174,18 @@ fn modal_model(spec_json: &str) -> Result<Arc<dyn CatenaryModel>, String> {
     type Cache = Vec<(String, Arc<dyn CatenaryModel>)>;
     static CACHE: OnceLock<Mutex<Cache>> = OnceLock::new();
     let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
-    if let Some((_, m)) = cache.lock().map_err(|_| "model cache poisoned")?.iter().find(|(k, _)| k == spec_json) {
+    // The lock is held while a model is built: instances initialized at once in several threads
+    // build it once, not once each (a benchmark model is ~230 MB and seconds of work).
+    let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, m)) = c.iter().find(|(k, _)| k == spec_json) {
         return Ok(m.clone());
     }
     let spec = CatenarySpec::from_json_str(spec_json).map_err(|e| e.to_string())?;
     let m = crate::sim::run::build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?;
-    let mut c = cache.lock().map_err(|_| "model cache poisoned")?;
-    if !c.iter().any(|(k, _)| k == spec_json) {
-        if c.len() >= MODEL_CACHE {
-            c.remove(0);
-        }
-        c.push((spec_json.to_string(), m.clone()));
+    if c.len() >= MODEL_CACHE {
+        c.remove(0);
     }
+    c.push((spec_json.to_string(), m.clone()));
     Ok(m)
 }
 
