@@ -128,7 +128,7 @@ fn positive(field: &str, v: f64) -> Result<(), SpecError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(err(field, format!("must be a positive finite number, got {v}")))
+        Err(err(field, format!("must be a positive finite number, got {}", crate::limits::short(v))))
     }
 }
 
@@ -136,7 +136,7 @@ fn non_negative(field: &str, v: f64) -> Result<(), SpecError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(err(field, format!("must be zero or positive and finite, got {v}")))
+        Err(err(field, format!("must be zero or positive and finite, got {}", crate::limits::short(v))))
     }
 }
 
@@ -195,6 +195,7 @@ impl CatenarySpec {
         if self.spans.count == 0 {
             return Err(err("spans.count", "must be at least 1, got 0"));
         }
+        super::limits::check_structure(self)?;
         positive("spans.length_m", self.spans.length_m)?;
         non_negative("extra_length_m", self.extra_length_m)?;
         positive("encumbrance_m", self.encumbrance_m)?;
@@ -260,7 +261,9 @@ impl CatenarySpec {
                 format!("{n} terms cannot resolve the {spacing:.3} m spacing of droppers and supports over {:.1} m; use at least {needed}", self.total_length_m()),
             ));
         }
-        Ok(())
+        // ranges of the physical values, cut-off against the terms, memory budget
+        super::limits::check_budget(self)
+
     }
 
     /// Smallest distance between two loaded points (droppers and supports), m.

@@ -1,6 +1,7 @@
 //! `contactline compare [run flags]`: the same scenario with the modal and the finite-element
 //! catenary, every statistic side by side with the relative difference (EN 50318:2018's
 //! comparison between simulation methods). Exit 1 when σ differs by more than `--tolerance`.
+use contactline::csv_out::OutDir;
 use super::run::{scenario_from, write_outputs, Args as RunArgs};
 use contactline::sim::{self, Comparison};
 use serde::Serialize;
@@ -29,10 +30,15 @@ struct Report<'a> {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(a.tolerance.is_finite() && a.tolerance >= 0.0, "--tolerance must be zero or positive, got {}", a.tolerance);
     let s = scenario_from(&a.run)?;
+    // the output directories first: an unwritable folder is an error before the runs
+    let mut outs = match &a.run.out {
+        Some(dir) => Some([OutDir::create_with(dir.join("modal"), a.run.force)?, OutDir::create_with(dir.join("fe"), a.run.force)?]),
+        None => None,
+    };
     let c = sim::compare(&s)?;
-    if let Some(dir) = &a.run.out {
-        write_outputs(&dir.join("modal"), &c.modal)?;
-        write_outputs(&dir.join("fe"), &c.fe)?;
+    if let Some([modal, fe]) = outs.as_mut() {
+        write_outputs(modal, &c.modal)?;
+        write_outputs(fe, &c.fe)?;
     }
     let rel = c.sigma_relative();
     let ok = rel.abs() <= a.tolerance;
