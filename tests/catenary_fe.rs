@@ -202,13 +202,14 @@ fn restoring_a_state_reproduces_the_next_fe_steps_bit_for_bit() {
     };
     let first = go(&mut c);
     assert!(first.iter().any(|r| r[2] > 0), "the strip should slacken droppers");
-    // The same line restored, a clone, and a fresh line (empty column caches) restored.
+    // The same line restored, a clone, and a line of a second model (its influence columns not
+    // yet solved, so solved in another order) restored.
     c.restore(&saved).unwrap();
     assert_eq!(first, go(&mut c));
     c.restore(&saved).unwrap();
     let mut cl = c.clone_box();
     assert_eq!(first, go(cl.as_mut()));
-    let mut fresh = FeCatenary::new(m.clone());
+    let mut fresh = FeCatenary::new(Arc::new(FeModel::new(&CatenarySpec::benchmark()).unwrap()));
     fresh.restore(&saved).unwrap();
     assert_eq!(first, go(&mut fresh));
     assert!(c.restore(&saved[..10]).is_err());

@@ -12,54 +12,10 @@
 //!   contact: m_a + u_a/k_c = z − y_static,   dropper: m_a − u_a/k = T₀/k
 //! — a small dense system, with an active-set iteration (contacts that would pull, droppers that
 //! slacken or tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
-use super::mesh::Mesh;
 use super::newmark::{Column, Stepper};
-use crate::catenary::layout::WireId;
 use crate::catenary::model::PenaltyContact;
 use nalgebra::{DMatrix, DVector};
 use std::borrow::Cow;
-use std::collections::VecDeque;
-use std::sync::Arc;
-
-/// Contact-wire node columns of recent steppers, most recently used last.
-#[derive(Clone, Default)]
-pub struct NodeColumns {
-    entries: VecDeque<(u64, usize, Arc<[Column; 2]>)>,
-}
-
-/// Node columns kept per line: enough for the strips of a pantograph over a few steps.
-const NODE_COLUMNS_KEPT: usize = 48;
-
-impl NodeColumns {
-    /// K_eff⁻¹ e_w, K_eff⁻¹ e_θ of the contact wire at `node` for `stepper` (computed on a miss;
-    /// the same bits either way).
-    pub fn get(&mut self, stepper: &Stepper, mesh: &Mesh, node: usize) -> Arc<[Column; 2]> {
-        let key = stepper.dt.to_bits();
-        if let Some(i) = self.entries.iter().rposition(|(k, n, _)| *k == key && *n == node) {
-            let e = self.entries.remove(i).expect("an entry");
-            let c = e.2.clone();
-            self.entries.push_back(e);
-            return c;
-        }
-        let c = Arc::new(stepper.node_columns(mesh, node));
-        if self.entries.len() >= NODE_COLUMNS_KEPT {
-            self.entries.pop_front();
-        }
-        self.entries.push_back((key, node, c.clone()));
-        c
-    }
-
-    /// K_eff⁻¹ b for a point load at x on the contact wire, and b itself.
-    pub fn point(&mut self, stepper: &Stepper, mesh: &Mesh, x_m: f64) -> (Vec<(usize, f64)>, Column) {
-        let p = mesh.point(WireId::Contact, x_m);
-        let (e, xi) = mesh.locate(x_m);
-        let h = mesh.x_m[e + 1] - mesh.x_m[e];
-        let w = super::beam::shape(xi, h);
-        let (c0, c1) = (self.get(stepper, mesh, e), self.get(stepper, mesh, e + 1));
-        let col = Column::combination(&[(&c0[0], w[0]), (&c0[1], w[1]), (&c1[0], w[2]), (&c1[1], w[3])]);
-        (p.terms().to_vec(), col)
-    }
-}
 
 #[derive(Clone, Copy, Debug)]
 pub enum Kind {
@@ -127,7 +83,7 @@ pub struct Solution {
 }
 
 /// Solve the unknown loads of a step whose free end state is `q_free`: `contacts` with their
-/// load patterns and columns (as [`NodeColumns::point`] gives them) and static wire heights.
+/// load patterns and columns (as [`Stepper::point`] gives them) and static wire heights.
 pub fn solve(
     stepper: &Stepper,
     q_free: Vec<f64>,

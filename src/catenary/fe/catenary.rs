@@ -2,7 +2,7 @@
 //! last step's contacts and slack-dropper loads), one Newmark step at a time
 //! ([`super::newmark`]), contacts and slack droppers solved implicitly at the end of each step
 //! ([`super::active_set`]).
-use super::active_set::{self, NodeColumns};
+use super::active_set;
 use super::model::FeModel;
 use super::newmark::Stepper;
 use crate::catenary::layout::WireId;
@@ -28,7 +28,6 @@ pub struct FeCatenary {
     /// Droppers carry no compression (the default); false makes them linear springs.
     pub tension_only: bool,
     steps: Vec<Arc<Stepper>>,
-    columns: NodeColumns,
     /// Scratch vectors of the right-hand side.
     scratch: [Vec<f64>; 2],
 }
@@ -50,7 +49,6 @@ impl FeCatenary {
             slack_count: 0,
             tension_only: true,
             steps: Vec::new(),
-            columns: NodeColumns::default(),
             scratch: [Vec::new(), Vec::new()],
         }
     }
@@ -123,7 +121,7 @@ impl FeCatenary {
         }
         stepper.solve_in_place(&mut rhs);
         let q_free = rhs;
-        let loads: Vec<_> = contacts.iter().map(|c| self.columns.point(stepper, &model.mesh, c.x_m)).collect();
+        let loads: Vec<_> = contacts.iter().map(|c| stepper.point(&model.mesh, c.x_m)).collect();
         let y0: Vec<f64> = contacts.iter().map(|c| model.static_height_m(c.x_m)).collect();
         let sol = active_set::solve(stepper, q_free, contacts, loads, &y0, &model.dropper_law(self.tension_only));
 

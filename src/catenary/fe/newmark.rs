@@ -10,8 +10,9 @@
 //!
 //! The loads that depend on the motion (contacts, slack droppers) are unknown loads u b at the
 //! end of the step: q₁ = q_free + Σ u K_eff⁻¹ b. The influence columns K_eff⁻¹ b are kept per
-//! dropper (b = e_C − e_M at its node) and per contact-wire node (b = e_w, e_θ), so a contact at
-//! any x is the Hermite combination of its element's node columns.
+//! dropper (b = e_C − e_M at its node) and per contact-wire node (b = e_w, e_θ), each solved once
+//! per step size when first needed and shared by every line of the model, so a contact at any x
+//! is the Hermite combination of its element's node columns.
 use super::assembly::{dropper_dofs, Csr};
 use super::mesh::{Dof, Mesh};
 use super::solver::Factor;
@@ -91,6 +92,9 @@ pub struct Stepper {
     dropper_columns: Vec<OnceLock<Column>>,
     /// (messenger, contact-wire) w unknowns of each dropper.
     dropper_dofs: Vec<(usize, usize)>,
+    /// K_eff⁻¹ e_w, K_eff⁻¹ e_θ of the contact wire at each node, solved when a contact first
+    /// reaches the node.
+    node_columns: Vec<OnceLock<[Column; 2]>>,
 }
 
 impl Stepper {
@@ -106,7 +110,8 @@ impl Stepper {
         let factor = Factor::new(n, &t)?;
         let dropper_dofs: Vec<(usize, usize)> = mesh.dropper_nodes.iter().map(|&node| dropper_dofs(mesh, node)).collect();
         let dropper_columns = dropper_dofs.iter().map(|_| OnceLock::new()).collect();
-        Ok(Stepper { dt, factor, dropper_columns, dropper_dofs })
+        let node_columns = (0..mesh.nodes()).map(|_| OnceLock::new()).collect();
+        Ok(Stepper { dt, factor, dropper_columns, dropper_dofs, node_columns })
     }
 
     /// K_eff = c_M M + c_K K: (4/h² + 2α/h, 1 + 2β/h), or (0, 1) for statics.
@@ -140,17 +145,32 @@ impl Stepper {
         })
     }
 
-    /// K_eff⁻¹ e_w and K_eff⁻¹ e_θ of the contact wire at `node`, one block of two columns
-    /// (zero where the unknown is pinned).
-    pub fn node_columns(&self, mesh: &Mesh, node: usize) -> [Column; 2] {
-        let n = self.factor.n();
-        let mut block = vec![0.0; 2 * n];
-        for (j, dof) in [Dof::W, Dof::Theta].into_iter().enumerate() {
-            if let Some(i) = mesh.dof(node, WireId::Contact, dof) {
-                block[j * n + i] = 1.0;
+    /// K_eff⁻¹ e_w and K_eff⁻¹ e_θ of the contact wire at `node` (`mesh` is the mesh this
+    /// stepper was built on), one block of two columns the first time (zero where the unknown is
+    /// pinned); the same bits whichever line or thread asks first.
+    pub fn node_columns(&self, mesh: &Mesh, node: usize) -> &[Column; 2] {
+        self.node_columns[node].get_or_init(|| {
+            let n = self.factor.n();
+            let mut block = vec![0.0; 2 * n];
+            for (j, dof) in [Dof::W, Dof::Theta].into_iter().enumerate() {
+                if let Some(i) = mesh.dof(node, WireId::Contact, dof) {
+                    block[j * n + i] = 1.0;
+                }
             }
-        }
-        self.factor.solve_block_in_place(&mut block);
-        [Column::truncated(&block[..n]), Column::truncated(&block[n..])]
+            self.factor.solve_block_in_place(&mut block);
+            [Column::truncated(&block[..n]), Column::truncated(&block[n..])]
+        })
+    }
+
+    /// A point load at x on the contact wire: its pattern b (the Hermite weights of x's element)
+    /// and K_eff⁻¹ b, the Hermite combination of the element's node columns.
+    pub fn point(&self, mesh: &Mesh, x_m: f64) -> (Vec<(usize, f64)>, Column) {
+        let p = mesh.point(WireId::Contact, x_m);
+        let (e, xi) = mesh.locate(x_m);
+        let h = mesh.x_m[e + 1] - mesh.x_m[e];
+        let w = super::beam::shape(xi, h);
+        let (c0, c1) = (self.node_columns(mesh, e), self.node_columns(mesh, e + 1));
+        let col = Column::combination(&[(&c0[0], w[0]), (&c0[1], w[1]), (&c1[0], w[2]), (&c1[1], w[3])]);
+        (p.terms().to_vec(), col)
     }
 }
