@@ -2,13 +2,15 @@
 //! Structure on the Contact Quality in High-Speed Railway" (the paper).
 //!
 //! Layers, each knowing only the one below it:
-//! - physics: [`catenary`], [`pantograph`], [`stats`] — no FMI, no files, no terminal;
+//! - physics: [`catenary`], [`pantograph`], [`vehicle`] (car bodies, track), [`stats`] — no FMI,
+//!   no terminal;
 //! - [`sim`]: scenarios, the in-process coupled run and the paper's study;
 //! - [`fmi2`]: the generic FMI 2.0 co-simulation layer, and [`fmu`]: one small adapter per FMU;
 //!   [`fmi2_import`]: the importing side (a master loading .fmu files), used by `contactline cosim`.
 //! - output helpers: [`plot`] (PNG figures, embedded font) and [`csv_out`] (CSV, the `--out` directory).
 pub mod catenary;
 pub mod pantograph;
+pub mod vehicle;
 pub mod stats;
 pub mod sim;
 pub mod fmi2;

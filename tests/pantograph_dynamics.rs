@@ -11,7 +11,8 @@ fn frame(damping: f64) -> MultibodyPantograph {
 /// Puts the frame at lower-frame angle s (loop closed) with strip displacements z, at rest.
 fn set(p: &mut MultibodyPantograph, s: f64, z: [f64; 2]) {
     let q = p.configuration_at(s).unwrap();
-    let st = [q[0], q[1], q[2], 0.0, 0.0, 0.0, z[0], z[1], 0.0, 0.0, 0.0, 0.0];
+    let mut st = p.state();
+    st[..12].copy_from_slice(&[q[0], q[1], q[2], 0.0, 0.0, 0.0, z[0], z[1], 0.0, 0.0, 0.0, 0.0]);
     p.restore(&st).unwrap();
 }
 

@@ -79,7 +79,7 @@ fn free_response_matches_analytic_natural_frequencies() {
             let fa = f_an.iter().copied().min_by(|a, b| (a - f_mode).abs().total_cmp(&(b - f_mode).abs())).unwrap();
             let spec = PantographSpec::Lumped(l.clone());
             let mut p = spec.build(70.0).unwrap();
-            let mut st = vec![0.0; 2 * n + 2];
+            let mut st = p.state(); // at rest: modal displacement below
             let scale = 1e-2 / shape[0].abs().max(1e-12);
             for i in 0..n {
                 st[i] = scale * shape[i];

@@ -10,6 +10,10 @@
 //! Integration: exact for inputs held constant over the step (zero-order hold): the state
 //! transition exp(A·dt) and input matrix are computed once per time step size (matrix
 //! exponential of the augmented system) and cached.
+//!
+//! A change of the drive force from the built F0 ([`Pantograph::set_uplift_n`]) acts on the
+//! lowest mass, where the drive acts; the roof carries the weight, the static part of the drive
+//! force and the roof spring's and damper's deviation ([`Pantograph::roof_force_n`]).
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -33,6 +37,8 @@ struct Discrete {
     phi: Vec<f64>,
     /// input matrix, n×3 row-major, inputs (roof displacement, roof velocity, F0 − F)
     gam: Vec<f64>,
+    /// input column of a change of the drive force on the lowest mass, n
+    gam_drive: Vec<f64>,
 }
 
 /// A lumped pantograph; state (y_1..y_n, ẏ_1..ẏ_n), head first.
@@ -41,6 +47,10 @@ pub struct LumpedPantograph {
     name: String,
     stages: Vec<LumpedStage>,
     uplift_n: f64,
+    /// drive force on the lowest mass now (static + aerodynamic part), N
+    drive_n: f64,
+    /// its aerodynamic part, N
+    aero_n: f64,
     x: Vec<f64>,
     roof: RoofMotion,
     cache: Option<Discrete>,
@@ -54,6 +64,8 @@ impl LumpedPantograph {
             name: name.to_string(),
             stages,
             uplift_n,
+            drive_n: uplift_n,
+            aero_n: 0.0,
             x: vec![0.0; n],
             roof: RoofMotion::default(),
             cache: None,
@@ -127,7 +139,7 @@ impl LumpedPantograph {
         aug[(n - 1, n)] = last.stiffness_n_per_m / mm[(m - 1, m - 1)];
         aug[(n - 1, n + 1)] = last.damping_n_s_per_m / mm[(m - 1, m - 1)];
         aug[(m, n + 2)] = 1.0 / mm[(0, 0)];
-        let e = (aug * dt).exp();
+        let e = (&aug * dt).exp();
         let mut phi = vec![0.0; n * n];
         let mut gam = vec![0.0; n * 3];
         for i in 0..n {
@@ -138,7 +150,13 @@ impl LumpedPantograph {
                 gam[i * 3 + j] = e[(i, n + j)];
             }
         }
-        Discrete { dt_bits: dt.to_bits(), phi, gam }
+        // The drive column on its own augmented system (so that phi and gam keep their bits).
+        let mut aug_d = DMatrix::zeros(n + 1, n + 1);
+        aug_d.view_mut((0, 0), (n, n)).copy_from(&aug.view((0, 0), (n, n)));
+        aug_d[(n - 1, n)] = 1.0 / mm[(m - 1, m - 1)];
+        let ed = (aug_d * dt).exp();
+        let gam_drive = (0..n).map(|i| ed[(i, n)]).collect();
+        Discrete { dt_bits: dt.to_bits(), phi, gam, gam_drive }
     }
 }
 
@@ -173,6 +191,7 @@ impl Pantograph for LumpedPantograph {
         let d = self.cache.as_ref().unwrap();
         let f: f64 = contact_force_n.iter().sum();
         let u = [roof.displacement_m, roof.velocity_m_s, self.uplift_n - f];
+        let drive = self.drive_n - self.uplift_n;
         let n = self.x.len();
         for i in 0..n {
             let mut acc = 0.0;
@@ -182,27 +201,52 @@ impl Pantograph for LumpedPantograph {
             for j in 0..3 {
                 acc += d.gam[i * 3 + j] * u[j];
             }
+            if drive != 0.0 {
+                acc += d.gam_drive[i] * drive;
+            }
             self.scratch[i] = acc;
         }
         std::mem::swap(&mut self.x, &mut self.scratch);
         self.roof = roof;
     }
+    fn set_uplift_n(&mut self, static_n: f64, aerodynamic_n: f64) {
+        self.drive_n = static_n + aerodynamic_n;
+        self.aero_n = aerodynamic_n;
+    }
+    fn uplift_n(&self) -> (f64, f64) {
+        (self.drive_n - self.aero_n, self.aero_n)
+    }
+    fn weight_n(&self) -> f64 {
+        self.stages.iter().map(|s| s.mass_kg).sum::<f64>() * super::torque::GRAVITY_M_S2
+    }
+    /// Weight, the static part of the drive force, and the deviation of the roof spring and
+    /// damper from their static state (the lowest mass's displacement y is absolute).
+    fn roof_force_n(&self) -> f64 {
+        let m = self.stages.len();
+        let last = self.stages[m - 1];
+        let (y, v) = (self.x[m - 1], self.x[2 * m - 1]);
+        self.weight_n() + (self.drive_n - self.aero_n)
+            + last.stiffness_n_per_m * (self.roof.displacement_m - y)
+            + last.damping_n_s_per_m * (self.roof.velocity_m_s - v)
+    }
+    /// (y, ẏ), the roof motion of the last step, the drive force and its aerodynamic part.
     fn state(&self) -> Vec<f64> {
         let mut s = self.x.clone();
-        s.push(self.roof.displacement_m);
-        s.push(self.roof.velocity_m_s);
+        s.extend([self.roof.displacement_m, self.roof.velocity_m_s, self.drive_n, self.aero_n]);
         s
     }
     fn restore(&mut self, state: &[f64]) -> Result<(), String> {
         let n = self.x.len();
-        if state.len() != n + 2 {
-            return Err(format!("{} state has {} values, got {}", self.name, n + 2, state.len()));
+        if state.len() != n + 4 {
+            return Err(format!("{} state has {} values, got {}", self.name, n + 4, state.len()));
         }
         if state.iter().any(|v| !v.is_finite()) {
             return Err(format!("{} state has a non-finite value", self.name));
         }
         self.x.copy_from_slice(&state[..n]);
         self.roof = RoofMotion { displacement_m: state[n], velocity_m_s: state[n + 1] };
+        self.drive_n = state[n + 2];
+        self.aero_n = state[n + 3];
         Ok(())
     }
     fn clone_box(&self) -> Box<dyn Pantograph> {

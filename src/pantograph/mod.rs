@@ -42,6 +42,26 @@ pub trait Pantograph: Send + Sync {
     fn static_uplift_n(&self) -> f64;
     /// advance by dt; roof motion and contact forces (N, ≥ 0 presses strip i down) held constant over the step
     fn step(&mut self, dt_s: f64, roof: RoofMotion, contact_force_n: &[f64]);
+    /// Sets the mean uplift for the next steps as its two parts, N: `static_n` from the raising
+    /// drive (the torque of the multibody frame, the force on the lowest mass of a lumped head),
+    /// which reacts on the roof, and `aerodynamic_n` from the air, which does not. Their sum is
+    /// the uplift the drive applies (the aerodynamic part is modelled as acting where the drive
+    /// acts); a model is built with its whole [`Pantograph::static_uplift_n`] as the static part.
+    /// Changing the sum moves the equilibrium: the strips' working position stays where it was
+    /// built, the head sinks into its suspension by the extra force.
+    fn set_uplift_n(&mut self, static_n: f64, aerodynamic_n: f64);
+    /// The two parts of the mean uplift in force now, (static, aerodynamic), N.
+    fn uplift_n(&self) -> (f64, f64);
+    /// Weight of the whole pantograph (frame, head and strips), N: what the roof carries at rest
+    /// besides the static uplift.
+    fn weight_n(&self) -> f64;
+    /// Vertical force the frame base puts on the roof at the end of the last step, N, positive
+    /// down: the pantograph's weight, the static part of the uplift (the drive's reaction), the
+    /// inertia of every body and the contact forces transmitted through the frame, less the
+    /// aerodynamic part (carried by the air). At rest under contact forces equal to the uplift
+    /// it is `weight_n() + uplift_n().0`; its mean over a run is the mean contact force plus the
+    /// weight less the aerodynamic part.
+    fn roof_force_n(&self) -> f64;
     /// complete state, flat; restore reproduces the next step bit for bit
     fn state(&self) -> Vec<f64>;
     fn restore(&mut self, state: &[f64]) -> Result<(), String>;

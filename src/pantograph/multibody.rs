@@ -29,8 +29,10 @@ use super::{Pantograph, RoofMotion};
 pub const RELATION_MATRIX: [[i8; 4]; 4] = [[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 1, 0], [0, 0, 0, 1]];
 
 /// Length of the state vector: q(3), q̇(3), strip displacements z(2) and velocities ż(2) in the
-/// base frame, roof displacement and velocity of the last step.
-pub const STATE_LEN: usize = 12;
+/// base frame, roof displacement and velocity of the last step, the last step's contact forces
+/// (2) and roof acceleration, the raising torque, the drive force it is sized for and the
+/// aerodynamic part of that force.
+pub const STATE_LEN: usize = 18;
 const NX: usize = 10;
 
 /// Equivalent lumped model of the multibody frame, linearized at the working height.
@@ -71,6 +73,15 @@ pub struct MultibodyPantograph {
     g: f64,
     torque_nm: f64,
     uplift_n: f64,
+    /// the uplift the torque is sized for now (static + aerodynamic part), N
+    drive_n: f64,
+    /// its aerodynamic part, N
+    aero_n: f64,
+    /// torque beyond the one sized for `drive_n` (a fixed raising torque), N·m
+    torque_offset_nm: f64,
+    /// contact forces and uniform roof acceleration of the last step (for the roof reaction)
+    last_force: [f64; 2],
+    last_a_roof: f64,
     k: f64,
     c: f64,
     hinge_damping: f64,
@@ -149,6 +160,11 @@ impl MultibodyPantograph {
             g,
             torque_nm,
             uplift_n,
+            drive_n: uplift_n,
+            aero_n: 0.0,
+            torque_offset_nm: 0.0,
+            last_force: [0.5 * uplift_n, 0.5 * uplift_n],
+            last_a_roof: 0.0,
             k: opt.strip_stiffness_n_per_m,
             c: opt.strip_damping_n_s_per_m,
             hinge_damping: opt.lower_hinge_damping_n_m_s_per_rad,
@@ -168,7 +184,13 @@ impl MultibodyPantograph {
             roof: RoofMotion::default(),
         };
         m.y3_0 = m.y3(&[0.0; 3]);
+        m.torque_offset_nm = m.torque_nm - m.sized_torque_nm(uplift_n);
         m
+    }
+
+    /// The raising torque of eqs. (32)–(35) for a static force `force_n` at the strips, N·m.
+    fn sized_torque_nm(&self, force_n: f64) -> f64 {
+        self.geom.static_forces(&self.masses, self.g, force_n).raising_torque_nm
     }
 
     pub fn geometry(&self) -> &FrameGeometry {
@@ -184,6 +206,7 @@ impl MultibodyPantograph {
     /// Overrides the raising torque (e.g. to study a mis-sized drive), N·m.
     pub fn set_raising_torque_nm(&mut self, t: f64) {
         self.torque_nm = t;
+        self.torque_offset_nm = t - self.sized_torque_nm(self.drive_n);
     }
     pub fn strip_stiffness_n_per_m(&self) -> f64 {
         self.k
@@ -282,7 +305,12 @@ impl MultibodyPantograph {
     /// Right-hand side of the state equations. Eq. (2): A q̈ = B for the tree; eq. (5): with the
     /// cut-joint multiplier, A q̈ = B + Φ_qᵀ λ; eq. (6): the strips m ÿ = k(y_S − y_H) + c(ẏ_S − ẏ_H) − F
     /// (plus their weight); eq. (7): both assembled into one block-diagonal system.
-    fn deriv(&self, x: &[f64; NX], a_roof: f64, f: [f64; 2]) -> [f64; NX] {
+    ///
+    /// Also returns the vertical force of the base on the frame (hinges O1 and O4), up, N: by
+    /// momentum, the weight and inertia of the bars and the rack in the roof's frame (gravity
+    /// plus the roof acceleration) and the strips' suspension forces on the rack; the raising
+    /// torque is a couple between base and lower frame and adds nothing.
+    fn deriv(&self, x: &[f64; NX], a_roof: f64, f: [f64; 2]) -> ([f64; NX], f64) {
         let q = &x[0..3];
         let qd = Vector3::new(x[3], x[4], x[5]);
         let k = self.kin(q);
@@ -335,7 +363,11 @@ impl MultibodyPantograph {
         let sm: Matrix2<f64> = pq * y;
         let lambda = sm.try_inverse().expect("cut-joint constraint singular") * (gamma - pq * a0);
         let qdd = a0 + y * lambda;
-        [x[3], x[4], x[5], qdd[0], qdd[1], qdd[2], x[8], x[9], zdd[0], zdd[1]]
+        let mut base = s[0] + s[1];
+        for i in 0..4 {
+            base += m[i] * (g + (alpha[i].row(1) * qdd)[0] + u[i][1]);
+        }
+        ([x[3], x[4], x[5], qdd[0], qdd[1], qdd[2], x[8], x[9], zdd[0], zdd[1]], base)
     }
 
     /// Projection of q and q̇ onto Φ = 0, Φ_q q̇ = 0 (minimum-norm corrections).
@@ -502,20 +534,20 @@ impl Pantograph for MultibodyPantograph {
         ];
         let a_roof = (roof.velocity_m_s - self.roof.velocity_m_s) / dt_s;
         let x0 = self.x;
-        let k1 = self.deriv(&x0, a_roof, f);
+        let k1 = self.deriv(&x0, a_roof, f).0;
         let mut xt = [0.0; NX];
         for i in 0..NX {
             xt[i] = x0[i] + 0.5 * dt_s * k1[i];
         }
-        let k2 = self.deriv(&xt, a_roof, f);
+        let k2 = self.deriv(&xt, a_roof, f).0;
         for i in 0..NX {
             xt[i] = x0[i] + 0.5 * dt_s * k2[i];
         }
-        let k3 = self.deriv(&xt, a_roof, f);
+        let k3 = self.deriv(&xt, a_roof, f).0;
         for i in 0..NX {
             xt[i] = x0[i] + dt_s * k3[i];
         }
-        let k4 = self.deriv(&xt, a_roof, f);
+        let k4 = self.deriv(&xt, a_roof, f).0;
         let mut x1 = [0.0; NX];
         for i in 0..NX {
             x1[i] = x0[i] + dt_s / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -523,11 +555,34 @@ impl Pantograph for MultibodyPantograph {
         Self::project(&mut x1, self);
         self.x = x1;
         self.roof = roof;
+        self.last_force = f;
+        self.last_a_roof = a_roof;
+    }
+    fn set_uplift_n(&mut self, static_n: f64, aerodynamic_n: f64) {
+        let total = static_n + aerodynamic_n;
+        if total != self.drive_n {
+            self.torque_nm = self.sized_torque_nm(total) + self.torque_offset_nm;
+            self.drive_n = total;
+        }
+        self.aero_n = aerodynamic_n;
+    }
+    fn uplift_n(&self) -> (f64, f64) {
+        (self.drive_n - self.aero_n, self.aero_n)
+    }
+    fn weight_n(&self) -> f64 {
+        let m = &self.masses;
+        (m.link_mass_kg + m.upper_frame_mass_kg + m.rack_mass_kg + m.lower_frame_mass_kg + m.left_strip_mass_kg + m.right_strip_mass_kg)
+            * self.g
+    }
+    /// The base reaction of [`MultibodyPantograph::deriv`] at the end state under the last
+    /// step's contact forces and roof acceleration, less the aerodynamic part of the uplift.
+    fn roof_force_n(&self) -> f64 {
+        self.deriv(&self.x, self.last_a_roof, self.last_force).1 - self.aero_n
     }
     fn state(&self) -> Vec<f64> {
         let mut s = self.x.to_vec();
-        s.push(self.roof.displacement_m);
-        s.push(self.roof.velocity_m_s);
+        s.extend([self.roof.displacement_m, self.roof.velocity_m_s, self.last_force[0], self.last_force[1], self.last_a_roof]);
+        s.extend([self.torque_nm, self.drive_n, self.aero_n]);
         s
     }
     fn restore(&mut self, state: &[f64]) -> Result<(), String> {
@@ -539,6 +594,15 @@ impl Pantograph for MultibodyPantograph {
         }
         self.x.copy_from_slice(&state[..NX]);
         self.roof = RoofMotion { displacement_m: state[NX], velocity_m_s: state[NX + 1] };
+        self.last_force = [state[NX + 2], state[NX + 3]];
+        self.last_a_roof = state[NX + 4];
+        let (torque, drive) = (state[NX + 5], state[NX + 6]);
+        if torque != self.torque_nm || drive != self.drive_n {
+            self.torque_nm = torque;
+            self.drive_n = drive;
+            self.torque_offset_nm = torque - self.sized_torque_nm(drive);
+        }
+        self.aero_n = state[NX + 7];
         Ok(())
     }
     fn clone_box(&self) -> Box<dyn Pantograph> {
