@@ -23,7 +23,7 @@ enum Command {
     Static(static_cmd::Args),
     /// The pantograph's main frame: working position (eq. 30), raising torque (eqs. 32–35), Table 4, equivalent lumped model.
     Frame(frame::Args),
-    /// Coupled run of one pantograph under the catenary: EN 50317 contact-force statistics, CSV, plots.
+    /// Coupled run of one or more pantographs (rigid roof or car bodies) under the catenary: EN 50317 contact-force statistics, CSV, plots.
     Run(run::Args),
     /// Rust co-simulation master: Pantograph.fmu + Catenary.fmu (FMI 2.0) over the default scenario, the statistics of `run`.
     Cosim(cosim::Args),

@@ -1,4 +1,5 @@
-//! `contactline run`: one pantograph under the catenary, EN 50317 statistics, CSV and plots.
+//! `contactline run`: one or more pantographs under the catenary (on a rigid roof or on car
+//! bodies), EN 50317 statistics, CSV and plots.
 use anyhow::Context;
 use contactline::csv_out::OutDir;
 use contactline::plot::{LinePlot, Series as PlotSeries};
@@ -38,6 +39,23 @@ pub struct Args {
     /// Droppers as linear springs (they also carry compression).
     #[arg(long = "linear-droppers")]
     linear_droppers: bool,
+    /// Number of pantographs, one behind the other (1–4). Two or more without a catenary run on
+    /// the benchmark over 20 spans, statistics over spans 4–9 unless --stats-spans says otherwise.
+    #[arg(long)]
+    pantographs: Option<usize>,
+    /// Distance between consecutive pantographs, m.
+    #[arg(long = "spacing-m")]
+    spacing_m: Option<f64>,
+    /// Put each pantograph on a car body excited by the track (the defaults of a typical
+    /// high-speed car and the built-in track irregularity, 1 mm standard deviation).
+    #[arg(long = "train-body")]
+    train_body: bool,
+    /// Standard deviation of the built-in track irregularity, mm (0: a level track); implies --train-body.
+    #[arg(long = "irregularity-mm")]
+    irregularity_mm: Option<f64>,
+    /// Statistics spans FIRST,LAST (1-based; with several pantographs, the last one's).
+    #[arg(long = "stats-spans", value_parser = parse_spans)]
+    stats_spans: Option<[usize; 2]>,
     /// Print one JSON object instead of the summary.
     #[arg(long)]
     json: bool,
@@ -79,7 +97,33 @@ pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
     if a.linear_droppers {
         s.linear_droppers = true;
     }
+    if let Some(n) = a.pantographs {
+        s.pantographs = n;
+        if n > 1 && a.scenario.is_none() && s.catenary.is_none() && a.stats_spans.is_none() {
+            s.stats_spans = contactline::sim::scenario::LONG_LINE_STATS_SPANS;
+        }
+    }
+    if let Some(d) = a.spacing_m {
+        s.spacing_m = d;
+    }
+    if (a.train_body || a.irregularity_mm.is_some()) && s.train_body.is_none() {
+        s.train_body = Some(Default::default());
+    }
+    if let (Some(mm), Some(tb)) = (a.irregularity_mm, s.train_body.as_mut()) {
+        tb.irregularity_std_m = mm * 1e-3;
+    }
+    if let Some(sp) = a.stats_spans {
+        s.stats_spans = sp;
+    }
     Ok(s)
+}
+
+fn parse_spans(text: &str) -> Result<[usize; 2], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    match parts[..] {
+        [a, b] => Ok([a.parse().map_err(|_| format!("`{a}` is not a span number"))?, b.parse().map_err(|_| format!("`{b}` is not a span number"))?]),
+        _ => Err(format!("expected FIRST,LAST, got `{text}`")),
+    }
 }
 
 /// Run with a progress bar on a terminal.
@@ -112,8 +156,26 @@ pub fn print_stats(st: &contactline::stats::ContactStats) {
 }
 
 pub fn print_summary(r: &RunResult) {
-    println!("{} pantograph at {} km/h, mean uplift {:.1} N, statistics over spans {}–{} (20 Hz low-pass)", r.pantograph, r.speed_kmh, r.applied_mean_force_n, r.stats_spans[0], r.stats_spans[1]);
-    print_stats(&r.stats);
+    if r.pantographs.len() > 1 {
+        println!(
+            "{} × {} pantograph {} m apart at {} km/h{}, mean uplift {:.1} N, statistics over the same time for each (the last over spans {}–{}; 20 Hz low-pass)",
+            r.pantographs.len(),
+            r.pantograph,
+            r.spacing_m.unwrap_or(0.0),
+            r.speed_kmh,
+            if r.train_body { " on car bodies" } else { "" },
+            r.applied_mean_force_n,
+            r.stats_spans[0],
+            r.stats_spans[1]
+        );
+        for p in &r.pantographs {
+            println!(" pantograph {} ({} m behind the lead, window {:.0}–{:.0} m):", p.pantograph, p.behind_m, p.window_m[0], p.window_m[1]);
+            print_stats(&p.stats);
+        }
+    } else {
+        println!("{} pantograph at {} km/h{}, mean uplift {:.1} N, statistics over spans {}–{} (20 Hz low-pass)", r.pantograph, r.speed_kmh, if r.train_body { " on a car body" } else { "" }, r.applied_mean_force_n, r.stats_spans[0], r.stats_spans[1]);
+        print_stats(&r.stats);
+    }
     println!("  max uplift at supports  {:8.1} mm", r.uplift_max_mm);
     println!("  {:.1} s simulated in {:.2} s of stepping: {:.0}× real time ({} catenary, {} degrees of freedom, dt {} s)", r.simulated_s, r.wall_s, r.real_time_factor, r.catenary_model.name(), r.dofs, r.dt_s);
 }
@@ -134,14 +196,40 @@ pub fn write_outputs(dir: &Path, r: &RunResult) -> anyhow::Result<()> {
     for (x, u) in s.support_x_m.iter().zip(&s.support_uplift_m) {
         cols.push((format!("uplift_support_at_{:.0}_m", x), u));
     }
+    // More pantographs, car bodies: their columns after the lead's.
+    let more = s.pantographs.len() > 1 || r.train_body;
+    if more {
+        for (k, p) in s.pantographs.iter().enumerate() {
+            let n = k + 1;
+            if k > 0 {
+                cols.push((format!("pantograph{n}_position_m"), &p.position_m));
+                cols.push((format!("pantograph{n}_total_force_raw_n"), &p.total_force_n));
+                cols.push((format!("pantograph{n}_total_force_filtered_n"), &p.filtered_force_n));
+            }
+            if !p.roof_force_n.is_empty() {
+                cols.push((format!("pantograph{n}_roof_force_n"), &p.roof_force_n));
+            }
+            if !p.roof_displacement_m.is_empty() {
+                cols.push((format!("pantograph{n}_roof_displacement_m"), &p.roof_displacement_m));
+            }
+        }
+    }
     let named: Vec<(&str, &[f64])> = cols.iter().map(|(n, c)| (n.as_str(), *c)).collect();
     out.write_csv("run.csv", &named)?;
 
     let every = (s.time_s.len() / 4000).max(1);
     let pick = |y: &[f64]| -> Vec<(f64, f64)> { s.position_m.iter().zip(y).step_by(every).map(|(x, y)| (*x, *y)).collect() };
     let mut p = LinePlot::new(format!("Contact force at {} km/h ({})", r.speed_kmh, r.pantograph), "position x (m)", "contact force (N)");
-    p.series.push(PlotSeries::new("raw", pick(&s.total_force_n)));
-    p.series.push(PlotSeries::new("20 Hz low-pass", pick(&s.filtered_force_n)));
+    if s.pantographs.len() > 1 {
+        // each pantograph's filtered force over its own position
+        for (k, ps) in s.pantographs.iter().enumerate() {
+            let pts = ps.position_m.iter().zip(&ps.filtered_force_n).step_by(every).map(|(x, y)| (*x, *y)).collect();
+            p.series.push(PlotSeries::new(format!("pantograph {} (20 Hz low-pass)", k + 1), pts));
+        }
+    } else {
+        p.series.push(PlotSeries::new("raw", pick(&s.total_force_n)));
+        p.series.push(PlotSeries::new("20 Hz low-pass", pick(&s.filtered_force_n)));
+    }
     p.vlines = s.support_x_m.clone();
     p.save_png(out.claim("contact_force.png")?, (1400, 600))?;
 

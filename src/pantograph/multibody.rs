@@ -609,3 +609,45 @@ impl Pantograph for MultibodyPantograph {
         Box::new(self.clone())
     }
 }
+
+#[cfg(test)]
+mod roof_tests {
+    use super::*;
+
+    /// Vertical momentum of all bodies in the roof's frame, kg·m/s.
+    fn momentum(p: &MultibodyPantograph) -> f64 {
+        let k = p.kin(&p.x[0..3]);
+        let (alpha, _) = p.jacobians(&k);
+        let qd = Vector3::new(p.x[3], p.x[4], p.x[5]);
+        let m = p.body_masses();
+        let mut s = 0.0;
+        for i in 0..4 {
+            s += m[i] * (alpha[i].row(1) * qd)[0];
+        }
+        s + p.strip_mass[0] * p.x[8] + p.strip_mass[1] * p.x[9]
+    }
+
+    /// The roof force is the base reaction: R = W + ΣF + dP/dt (P the bodies' vertical
+    /// momentum), here against the momentum's change over each step (trapezoidal).
+    #[test]
+    fn roof_force_is_the_rate_of_momentum_plus_weight_and_contact() {
+        let spec = crate::pantograph::PantographSpec::default();
+        let mut p = spec.build_multibody(150.0).unwrap();
+        let w = p.weight_n();
+        let dt = 1e-4;
+        let (mut worst, mut biggest): (f64, f64) = (0.0, 0.0);
+        for i in 0..20000 {
+            let t = i as f64 * dt;
+            let f = [75.0 + 40.0 * (30.0 * t).sin(), 75.0 + 30.0 * (47.0 * t).cos()];
+            let p0 = momentum(&p);
+            let r0 = p.deriv(&p.x, 0.0, f).1 - w - f[0] - f[1];
+            p.step(dt, RoofMotion::default(), &f);
+            let dp = (momentum(&p) - p0) / dt;
+            let r1 = p.roof_force_n() - w - f[0] - f[1];
+            worst = worst.max((dp - 0.5 * (r0 + r1)).abs());
+            biggest = biggest.max(dp.abs());
+        }
+        // (the frame, free of the wire, drifts off: dP/dt reaches tens of N)
+        assert!(worst < 1e-4 * biggest, "dP/dt differs from R − W − F by {worst} N (largest {biggest} N)");
+    }
+}

@@ -3,6 +3,6 @@
 pub mod run;
 pub mod scenario;
 
-pub use run::{run, run_recording, run_with, Record, RunError, RunResult, Series};
+pub use run::{run, run_recording, run_with, PantographResult, PantographSeries, Record, RunError, RunResult, Series};
 pub use scenario::{en50367_mean_force_n, Scenario};
 pub mod study;

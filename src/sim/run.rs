@@ -1,4 +1,5 @@
-//! The coupled run: one pantograph under the catenary at constant speed.
+//! The coupled run: one or more pantographs under the catenary, on a rigid roof or on car
+//! bodies excited by the track, at a constant or changing speed.
 //!
 //! Coupling per step (Gauss–Seidel with a pantograph corrector, the same as the FMU masters'
 //! default): the pantograph advances under the contact forces of the last step; the catenary
@@ -12,8 +13,9 @@ use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
 
-use super::scenario::{Scenario, StartState};
+use super::scenario::{Scenario, StartState, EN50367_AERO_N_PER_KMH2, EN50367_STATIC_N, MAX_PANTOGRAPHS};
 use crate::catenary::{CatenarySpec, Formulation};
+use crate::vehicle::{CarBody, TrackProfile, TrainBodySpec};
 
 /// Build the catenary model of `formulation` from a description.
 pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<dyn CatenaryModel>, RunError> {
@@ -60,8 +62,31 @@ pub struct RunResult {
     pub dofs: usize,
     pub dt_s: f64,
     pub stats_spans: [usize; 2],
+    /// Distance between consecutive pantographs (runs with more than one), m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spacing_m: Option<f64>,
+    /// Whether the pantographs stood on car bodies (else on a rigid roof at rest).
+    pub train_body: bool,
+    /// Each pantograph's statistics, the lead first (the top-level statistics are the lead's).
+    pub pantographs: Vec<PantographResult>,
     #[serde(skip)]
     pub series: Series,
+}
+
+/// One pantograph's statistics in a run.
+#[derive(Clone, Debug, Serialize)]
+pub struct PantographResult {
+    /// 1 for the lead, counting backwards.
+    pub pantograph: usize,
+    /// Distance behind the lead, m.
+    pub behind_m: f64,
+    /// Its statistics window: positions from the first support, m.
+    pub window_m: [f64; 2],
+    #[serde(flatten)]
+    pub stats: ContactStats,
+    /// Mean force on the roof over the window (raw), N; absent when only contact forces were kept.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roof_force_mean_n: Option<f64>,
 }
 
 /// The time series of a run.
@@ -81,6 +106,25 @@ pub struct Series {
     pub support_uplift_m: Vec<Vec<f64>>,
     /// Positions of those supports, m.
     pub support_x_m: Vec<f64>,
+    /// Every pantograph's series, the lead first (the fields above are the lead's).
+    pub pantographs: Vec<PantographSeries>,
+}
+
+/// The time series of one pantograph in a run.
+#[derive(Clone, Debug, Default)]
+pub struct PantographSeries {
+    /// Its reference point's position, m.
+    pub position_m: Vec<f64>,
+    /// Raw contact force per strip, N.
+    pub strip_force_n: Vec<Vec<f64>>,
+    /// Raw total contact force, N.
+    pub total_force_n: Vec<f64>,
+    /// Total contact force after the 20 Hz low-pass, N.
+    pub filtered_force_n: Vec<f64>,
+    /// Force on the roof, N (empty with [`Record::ContactForce`]).
+    pub roof_force_n: Vec<f64>,
+    /// Roof displacement under it, m (only with car bodies, and not with [`Record::ContactForce`]).
+    pub roof_displacement_m: Vec<f64>,
 }
 
 /// Height of a pantograph's working position above the contact wire's support level, m: the
@@ -92,16 +136,28 @@ pub fn working_height_m(model: &dyn CatenaryModel, uplift_n: f64, strips: usize,
     model.loaded_mean_height_m(uplift_n) + uplift_n / strips as f64 / k_c
 }
 
-/// Pantograph and catenary coupled, advancing together.
+/// Pantographs, their car bodies (if any) and the catenary coupled, advancing together.
+///
+/// Pantograph 0 is the lead; pantograph k runs `behind_m[k]` behind it. Strip i of pantograph
+/// k is contact `Σ_{j<k} strips(j) + i` of the catenary (all in one implicit contact solve).
 pub struct Coupled {
     pub catenary: Box<dyn CatenaryState>,
-    pub pantograph: Box<dyn Pantograph>,
+    pub pantographs: Vec<Box<dyn Pantograph>>,
+    /// Distance of each pantograph behind the lead, m (0 for the lead).
+    pub behind_m: Vec<f64>,
+    /// One car body per pantograph (its pantograph at mount 0), or none for a rigid roof at rest.
+    pub cars: Vec<CarBody>,
     /// Height of the strips' working position above the contact wire's support level, m.
     pub working_height_m: f64,
+    /// Position of the lead pantograph's reference point, m.
     pub position_m: f64,
     pub speed_m_per_s: f64,
     pub contact_stiffness_n_per_m: f64,
-    forces: Vec<f64>,
+    /// Uplift following the speed: (static part N, aerodynamic coefficient N/(km/h)²), applied
+    /// by [`Coupled::set_speed_kmh`]; `None`: the uplift the pantographs were built with.
+    pub aerodynamic_uplift: Option<(f64, f64)>,
+    forces: Vec<Vec<f64>>,
+    roof_forces: Vec<f64>,
 }
 
 impl Coupled {
@@ -109,70 +165,145 @@ impl Coupled {
     /// its static state, the pantograph's reference point at `position_m`
     /// ([`StartState::AtRest`]; [`Coupled::settle`] then gives the joint static equilibrium).
     pub fn new(model: Arc<dyn CatenaryModel>, pantograph: Box<dyn Pantograph>, uplift_n: f64, position_m: f64, speed_m_per_s: f64, k_c: f64) -> Self {
-        let n = pantograph.strip_count();
+        Self::with_pantographs(model, vec![pantograph], vec![0.0], uplift_n, position_m, speed_m_per_s, k_c)
+    }
+
+    /// Several pantographs (each in its static state under `uplift_n`), pantograph k
+    /// `behind_m[k]` behind the lead at `position_m`, on a rigid roof at rest; the catenary at
+    /// rest in its static state. [`Coupled::put_on_cars`] puts them on car bodies.
+    pub fn with_pantographs(
+        model: Arc<dyn CatenaryModel>,
+        pantographs: Vec<Box<dyn Pantograph>>,
+        behind_m: Vec<f64>,
+        uplift_n: f64,
+        position_m: f64,
+        speed_m_per_s: f64,
+        k_c: f64,
+    ) -> Self {
+        assert_eq!(pantographs.len(), behind_m.len(), "one distance per pantograph");
+        let n = pantographs[0].strip_count();
         let working_height_m = working_height_m(model.as_ref(), uplift_n, n, k_c);
-        let per_strip = uplift_n / n as f64;
+        let forces = pantographs.iter().map(|p| vec![uplift_n / p.strip_count() as f64; p.strip_count()]).collect();
+        let roof_forces = pantographs.iter().map(|p| p.roof_force_n()).collect();
         Coupled {
             catenary: model.start(),
-            pantograph,
+            pantographs,
+            behind_m,
+            cars: Vec::new(),
             working_height_m,
             position_m,
             speed_m_per_s,
             contact_stiffness_n_per_m: k_c,
-            forces: vec![per_strip; n],
+            aerodynamic_uplift: None,
+            forces,
+            roof_forces,
         }
     }
 
-    fn contacts(&self) -> Vec<PenaltyContact> {
-        (0..self.pantograph.strip_count())
-            .map(|i| PenaltyContact {
-                x_m: self.position_m + self.pantograph.strip_offset_m(i),
-                z_m: self.working_height_m + self.pantograph.strip_displacement_m(i),
-                stiffness_n_per_m: self.contact_stiffness_n_per_m,
+    /// Puts each pantograph on its own car body (`spec`, all on `track`), standing
+    /// `spec.pantograph_position_m` along its car; each car at rest on the track under its
+    /// pantograph's present roof force.
+    pub fn put_on_cars(&mut self, spec: &TrainBodySpec, track: Arc<TrackProfile>) -> Result<(), RunError> {
+        self.roof_forces = self.pantographs.iter().map(|p| p.roof_force_n()).collect();
+        self.cars = (0..self.pantographs.len())
+            .map(|k| {
+                let centre = self.position_m - self.behind_m[k] - spec.pantograph_position_m;
+                CarBody::new(spec.car.clone(), track.clone(), centre, &[spec.pantograph_position_m], &[self.roof_forces[k]])
             })
-            .collect()
+            .collect::<Result<_, _>>()
+            .map_err(invalid)?;
+        Ok(())
     }
 
-    /// Put pantograph and catenary into their joint static equilibrium at the current position:
-    /// the catenary settled (tension-only droppers) under the strips' forces, each strip pressing
-    /// its penalty spring against the settled wire, the pantograph at rest under those forces.
+    /// Sets the speed for the next steps (km/h); with [`Coupled::aerodynamic_uplift`] the
+    /// pantographs' uplift follows it.
+    pub fn set_speed_kmh(&mut self, v_kmh: f64) {
+        self.speed_m_per_s = v_kmh / 3.6;
+        if let Some((st, c)) = self.aerodynamic_uplift {
+            for p in &mut self.pantographs {
+                p.set_uplift_n(st, c * v_kmh * v_kmh);
+            }
+        }
+    }
+
+    /// Position of pantograph k's reference point, m.
+    pub fn pantograph_position_m(&self, k: usize) -> f64 {
+        self.position_m - self.behind_m[k]
+    }
+
+    fn contacts(&self) -> Vec<PenaltyContact> {
+        let mut out = Vec::new();
+        for (k, p) in self.pantographs.iter().enumerate() {
+            let x = self.position_m - self.behind_m[k];
+            for i in 0..p.strip_count() {
+                out.push(PenaltyContact {
+                    x_m: x + p.strip_offset_m(i),
+                    z_m: self.working_height_m + p.strip_displacement_m(i),
+                    stiffness_n_per_m: self.contact_stiffness_n_per_m,
+                });
+            }
+        }
+        out
+    }
+
+    /// The strips' forces as point loads on the wire, in contact order.
+    fn loads(&self) -> Vec<PointForce> {
+        let mut out = Vec::new();
+        for (k, p) in self.pantographs.iter().enumerate() {
+            let x = self.position_m - self.behind_m[k];
+            for i in 0..p.strip_count() {
+                out.push(PointForce { x_m: x + p.strip_offset_m(i), force_n: self.forces[k][i] });
+            }
+        }
+        out
+    }
+
+    /// Put pantographs and catenary into their joint static equilibrium at the current
+    /// position: the catenary settled (tension-only droppers) under the strips' forces, each
+    /// strip pressing its penalty spring against the settled wire, the pantographs at rest
+    /// under those forces.
     ///
-    /// A fixed-point iteration: settle the catenary under the forces; relax the pantograph
+    /// A fixed-point iteration: settle the catenary under the forces; relax each pantograph
     /// alone against the settled wire heights (its own dynamics plus a critical damper on each
     /// strip, which changes nothing at rest); take its strips' penalty forces; repeat until they
     /// change by less than 10⁻⁹ of the uplift. The iteration contracts because the wire's
     /// differential compliance between the strips is small against the penalty and strip
-    /// springs. Returns the number of iterations.
+    /// springs. Returns the number of iterations. (Call it before [`Coupled::put_on_cars`]: the
+    /// roof stays at rest here.)
     pub fn settle(&mut self) -> Result<usize, RunError> {
         const RELAX_DT_S: f64 = 1.0e-4;
         const RELAX_STEPS: usize = 40_000;
-        let n = self.pantograph.strip_count();
         let kc = self.contact_stiffness_n_per_m;
-        let total: f64 = self.forces.iter().sum();
-        let start = self.pantograph.state();
+        let total: f64 = self.forces[0].iter().sum();
+        let starts: Vec<Vec<f64>> = self.pantographs.iter().map(|p| p.state()).collect();
         let strip_mass_kg = 3.5;
         let damper = 2.0 * (kc * strip_mass_kg).sqrt();
         for iter in 1..=50 {
-            let loads: Vec<PointForce> = (0..n)
-                .map(|i| PointForce { x_m: self.position_m + self.pantograph.strip_offset_m(i), force_n: self.forces[i] })
-                .collect();
+            let loads = self.loads();
             self.catenary.settle(&loads);
-            let wire: Vec<f64> = self.catenary.contact_heights_m().to_vec();
-            // Relax the pantograph against the settled wire.
-            self.pantograph.restore(&start).map_err(invalid)?;
-            let penalty = |p: &dyn Pantograph, i: usize| kc * (self.working_height_m + p.strip_displacement_m(i) - wire[i]).max(0.0);
-            let mut f: Vec<f64> = (0..n).map(|i| penalty(self.pantograph.as_ref(), i)).collect();
-            for _ in 0..RELAX_STEPS {
-                let push: Vec<f64> = (0..n).map(|i| f[i] + damper * self.pantograph.strip_velocity_m_s(i)).collect();
-                self.pantograph.step(RELAX_DT_S, RoofMotion::default(), &push);
-                f = (0..n).map(|i| penalty(self.pantograph.as_ref(), i)).collect();
+            let wire_all: Vec<f64> = self.catenary.contact_heights_m().to_vec();
+            let mut change: f64 = 0.0;
+            let mut first = 0;
+            for k in 0..self.pantographs.len() {
+                let n = self.pantographs[k].strip_count();
+                let wire = &wire_all[first..first + n];
+                first += n;
+                // Relax the pantograph against the settled wire.
+                let wh = self.working_height_m;
+                let p = &mut self.pantographs[k];
+                p.restore(&starts[k]).map_err(invalid)?;
+                let penalty = |p: &dyn Pantograph, i: usize| kc * (wh + p.strip_displacement_m(i) - wire[i]).max(0.0);
+                let mut f: Vec<f64> = (0..n).map(|i| penalty(p.as_ref(), i)).collect();
+                for _ in 0..RELAX_STEPS {
+                    let push: Vec<f64> = (0..n).map(|i| f[i] + damper * p.strip_velocity_m_s(i)).collect();
+                    p.step(RELAX_DT_S, RoofMotion::default(), &push);
+                    f = (0..n).map(|i| penalty(p.as_ref(), i)).collect();
+                }
+                change = f.iter().zip(&self.forces[k]).map(|(a, b)| (a - b).abs()).fold(change, f64::max);
+                self.forces[k] = f;
             }
-            let change = f.iter().zip(&self.forces).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            self.forces = f;
             if change <= 1e-9 * total {
-                let loads: Vec<PointForce> = (0..n)
-                    .map(|i| PointForce { x_m: self.position_m + self.pantograph.strip_offset_m(i), force_n: self.forces[i] })
-                    .collect();
+                let loads = self.loads();
                 self.catenary.settle(&loads);
                 return Ok(iter);
             }
@@ -180,29 +311,60 @@ impl Coupled {
         Err(invalid("the static equilibrium of pantograph and catenary at the start did not converge in 50 iterations (try --start at-rest)"))
     }
 
-    /// Contact forces of the last step, per strip, N.
+    /// Contact forces of the last step on the lead pantograph's strips, N.
     pub fn forces_n(&self) -> &[f64] {
-        &self.forces
+        &self.forces[0]
     }
 
-    /// One coupled step of dt: a staggered predictor–corrector. The pantograph steps under the
-    /// last contact forces (predictor); the catenary steps with the predicted strip heights and
-    /// solves the contact; the pantograph then redoes its step from the saved state under the
-    /// mean of the old and new forces (corrector). The corrector makes the coupling converge
-    /// in the step at second order rather than first (multibody σ at 1, 0.5, 0.25 ms: 81.37,
-    /// 81.39, 81.34 N, against 83.08, 82.21, 81.75 N without it), for one extra pantograph
-    /// step, which costs ~1 µs.
+    /// Contact forces of the last step on pantograph k's strips, N.
+    pub fn pantograph_forces_n(&self, k: usize) -> &[f64] {
+        &self.forces[k]
+    }
+
+    /// Roof force of pantograph k after the last step, N (what its car was given).
+    pub fn roof_force_n(&self, k: usize) -> f64 {
+        self.roof_forces[k]
+    }
+
+    /// One coupled step of dt: a staggered predictor–corrector. The car bodies (if any) step
+    /// under the roof forces of the last step; the pantographs step with the roof's new motion
+    /// under the last contact forces (predictor); the catenary steps with the predicted strip
+    /// heights and solves all contacts at once; each pantograph then redoes its step from its
+    /// saved state under the mean of the old and new forces (corrector), and its roof force is
+    /// what its car gets next. The corrector makes the coupling converge in the step at second
+    /// order rather than first (multibody σ at 1, 0.5, 0.25 ms: 81.37, 81.39, 81.34 N, against
+    /// 83.08, 82.21, 81.75 N without it), for one extra pantograph step, which costs ~1 µs.
     pub fn step(&mut self, dt: f64) {
-        let saved = self.pantograph.state();
+        let np = self.pantographs.len();
+        let mut roofs = vec![RoofMotion::default(); np];
+        for (k, car) in self.cars.iter_mut().enumerate() {
+            car.step(dt, self.speed_m_per_s, &self.roof_forces[k..k + 1]);
+            roofs[k] = car.roof(0);
+        }
+        let saved: Vec<Vec<f64>> = self.pantographs.iter().map(|p| p.state()).collect();
         let old = self.forces.clone();
-        self.pantograph.step(dt, RoofMotion::default(), &self.forces);
+        for (k, p) in self.pantographs.iter_mut().enumerate() {
+            p.step(dt, roofs[k], &self.forces[k]);
+        }
         self.position_m += self.speed_m_per_s * dt;
         let contacts = self.contacts();
         let f = self.catenary.step_with_contacts(dt, &[], &contacts);
-        self.forces.copy_from_slice(f);
-        self.pantograph.restore(&saved).expect("a state the pantograph itself returned");
-        let mean: Vec<f64> = old.iter().zip(&self.forces).map(|(a, b)| 0.5 * (a + b)).collect();
-        self.pantograph.step(dt, RoofMotion::default(), &mean);
+        let mut first = 0;
+        for fk in self.forces.iter_mut() {
+            let n = fk.len();
+            fk.copy_from_slice(&f[first..first + n]);
+            first += n;
+        }
+        for (k, p) in self.pantographs.iter_mut().enumerate() {
+            p.restore(&saved[k]).expect("a state the pantograph itself returned");
+            let mean: Vec<f64> = old[k].iter().zip(&self.forces[k]).map(|(a, b)| 0.5 * (a + b)).collect();
+            p.step(dt, roofs[k], &mean);
+        }
+        if !self.cars.is_empty() {
+            for (k, p) in self.pantographs.iter().enumerate() {
+                self.roof_forces[k] = p.roof_force_n();
+            }
+        }
     }
 }
 
@@ -248,7 +410,17 @@ pub fn run_recording(
             return Err(invalid(format!("{name} must be a finite number, got {v}")));
         }
     }
-    if s.speed_kmh <= 0.0 {
+    let profile = s.speed_profile.as_deref().filter(|p| !p.is_empty());
+    if let Some(p) = profile {
+        for (i, pt) in p.iter().enumerate() {
+            if !(pt[0].is_finite() && pt[1].is_finite() && pt[1] > 0.0) {
+                return Err(invalid(format!("speed_profile[{i}] = {pt:?}: needs a finite time and a positive speed")));
+            }
+            if i > 0 && pt[0] <= p[i - 1][0] {
+                return Err(invalid(format!("speed_profile[{i}]: time {} s does not increase", pt[0])));
+            }
+        }
+    } else if s.speed_kmh <= 0.0 {
         return Err(invalid(format!("speed_kmh must be positive, got {}", s.speed_kmh)));
     }
     if !(s.dt_s > 0.0 && s.dt_s <= MAX_DT_S) {
@@ -256,6 +428,13 @@ pub fn run_recording(
     }
     if s.contact_stiffness_n_per_m <= 0.0 {
         return Err(invalid(format!("contact_stiffness_n_per_m must be positive, got {}", s.contact_stiffness_n_per_m)));
+    }
+    let np = s.pantographs;
+    if !(1..=MAX_PANTOGRAPHS).contains(&np) {
+        return Err(invalid(format!("pantographs = {np}: a run serves 1 to {MAX_PANTOGRAPHS} pantographs")));
+    }
+    if np > 1 && !(s.spacing_m.is_finite() && s.spacing_m > 0.0) {
+        return Err(invalid(format!("spacing_m must be a positive distance, got {}", s.spacing_m)));
     }
     let uplift = s.mean_uplift_n();
     if !(uplift.is_finite() && uplift > 0.0) {
@@ -267,11 +446,13 @@ pub fn run_recording(
     };
     let spec = &model.layout().spec;
     let wave = model.contact_wave_speed_m_per_s();
-    let v = s.speed_kmh / 3.6;
-    if v >= wave {
+    let v0_kmh = s.initial_speed_kmh();
+    let v_max_kmh = profile.map_or(s.speed_kmh, |p| p.iter().map(|q| q[1]).fold(0.0, f64::max));
+    let v = v0_kmh / 3.6;
+    if v_max_kmh / 3.6 >= wave {
         return Err(invalid(format!(
             "speed {} km/h is at or above the contact wire's wave speed √(T/ρ) = {:.1} km/h: the wire cannot carry the contact (no steady solution)",
-            s.speed_kmh,
+            v_max_kmh,
             wave * 3.6
         )));
     }
@@ -279,11 +460,16 @@ pub fn run_recording(
     if !(first >= 1 && first <= last && last <= spec.spans.count) {
         return Err(invalid(format!("stats_spans = [{first}, {last}] must lie within spans 1..{} and be in order", spec.spans.count)));
     }
-    let panto = pspec.build(uplift)?;
-    let x0 = spec.extra_length_m + s.start_m;
+    let behind: Vec<f64> = (0..np).map(|k| k as f64 * s.spacing_m).collect();
+    let tail = behind[np - 1];
+    let x0 = spec.extra_length_m + s.start_m + tail;
     let line_end = spec.extra_length_m + spec.spans.count as f64 * spec.spans.length_m - 2.0;
-    if !(x0 >= spec.extra_length_m && x0 < line_end) {
-        return Err(invalid(format!("start_m = {} m lies outside the line", s.start_m)));
+    if !(x0 - tail >= spec.extra_length_m && x0 < line_end) {
+        return Err(invalid(if np == 1 {
+            format!("start_m = {} m lies outside the line", s.start_m)
+        } else {
+            format!("start_m = {} m with {np} pantographs {} m apart: the train does not fit on the line", s.start_m, s.spacing_m)
+        }));
     }
     let stats_end = spec.extra_length_m + last as f64 * spec.spans.length_m;
     let x_end = match s.end_m {
@@ -300,28 +486,60 @@ pub fn run_recording(
             x
         }
     };
+    let xa = spec.extra_length_m + (first - 1) as f64 * spec.spans.length_m;
+    let xb = spec.extra_length_m + last as f64 * spec.spans.length_m;
+    if np > 1 && xb + tail > x_end {
+        return Err(invalid(format!(
+            "the lead pantograph stops at {:.1} m, before its statistics window ends at {:.1} m (the last one's spans {first}–{last} plus {tail} m): use a longer line, a smaller spacing or earlier spans",
+            x_end - spec.extra_length_m,
+            xb + tail - spec.extra_length_m
+        )));
+    }
     let steps = ((x_end - x0) / (v * s.dt_s)).floor() as usize;
-    let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
+    let pantos = (0..np).map(|_| pspec.build(uplift)).collect::<Result<Vec<_>, _>>()?;
+    let mut c = Coupled::with_pantographs(model.clone(), pantos, behind.clone(), uplift, x0, v, s.contact_stiffness_n_per_m);
     c.catenary.set_tension_only(!s.linear_droppers);
+    if s.uplift_n.is_none() {
+        // EN 50367: 70 N from the drive, 0.00097·v² from the air (following the speed).
+        c.aerodynamic_uplift = Some((EN50367_STATIC_N, EN50367_AERO_N_PER_KMH2));
+        c.set_speed_kmh(v0_kmh);
+    }
     if s.start_state == StartState::Equilibrium {
         c.settle()?;
     }
-    let n_strips = c.pantograph.strip_count();
+    if let Some(tb) = &s.train_body {
+        let track = Arc::new(tb.track().map_err(invalid)?);
+        c.put_on_cars(tb, track)?;
+    }
     let all = record == Record::All;
+    let cap = steps + 16;
     let mut series = Series {
-        strip_force_n: vec![Vec::with_capacity(steps); n_strips],
-        support_uplift_m: if all { vec![Vec::with_capacity(steps); model.support_x_m().len()] } else { Vec::new() },
+        strip_force_n: vec![Vec::with_capacity(cap); c.pantographs[0].strip_count()],
+        support_uplift_m: if all { vec![Vec::with_capacity(cap); model.support_x_m().len()] } else { Vec::new() },
         support_x_m: model.support_x_m().to_vec(),
+        pantographs: c
+            .pantographs
+            .iter()
+            .map(|p| PantographSeries { strip_force_n: vec![Vec::with_capacity(cap); p.strip_count()], ..Default::default() })
+            .collect(),
         ..Default::default()
     };
-    let xa = spec.extra_length_m + (first - 1) as f64 * spec.spans.length_m;
-    let xb = spec.extra_length_m + last as f64 * spec.spans.length_m;
     // Uplift at the steady arms bounding and inside the statistics spans.
     let sx = model.support_x_m();
     let window_supports: Vec<usize> = (0..sx.len()).filter(|&j| sx[j] >= xa - 1e-6 && sx[j] <= xb + 1e-6).collect();
     let mut uplift_max = 0.0f64;
     let t0 = Instant::now();
-    for i in 0..steps {
+    let mut i = 0usize;
+    loop {
+        if profile.is_some() {
+            let vk = s.speed_at_kmh(i as f64 * s.dt_s);
+            if c.position_m + vk / 3.6 * s.dt_s > x_end {
+                break;
+            }
+            c.set_speed_kmh(vk);
+        } else if i >= steps {
+            break;
+        }
         c.step(s.dt_s);
         series.time_s.push((i + 1) as f64 * s.dt_s);
         series.position_m.push(c.position_m);
@@ -330,6 +548,20 @@ pub fn run_recording(
             series.strip_force_n[j].push(*fj);
         }
         series.total_force_n.push(f.iter().sum());
+        for (k, ps) in series.pantographs.iter_mut().enumerate() {
+            ps.position_m.push(c.pantograph_position_m(k));
+            let f = c.pantograph_forces_n(k);
+            for (j, fj) in f.iter().enumerate() {
+                ps.strip_force_n[j].push(*fj);
+            }
+            ps.total_force_n.push(f.iter().sum());
+            if all {
+                ps.roof_force_n.push(if c.cars.is_empty() { c.pantographs[k].roof_force_n() } else { c.roof_force_n(k) });
+                if let Some(car) = c.cars.get(k) {
+                    ps.roof_displacement_m.push(car.roof(0).displacement_m);
+                }
+            }
+        }
         if all {
             series.wire_height_m.push(c.catenary.height_m(c.position_m));
             for (j, su) in series.support_uplift_m.iter_mut().enumerate() {
@@ -340,18 +572,36 @@ pub fn run_recording(
             uplift_max = uplift_max.max(c.catenary.support_uplift_at_m(j));
         }
         if i % 500 == 0 {
-            progress(i as f64 / steps as f64);
+            progress(if profile.is_some() { (c.position_m - x0) / (x_end - x0) } else { i as f64 / steps as f64 });
         }
+        i += 1;
     }
+    let steps = i;
     let wall_s = t0.elapsed().as_secs_f64();
     progress(1.0);
 
     series.filtered_force_n = lowpass_20hz(&series.total_force_n, s.dt_s)?;
-    let window = window_by_position(&series.position_m, xa, xb)?;
+    let window = window_by_position(&series.position_m, xa + tail, xb + tail)?;
     let st = ContactStats::from_filtered(&series.total_force_n, &series.filtered_force_n, window)?;
+    let mut per = Vec::with_capacity(np);
+    for (k, ps) in series.pantographs.iter_mut().enumerate() {
+        let ahead = tail - behind[k];
+        ps.filtered_force_n = lowpass_20hz(&ps.total_force_n, s.dt_s)?;
+        let w = window_by_position(&ps.position_m, xa + ahead, xb + ahead)?;
+        let stats = ContactStats::from_filtered(&ps.total_force_n, &ps.filtered_force_n, w.clone())?;
+        let roof = &ps.roof_force_n;
+        let roof_force_mean_n = if roof.is_empty() { None } else { Some(roof[w.clone()].iter().sum::<f64>() / w.len() as f64) };
+        per.push(PantographResult {
+            pantograph: k + 1,
+            behind_m: behind[k],
+            window_m: [xa + ahead - spec.extra_length_m, xb + ahead - spec.extra_length_m],
+            stats,
+            roof_force_mean_n,
+        });
+    }
     let simulated_s = steps as f64 * s.dt_s;
     Ok(RunResult {
-        speed_kmh: s.speed_kmh,
+        speed_kmh: v0_kmh,
         pantograph: pspec.name().to_string(),
         applied_mean_force_n: uplift,
         stats: st,
@@ -363,6 +613,9 @@ pub fn run_recording(
         dofs: model.dofs(),
         dt_s: s.dt_s,
         stats_spans: s.stats_spans,
+        spacing_m: if np > 1 { Some(s.spacing_m) } else { None },
+        train_body: s.train_body.is_some(),
+        pantographs: per,
         series,
     })
 }

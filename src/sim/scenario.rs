@@ -1,11 +1,46 @@
 //! A coupled-run scenario: what runs under what, how fast, and what the statistics cover.
 use crate::catenary::{CatenarySpec, Formulation};
+use crate::vehicle::TrainBodySpec;
 use serde::{Deserialize, Serialize};
+
+/// EN 50367 mean contact force for AC lines: static part, N.
+pub const EN50367_STATIC_N: f64 = 70.0;
+/// EN 50367 mean contact force for AC lines: aerodynamic coefficient, N/(km/h)².
+pub const EN50367_AERO_N_PER_KMH2: f64 = 0.00097;
 
 /// EN 50367 target mean contact force for AC lines, F = 70 N + 0.00097·v² (v in km/h), N.
 pub fn en50367_mean_force_n(speed_kmh: f64) -> f64 {
     70.0 + 0.00097 * speed_kmh * speed_kmh
 }
+
+/// The aerodynamic part 0.00097·v² of [`en50367_mean_force_n`], N (the same operations, so
+/// that 70 + this is the same number).
+pub fn en50367_aero_n(speed_kmh: f64) -> f64 {
+    EN50367_AERO_N_PER_KMH2 * speed_kmh * speed_kmh
+}
+
+/// Spans of the benchmark line for runs with two or more pantographs ([`benchmark_long`]).
+pub const LONG_LINE_SPANS: usize = 20;
+
+/// The benchmark catenary over [`LONG_LINE_SPANS`] spans (1100 m) with the same resolution per
+/// metre (twice the sine terms): the default line of runs with two or more pantographs, which
+/// need room for the spacing (`data/benchmark-20-spans.json` holds the same data).
+pub fn benchmark_long() -> CatenarySpec {
+    let mut s = CatenarySpec::benchmark();
+    let base = s.spans.count;
+    s.spans.count = LONG_LINE_SPANS;
+    s.discretization.sine_terms_per_wire = s.discretization.sine_terms_per_wire * LONG_LINE_SPANS / base;
+    s
+}
+
+/// Statistics spans for runs with two or more pantographs on the default long line: 6 spans
+/// (330 m) from the 4th, over which the last pantograph is measured (the others over the same
+/// time, [`Scenario::stats_spans`]), so that up to 440 m of spacing every pantograph runs on
+/// fully developed line, more than 3 spans from either end.
+pub const LONG_LINE_STATS_SPANS: [usize; 2] = [4, 9];
+
+/// Most pantographs one run (and the Catenary FMU) serves.
+pub const MAX_PANTOGRAPHS: usize = 4;
 
 /// Where the catenary comes from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,9 +69,12 @@ pub struct Scenario {
     pub dt_s: f64,
     /// Penalty contact stiffness at each collector strip, N/m.
     pub contact_stiffness_n_per_m: f64,
-    /// First and last span (1-based, inclusive) over which statistics are taken.
+    /// First and last span (1-based, inclusive) over which statistics are taken. With several
+    /// pantographs these are the last pantograph's spans; each other one is measured over the
+    /// same time, i.e. over as many spans shifted by its distance ahead of the last.
     pub stats_spans: [usize; 2],
-    /// Where the pantograph starts, measured from the first support, m.
+    /// Where the pantograph starts, measured from the first support, m; with several, where
+    /// the last one starts (the lead starts `(pantographs − 1)·spacing_m` ahead).
     pub start_m: f64,
     /// Where the run ends, measured from the first support, m; absent: 2 m before the end of
     /// the line. It must lie beyond the statistics spans. The run is causal, so ending it
@@ -50,6 +88,22 @@ pub struct Scenario {
     /// Droppers as linear springs that also carry compression (a check of the linear part);
     /// false (default): tension only.
     pub linear_droppers: bool,
+    /// Number of pantographs of the train, 1 (default) to 4, all of the scenario's `pantograph`
+    /// type, one behind the other under the same catenary. Absent catenary and two or more
+    /// pantographs: the benchmark over 20 spans ([`benchmark_long`]).
+    pub pantographs: usize,
+    /// Distance between consecutive pantographs, m.
+    pub spacing_m: f64,
+    /// Car bodies under the pantographs (one per pantograph, on the same track): absent for a
+    /// rigid roof at rest. `{}` takes every default ([`TrainBodySpec`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub train_body: Option<TrainBodySpec>,
+    /// A speed that changes: points `[time_s, speed_kmh]`, linear between them and constant
+    /// beyond the first and the last; `speed_kmh` is then not used. The speed is held over each
+    /// step at its value at the step's start (as a master holds the FMUs' speed inputs), and
+    /// with `uplift_n` absent the uplift's aerodynamic part follows it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_profile: Option<Vec<[f64; 2]>>,
 }
 
 /// The state a coupled run starts from.
@@ -91,6 +145,10 @@ impl Default for Scenario {
             catenary_model: Formulation::Modal,
             start_state: StartState::Equilibrium,
             linear_droppers: false,
+            pantographs: 1,
+            spacing_m: 200.0,
+            train_body: None,
+            speed_profile: None,
         }
     }
 }
@@ -100,14 +158,39 @@ impl Scenario {
         serde_json::from_str(text).map_err(|e| format!("scenario: {e}"))
     }
 
-    /// Mean uplift force: as given, or EN 50367 at the scenario's speed, N.
+    /// Mean uplift force: as given, or EN 50367 at the scenario's (starting) speed, N.
     pub fn mean_uplift_n(&self) -> f64 {
-        self.uplift_n.unwrap_or_else(|| en50367_mean_force_n(self.speed_kmh))
+        self.uplift_n.unwrap_or_else(|| en50367_mean_force_n(self.initial_speed_kmh()))
+    }
+
+    /// The speed at time t, km/h.
+    pub fn speed_at_kmh(&self, t_s: f64) -> f64 {
+        match self.speed_profile.as_deref() {
+            None | Some([]) => self.speed_kmh,
+            Some(p) => {
+                if t_s <= p[0][0] {
+                    return p[0][1];
+                }
+                let last = p[p.len() - 1];
+                if t_s >= last[0] {
+                    return last[1];
+                }
+                let j = p.partition_point(|q| q[0] <= t_s);
+                let (a, b) = (p[j - 1], p[j]);
+                a[1] + (b[1] - a[1]) * (t_s - a[0]) / (b[0] - a[0])
+            }
+        }
+    }
+
+    /// The speed at the start, km/h.
+    pub fn initial_speed_kmh(&self) -> f64 {
+        self.speed_at_kmh(0.0)
     }
 
     /// The catenary description (reads the file if there is one).
     pub fn catenary_spec(&self) -> Result<CatenarySpec, String> {
         match &self.catenary {
+            None if self.pantographs > 1 => Ok(benchmark_long()),
             None => Ok(CatenarySpec::benchmark()),
             Some(CatenarySource::Inline(s)) => {
                 s.validate().map_err(|e| e.to_string())?;
