@@ -122,3 +122,114 @@ fn the_roofs_mean_force_is_the_mean_contact_force_plus_the_weight() {
         assert_eq!(r.pantographs[0].roof_force_mean_n.unwrap().to_bits(), roof.to_bits());
     }
 }
+
+/// Mean and σ of `f` over windows of `len` m of position centred at each of `centres`.
+fn windowed(x: &[f64], f: &[f64], centres: &[f64], len: f64) -> Vec<(f64, f64)> {
+    centres
+        .iter()
+        .map(|&c| {
+            let w = window_by_position(x, c - 0.5 * len, c + 0.5 * len).unwrap();
+            let v = &f[w];
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            (m, (v.iter().map(|y| (y - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt())
+        })
+        .collect()
+}
+
+#[test]
+fn a_speed_ramp_from_250_to_300_kmh_runs_without_a_jump_at_its_corners() {
+    // 250 km/h until 1.5 s, linear to 300 km/h at 3.5 s (1.5 m/s² for 2 s); the uplift's
+    // aerodynamic part follows the speed.
+    let model = short();
+    let (t1, t2) = (1.5, 3.5);
+    let ramp = Scenario { speed_profile: Some(vec![[t1, 250.0], [t2, 300.0]]), ..Scenario::default() };
+    let r = go(&ramp, model.clone());
+    let a = go(&Scenario { speed_kmh: 250.0, ..Scenario::default() }, model.clone());
+    let b = go(&Scenario { speed_kmh: 300.0, ..Scenario::default() }, model.clone());
+    // Until the first corner the ramp run is the 250 km/h run, bit for bit (the run is causal).
+    let n1 = (t1 / ramp.dt_s).round() as usize;
+    for i in 0..n1 {
+        assert_eq!(r.series.total_force_n[i].to_bits(), a.series.total_force_n[i].to_bits(), "step {i}");
+    }
+    assert_ne!(r.series.total_force_n[n1 + 5].to_bits(), a.series.total_force_n[n1 + 5].to_bits());
+    // The position is the integral of the speed (held over each step).
+    let x_t2 = r.series.position_m[(t2 / ramp.dt_s).round() as usize - 1];
+    let exact = 5.0 + 250.0 / 3.6 * t2 + 0.5 * 50.0 / 3.6 * (t2 - t1);
+    assert!((x_t2 - exact).abs() < 0.01, "x(t2) = {x_t2} m vs {exact} m");
+    // One-span windows every 5 m: the mean follows the EN 50367 uplift at the speed of the
+    // moment, and σ changes from window to window no faster than in the constant-speed runs.
+    let centres: Vec<f64> = (0..=66).map(|i| 100.0 + 5.0 * i as f64).collect();
+    let ws = |q: &RunResult| windowed(&q.series.position_m, &q.series.filtered_force_n, &centres, 55.0);
+    let (wr, wa, wb) = (ws(&r), ws(&a), ws(&b));
+    let mut worst_mean: f64 = 0.0;
+    for (c, (m, _)) in centres.iter().zip(&wr) {
+        let t = r.series.time_s[r.series.position_m.partition_point(|&p| p < *c)];
+        worst_mean = worst_mean.max((m - en50367_mean_force_n(ramp.speed_at_kmh(t))).abs());
+    }
+    assert!(worst_mean < 5.0, "a one-span mean departs from the uplift by {worst_mean} N");
+    let steps = |w: &[(f64, f64)]| w.windows(2).map(|p| (p[1].1 - p[0].1).abs()).collect::<Vec<f64>>();
+    let normal = steps(&wa).into_iter().chain(steps(&wb)).fold(0.0, f64::max);
+    let ramp_steps = steps(&wr);
+    let x_corner = [r.series.position_m[n1], x_t2];
+    for xc in x_corner {
+        let near = centres.windows(2).zip(&ramp_steps).filter(|(c, _)| (c[0] - xc).abs() <= 55.0).map(|(_, d)| *d).fold(0.0, f64::max);
+        assert!(near <= 1.5 * normal, "σ jumps by {near} N between windows near the corner at {xc:.0} m (at constant speed at most {normal} N)");
+        eprintln!("corner at {xc:.0} m: largest change of one-span σ {near:.2} N (constant speed: {normal:.2} N)");
+    }
+    eprintln!("one-span mean within {worst_mean:.2} N of the uplift at the speed of the moment");
+}
+
+#[test]
+fn the_trailing_pantograph_runs_worse_and_the_leading_one_does_not_notice_it() {
+    // 300 km/h, 200 m: the trailing pantograph runs in the waves the lead leaves (the multiple-
+    // pantograph effect); the lead runs as if alone (forward waves are weak).
+    let model = long();
+    let two = go(&pair(300.0, 200.0), model.clone());
+    let (lead, trail) = (&two.pantographs[0], &two.pantographs[1]);
+    assert_eq!((lead.window_m, trail.window_m), ([365.0, 695.0], [165.0, 495.0]));
+    assert!(trail.stats.std_n > 1.1 * lead.stats.std_n, "σ trailing {} N, leading {} N", trail.stats.std_n, lead.stats.std_n);
+    // The lead alone, starting where it started, over the same window.
+    let alone = go(&Scenario { start_m: 205.0, pantographs: 1, ..pair(300.0, 200.0) }, model);
+    let st = stats_over(&alone, 365.0, 695.0);
+    let d = (st.std_n - lead.stats.std_n).abs() / st.std_n;
+    eprintln!("σ lead {:.3} N (alone {:.3} N, {:.3} %), trailing {:.3} N", lead.stats.std_n, st.std_n, 100.0 * d, trail.stats.std_n);
+    assert!(d < 0.01, "the trailing pantograph changes the lead's σ by {:.2} %", 100.0 * d);
+}
+
+#[test]
+fn with_the_wake_damped_out_both_pantographs_run_alike() {
+    // Mass-proportional damping α = 3 s⁻¹ (β = 10⁻⁴ s as the benchmark): every mode decays at
+    // α/2 = 1.5 s⁻¹, so the lead's wake has fallen to e^(−1.5·2.4) ≈ 3 % when the trailing
+    // pantograph arrives 2.4 s later. (With α = 1 s⁻¹ the two still differ by 8 %.)
+    let mut spec = benchmark_long();
+    spec.damping.rayleigh_alpha_per_s = 3.0;
+    let model: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&spec).unwrap());
+    let r = go(&pair(300.0, 200.0), model);
+    let (lead, trail) = (r.pantographs[0].stats.std_n, r.pantographs[1].stats.std_n);
+    eprintln!("α = 3 1/s: σ lead {lead:.3} N, trailing {trail:.3} N");
+    assert!((trail - lead).abs() / lead < 0.02, "σ lead {lead} N, trailing {trail} N");
+}
+
+#[test]
+fn bad_trains_are_refused_with_the_reason() {
+    let model = long();
+    let e = run(&Scenario { pantographs: 5, ..pair(300.0, 200.0) }, Some(model.clone()), &mut |_| {}).unwrap_err();
+    assert!(e.to_string().contains("pantographs"), "{e}");
+    let e = run(&Scenario { spacing_m: -3.0, ..pair(300.0, 200.0) }, Some(model.clone()), &mut |_| {}).unwrap_err();
+    assert!(e.to_string().contains("spacing_m"), "{e}");
+    let e = run(&pair(300.0, 700.0), Some(model.clone()), &mut |_| {}).unwrap_err();
+    assert!(e.to_string().contains("statistics window"), "{e}");
+    let e = run(&Scenario { speed_profile: Some(vec![[1.0, 250.0], [0.5, 300.0]]), ..Scenario::default() }, Some(short()), &mut |_| {}).unwrap_err();
+    assert!(e.to_string().contains("speed_profile"), "{e}");
+}
+
+#[test]
+fn the_shipped_long_line_is_the_built_in_one() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/data/benchmark-20-spans.json")).unwrap();
+    assert_eq!(CatenarySpec::from_json_str(&text).unwrap(), benchmark_long());
+    // the Catenary FMU ships the same file in its resources
+    let fmu = std::fs::read_to_string(format!("{root}/fmu-build/resources/Catenary/benchmark-20-spans.json")).unwrap();
+    assert_eq!(fmu, text);
+    assert_eq!(Scenario { pantographs: 2, ..Scenario::default() }.catenary_spec().unwrap(), benchmark_long());
+}
