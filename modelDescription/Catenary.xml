@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{0357c213-d935-eb23-b559-cae2a5e07ce2}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{0d6bfb20-a96b-9a40-b5ad-c0a460278ee9}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Catenary" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -76,6 +76,81 @@
     <ScalarVariable name="max_support_uplift_m" valueReference="205" description="Largest uplift of the contact wire at a support so far" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
+    <ScalarVariable name="pantograph_count" valueReference="7" description="Number of pantographs under the catenary (1-4), pantograph 1 leading" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="4" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_offset_m" valueReference="8" description="Distance of pantograph 2 behind pantograph 1 along the train (if pantograph_count &gt;= 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="200"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_strip1_height_m" valueReference="110" description="Height of pantograph 2&apos;s collector strip 1" causality="input" variability="continuous">
+      <Real unit="m" start="5.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_strip2_height_m" valueReference="111" description="Height of pantograph 2&apos;s collector strip 2" causality="input" variability="continuous">
+      <Real unit="m" start="5.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_strip1_contact_force_n" valueReference="210" description="Contact force on pantograph 2&apos;s strip 1 (&gt;= 0, pushes it down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_strip2_contact_force_n" valueReference="211" description="Contact force on pantograph 2&apos;s strip 2 (&gt;= 0, pushes it down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_wire1_height_m" valueReference="212" description="Contact wire height at pantograph 2&apos;s strip 1, on the strips&apos; footing" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_wire2_height_m" valueReference="213" description="Contact wire height at pantograph 2&apos;s strip 2, on the strips&apos; footing" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph2_position_m" valueReference="214" description="Position of pantograph 2&apos;s strip 1 along the line" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_offset_m" valueReference="9" description="Distance of pantograph 3 behind pantograph 1 along the train (if pantograph_count &gt;= 3)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="400"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_strip1_height_m" valueReference="120" description="Height of pantograph 3&apos;s collector strip 1" causality="input" variability="continuous">
+      <Real unit="m" start="5.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_strip2_height_m" valueReference="121" description="Height of pantograph 3&apos;s collector strip 2" causality="input" variability="continuous">
+      <Real unit="m" start="5.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_strip1_contact_force_n" valueReference="220" description="Contact force on pantograph 3&apos;s strip 1 (&gt;= 0, pushes it down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_strip2_contact_force_n" valueReference="221" description="Contact force on pantograph 3&apos;s strip 2 (&gt;= 0, pushes it down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_wire1_height_m" valueReference="222" description="Contact wire height at pantograph 3&apos;s strip 1, on the strips&apos; footing" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_wire2_height_m" valueReference="223" description="Contact wire height at pantograph 3&apos;s strip 2, on the strips&apos; footing" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph3_position_m" valueReference="224" description="Position of pantograph 3&apos;s strip 1 along the line" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_offset_m" valueReference="10" description="Distance of pantograph 4 behind pantograph 1 along the train (if pantograph_count &gt;= 4)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="600"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_strip1_height_m" valueReference="130" description="Height of pantograph 4&apos;s collector strip 1" causality="input" variability="continuous">
+      <Real unit="m" start="5.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_strip2_height_m" valueReference="131" description="Height of pantograph 4&apos;s collector strip 2" causality="input" variability="continuous">
+      <Real unit="m" start="5.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_strip1_contact_force_n" valueReference="230" description="Contact force on pantograph 4&apos;s strip 1 (&gt;= 0, pushes it down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_strip2_contact_force_n" valueReference="231" description="Contact force on pantograph 4&apos;s strip 2 (&gt;= 0, pushes it down)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_wire1_height_m" valueReference="232" description="Contact wire height at pantograph 4&apos;s strip 1, on the strips&apos; footing" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_wire2_height_m" valueReference="233" description="Contact wire height at pantograph 4&apos;s strip 2, on the strips&apos; footing" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph4_position_m" valueReference="234" description="Position of pantograph 4&apos;s strip 1 along the line" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -85,6 +160,21 @@
       <Unknown index="15" dependencies=""/>
       <Unknown index="16" dependencies=""/>
       <Unknown index="17" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="12"/>
@@ -93,6 +183,21 @@
       <Unknown index="15"/>
       <Unknown index="16"/>
       <Unknown index="17"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -116,6 +116,7 @@ def main():
         s.instantiate()
         s.setupExperiment(startTime=0.0)
     panto.setReal([pv["uplift_n"]], [uplift])
+    panto.setReal([pv["speed_kmh"]], [a.speed_kmh])  # its uplift follows the speed (EN 50367)
     cat.setReal([cv["pantograph_uplift_n"]], [uplift])
     cat.setReal([cv["speed_kmh"]], [a.speed_kmh])
     for s in (panto, cat):

@@ -60,6 +60,7 @@ def main():
     pv = {v.name.decode(): v.reference for v in ex.slave_variables(pan)}
     cv = {v.name.decode(): v.reference for v in ex.slave_variables(cat)}
     check(ex.real_initial_value(pan, pv["uplift_n"], uplift), "initial value uplift_n")
+    check(ex.real_initial_value(pan, pv["speed_kmh"], a.speed_kmh), "initial value speed_kmh (pantograph)")
     check(ex.real_initial_value(cat, cv["pantograph_uplift_n"], uplift), "initial value pantograph_uplift_n")
     check(ex.real_initial_value(cat, cv["speed_kmh"], a.speed_kmh), "initial value speed_kmh")
     for i in (1, 2):

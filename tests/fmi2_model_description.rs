@@ -41,10 +41,11 @@ fn committed_model_descriptions_are_current() {
 #[test]
 fn guid_is_pinned_to_the_committed_xml() {
     use contactline::fmi2::guid;
-    use contactline::fmu::{catenary::Catenary, pantograph::Pantograph};
+    use contactline::fmu::{catenary::Catenary, pantograph::Pantograph, train_body::TrainBody};
     for (name, g) in [
         ("Pantograph", guid::<Pantograph>()),
         ("Catenary", guid::<Catenary>()),
+        ("TrainBody", guid::<TrainBody>()),
         ("Oscillator", guid::<contactline::fmi2::test_model::Oscillator>()),
     ] {
         let xml = std::fs::read_to_string(root().join(format!("modelDescription/{name}.xml"))).unwrap();
@@ -92,26 +93,51 @@ fn planned_interfaces_are_present() {
     use contactline::fmu::{catenary::Catenary, pantograph::Pantograph};
     let p = Table::new(Pantograph::variables()).unwrap();
     let names = |t: &Table, c: Causality| t.variables.iter().filter(|v| v.causality == c).map(|v| v.name.clone()).collect::<Vec<_>>();
-    assert_eq!(names(&p, Causality::Parameter), ["preset", "working_height_m", "uplift_n", "contact_stiffness_n_per_m"]);
+    assert_eq!(
+        names(&p, Causality::Parameter),
+        ["preset", "working_height_m", "uplift_n", "aerodynamic_uplift", "uplift_static_n", "uplift_aero_n_per_kmh2", "contact_stiffness_n_per_m"]
+    );
     assert_eq!(
         names(&p, Causality::Input),
-        ["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s"]
+        ["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s", "speed_kmh"]
     );
     assert_eq!(
         names(&p, Causality::Output),
-        ["strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s", "strip_count"]
+        ["strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s", "strip_count", "roof_force_n"]
     );
     let c = Table::new(Catenary::variables()).unwrap();
     assert_eq!(
         names(&c, Causality::Parameter),
-        ["catenary_file", "contact_stiffness_n_per_m", "start_position_m", "strip_offset_m", "use_position_input", "pantograph_uplift_n", "contact_wire_height_m"]
+        [
+            "catenary_file", "contact_stiffness_n_per_m", "start_position_m", "strip_offset_m", "use_position_input", "pantograph_uplift_n",
+            "contact_wire_height_m", "pantograph_count", "pantograph2_offset_m", "pantograph3_offset_m", "pantograph4_offset_m"
+        ]
     );
-    assert_eq!(names(&c, Causality::Input), ["speed_kmh", "pantograph_position_m", "strip1_height_m", "strip2_height_m"]);
+    let inputs = names(&c, Causality::Input);
+    assert_eq!(inputs[..4], ["speed_kmh", "pantograph_position_m", "strip1_height_m", "strip2_height_m"]);
+    assert_eq!(inputs.len(), 4 + 3 * 2);
+    let outputs = names(&c, Causality::Output);
     assert_eq!(
-        names(&c, Causality::Output),
+        outputs[..6],
         ["strip1_contact_force_n", "strip2_contact_force_n", "wire1_height_m", "wire2_height_m", "position_m", "max_support_uplift_m"]
     );
+    assert_eq!(outputs.len(), 6 + 3 * 5);
     assert_eq!(c.get(100).unwrap().unit, Some(Unit::KmPerH));
+    // Pantograph 2 at the value references reserved for it: inputs 110–111, outputs 210–214.
+    let name = |vr: u32| c.get(vr).unwrap().name.clone();
+    assert_eq!(
+        [110, 111, 210, 211, 212, 213, 214].map(name),
+        [
+            "pantograph2_strip1_height_m", "pantograph2_strip2_height_m", "pantograph2_strip1_contact_force_n", "pantograph2_strip2_contact_force_n",
+            "pantograph2_wire1_height_m", "pantograph2_wire2_height_m", "pantograph2_position_m"
+        ]
+        .map(String::from)
+    );
+    let t = Table::new(contactline::fmu::train_body::TrainBody::variables()).unwrap();
+    let inputs = names(&t, Causality::Input);
+    assert_eq!(inputs, ["speed_kmh", "roof1_force_n", "roof2_force_n", "roof3_force_n", "roof4_force_n"]);
+    let outputs = names(&t, Causality::Output);
+    assert!(outputs.starts_with(&["roof1_displacement_m".to_string(), "roof1_velocity_m_per_s".to_string()]), "{outputs:?}");
 }
 
 #[test]

@@ -111,6 +111,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let pan_fmu = Fmu::open(a.fmus.join("Pantograph.fmu")).context("Pantograph FMU")?;
     let cat_fmu = Fmu::open(a.fmus.join("Catenary.fmu")).context("Catenary FMU")?;
     let p_uplift = pan_fmu.vr("uplift_n")?;
+    let p_speed = pan_fmu.vr("speed_kmh")?;
     let p_force = pan_fmu.vrs(["strip1_contact_force_n", "strip2_contact_force_n"])?;
     let p_height = pan_fmu.vrs(["strip1_height_m", "strip2_height_m"])?;
     let c_uplift = cat_fmu.vr("pantograph_uplift_n")?;
@@ -127,6 +128,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     pan.setup_experiment(0.0, None)?;
     cat.setup_experiment(0.0, None)?;
     pan.set_real(&[p_uplift], &[uplift])?;
+    // the pantograph's uplift follows its speed input (EN 50367, as `contactline run`)
+    pan.set_real(&[p_speed], &[a.speed_kmh])?;
     cat.set_real(&[c_uplift], &[uplift])?;
     cat.set_real(&[c_speed], &[a.speed_kmh])?;
     for s in [&mut pan, &mut cat] {

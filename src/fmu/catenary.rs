@@ -12,8 +12,14 @@
 //! ahead of `position_m`, strip 2 as far behind. The physics is [`crate::catenary::Catenary`]; its
 //! modal model is built once per catenary description and process, and shared by instances.
 //!
-//! Room for a second pantograph: value references 110–119 (inputs) and 210–219 (outputs) are
-//! reserved for pantograph 2's strips, to be switched on by a parameter `pantograph_count`.
+//! Several pantographs (`pantograph_count`, 1–4) run under the one catenary, pantograph k
+//! `pantographk_offset_m` behind pantograph 1 (the reference of `position_m`), all with the same
+//! strip spacing, contact stiffness and working height; all their strips are solved together
+//! in each step, so a trailing pantograph runs in the waves the ones ahead leave. Pantograph
+//! k ≥ 2 has its inputs at value references 100 + 10(k−1) … and its outputs at 200 + 10(k−1) …
+//! (strip heights; contact forces, wire heights, position); those of pantographs beyond the
+//! count are not read and stay 0. The position integrates the speed input held over each step,
+//! so a master ramping the speed gets a speed ramp.
 
 use std::path::{Path, PathBuf};
 
@@ -32,6 +38,9 @@ pub mod vr {
     pub const USE_POSITION_INPUT: u32 = 4;
     pub const PANTOGRAPH_UPLIFT_N: u32 = 5;
     pub const CONTACT_WIRE_HEIGHT_M: u32 = 6;
+    pub const PANTOGRAPH_COUNT: u32 = 7;
+    /// pantograph k's distance behind pantograph 1: `PANTOGRAPH_OFFSET_M + k − 2` (k = 2…4)
+    pub const PANTOGRAPH_OFFSET_M: u32 = 8;
     // inputs 100.. (pantograph 1)
     pub const SPEED_KMH: u32 = 100;
     pub const PANTOGRAPH_POSITION_M: u32 = 101;
@@ -44,7 +53,23 @@ pub mod vr {
     pub const WIRE2_HEIGHT_M: u32 = 203;
     pub const POSITION_M: u32 = 204;
     pub const MAX_SUPPORT_UPLIFT_M: u32 = 205;
+    /// Pantograph k (1-based, k ≥ 2): inputs from 100 + 10(k − 1), outputs from 200 + 10(k − 1).
+    pub const fn strip_height_m(k: u32, strip: u32) -> u32 {
+        if k == 1 { STRIP1_HEIGHT_M + strip - 1 } else { 100 + 10 * (k - 1) + strip - 1 }
+    }
+    pub const fn contact_force_n(k: u32, strip: u32) -> u32 {
+        if k == 1 { STRIP1_CONTACT_FORCE_N + strip - 1 } else { 200 + 10 * (k - 1) + strip - 1 }
+    }
+    pub const fn wire_height_m(k: u32, strip: u32) -> u32 {
+        if k == 1 { WIRE1_HEIGHT_M + strip - 1 } else { 200 + 10 * (k - 1) + 2 + strip - 1 }
+    }
+    pub const fn position_m(k: u32) -> u32 {
+        if k == 1 { POSITION_M } else { 200 + 10 * (k - 1) + 4 }
+    }
 }
+
+/// Most pantographs the Catenary FMU serves.
+pub const MAX_PANTOGRAPHS: usize = crate::sim::scenario::MAX_PANTOGRAPHS;
 
 /// The Catenary FMU.
 pub struct Catenary {
@@ -61,7 +86,7 @@ impl Fmi2Model for Catenary {
 
     fn variables() -> Vec<Variable> {
         use vr::*;
-        vec![
+        let mut vars = vec![
             Variable::parameter(
                 CATENARY_FILE,
                 "catenary_file",
@@ -102,7 +127,40 @@ impl Fmi2Model for Catenary {
             Variable::output(POSITION_M, "position_m", Type::Real, "Position of strip 1 along the line").unit(Unit::M),
             Variable::output(MAX_SUPPORT_UPLIFT_M, "max_support_uplift_m", Type::Real, "Largest uplift of the contact wire at a support so far")
                 .unit(Unit::M),
-        ]
+        ];
+        vars.push(
+            Variable::parameter(PANTOGRAPH_COUNT, "pantograph_count", 1, "Number of pantographs under the catenary (1-4), pantograph 1 leading")
+                .min(1.0)
+                .max(MAX_PANTOGRAPHS as f64),
+        );
+        for k in 2..=MAX_PANTOGRAPHS as u32 {
+            let p = |what: &str| format!("pantograph{k}_{what}");
+            vars.push(
+                Variable::parameter(PANTOGRAPH_OFFSET_M + k - 2, &p("offset_m"), 200.0 * (k - 1) as f64, &format!("Distance of pantograph {k} behind pantograph 1 along the train (if pantograph_count >= {k})"))
+                    .unit(Unit::M)
+                    .min(0.0),
+            );
+            for i in 1..=2 {
+                vars.push(
+                    Variable::input(strip_height_m(k, i), &p(&format!("strip{i}_height_m")), 5.3, &format!("Height of pantograph {k}'s collector strip {i}"))
+                        .unit(Unit::M),
+                );
+            }
+            for i in 1..=2 {
+                vars.push(
+                    Variable::output(contact_force_n(k, i), &p(&format!("strip{i}_contact_force_n")), Type::Real, &format!("Contact force on pantograph {k}'s strip {i} (>= 0, pushes it down)"))
+                        .unit(Unit::N),
+                );
+            }
+            for i in 1..=2 {
+                vars.push(
+                    Variable::output(wire_height_m(k, i), &p(&format!("wire{i}_height_m")), Type::Real, &format!("Contact wire height at pantograph {k}'s strip {i}, on the strips' footing"))
+                        .unit(Unit::M),
+                );
+            }
+            vars.push(Variable::output(position_m(k), &p("position_m"), Type::Real, &format!("Position of pantograph {k}'s strip 1 along the line")).unit(Unit::M));
+        }
+        vars
     }
 
     fn instantiate(ctx: &InstantiateContext<'_>) -> Result<Self, String> {
@@ -177,7 +235,7 @@ fn modal_model(spec_json: &str) -> Result<Arc<dyn CatenaryModel>, String> {
     Ok(m)
 }
 
-/// The catenary, the moving pantograph position and the contact settings.
+/// The catenary, the moving pantograph positions and the contact settings.
 pub struct Physics {
     spec_json: String,
     cat: Box<dyn CatenaryState>,
@@ -186,16 +244,27 @@ pub struct Physics {
     supports: usize,
     /// [position, contact stiffness, strip spacing, working offset, wire support height, max uplift]
     scalars: [f64; 6],
+    /// Each pantograph's distance behind pantograph 1 (0 for pantograph 1), m.
+    behind_m: Vec<f64>,
 }
 
 impl Physics {
-    fn contacts(&self, z: [f64; 2]) -> [PenaltyContact; 2] {
+    /// The contacts of all pantographs, strip heights `z[k]` (above rail level), in order.
+    fn contacts(&self, z: &[[f64; 2]]) -> Vec<PenaltyContact> {
         let [x, kc, spacing, offset, h0, _] = self.scalars;
-        let at = |dx: f64, zi: f64| PenaltyContact { x_m: x + dx, z_m: zi - h0 + offset, stiffness_n_per_m: kc };
-        [at(0.5 * spacing, z[0]), at(-0.5 * spacing, z[1])]
+        let at = |xk: f64, dx: f64, zi: f64| PenaltyContact { x_m: xk + dx, z_m: zi - h0 + offset, stiffness_n_per_m: kc };
+        let mut out = Vec::with_capacity(2 * z.len());
+        for (zk, b) in z.iter().zip(&self.behind_m) {
+            let xk = x - b;
+            out.push(at(xk, 0.5 * spacing, zk[0]));
+            out.push(at(xk, -0.5 * spacing, zk[1]));
+        }
+        out
     }
     fn state(&self) -> Vec<u8> {
         let mut f = self.scalars.to_vec();
+        f.push(self.behind_m.len() as f64);
+        f.extend(&self.behind_m);
         f.extend(self.cat.state());
         let mut out = (self.spec_json.len() as u64).to_le_bytes().to_vec();
         out.extend(self.spec_json.as_bytes());
@@ -207,18 +276,24 @@ impl Physics {
         let n = u64::from_le_bytes(bytes.get(..8).ok_or_else(bad)?.try_into().map_err(|_| bad())?) as usize;
         let json = std::str::from_utf8(bytes.get(8..8usize.checked_add(n).ok_or_else(bad)?).ok_or_else(bad)?).map_err(|_| bad())?;
         let f = decode_f64s(&bytes[8 + n..])?;
-        if f.len() < 6 {
+        if f.len() < 7 {
             return Err(bad());
         }
+        let np = f[6];
+        if !(np >= 1.0 && np <= MAX_PANTOGRAPHS as f64 && np.fract() == 0.0) || f.len() < 7 + np as usize {
+            return Err(bad());
+        }
+        let np = np as usize;
         let model = modal_model(json)?;
         let mut cat = model.clone().start();
-        cat.restore(&f[6..])?;
+        cat.restore(&f[7 + np..])?;
         Ok(Physics {
             spec_json: json.to_string(),
             cat,
             line_m: model.layout().length_m,
             supports: model.support_x_m().len(),
             scalars: f[..6].try_into().map_err(|_| bad())?,
+            behind_m: f[7..7 + np].to_vec(),
         })
     }
 }
@@ -239,24 +314,32 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
     let offset = crate::sim::run::working_height_m(model.as_ref(), uplift, 2, kc);
     let x0 = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { v.real(vr::START_POSITION_M) };
     let line = spec.total_length_m();
-    if !(0.0..=line).contains(&x0) {
-        return Err(format!("start position {x0} m lies outside the line (0 … {line} m)"));
+    let np = v.integer(vr::PANTOGRAPH_COUNT) as usize;
+    let mut behind_m = vec![0.0];
+    behind_m.extend((2..=np as u32).map(|k| v.real(vr::PANTOGRAPH_OFFSET_M + k - 2)));
+    for (k, b) in behind_m.iter().enumerate() {
+        if !(0.0..=line).contains(&(x0 - b)) {
+            return Err(format!("pantograph {} starts at {} m, outside the line (0 … {line} m)", k + 1, x0 - b));
+        }
     }
     let scalars = [x0, kc, v.real(vr::STRIP_OFFSET_M), offset, v.real(vr::CONTACT_WIRE_HEIGHT_M), 0.0];
-    let p = Physics { spec_json: json, line_m: model.layout().length_m, supports: model.support_x_m().len(), cat: model.clone().start(), scalars };
+    let p = Physics { spec_json: json, line_m: model.layout().length_m, supports: model.support_x_m().len(), cat: model.clone().start(), scalars, behind_m };
     Ok(p)
 }
 
-/// Outputs at initialization: the pantograph's static uplift shared by the strips.
+/// Outputs at initialization: each pantograph's static uplift shared by its strips.
 fn publish_initial(p: &Physics, v: &mut Values) {
     let f = 0.5 * v.real(vr::PANTOGRAPH_UPLIFT_N);
     let h0 = p.scalars[4];
     let x = p.scalars[0];
-    v.set_real(vr::STRIP1_CONTACT_FORCE_N, f);
-    v.set_real(vr::STRIP2_CONTACT_FORCE_N, f);
-    v.set_real(vr::WIRE1_HEIGHT_M, h0 - p.scalars[3] + p.cat.height_m(x + 0.5 * p.scalars[2]));
-    v.set_real(vr::WIRE2_HEIGHT_M, h0 - p.scalars[3] + p.cat.height_m(x - 0.5 * p.scalars[2]));
-    v.set_real(vr::POSITION_M, x);
+    for (k, b) in (1..).zip(&p.behind_m) {
+        let xk = x - b;
+        v.set_real(vr::contact_force_n(k, 1), f);
+        v.set_real(vr::contact_force_n(k, 2), f);
+        v.set_real(vr::wire_height_m(k, 1), h0 - p.scalars[3] + p.cat.height_m(xk + 0.5 * p.scalars[2]));
+        v.set_real(vr::wire_height_m(k, 2), h0 - p.scalars[3] + p.cat.height_m(xk - 0.5 * p.scalars[2]));
+        v.set_real(vr::position_m(k), xk);
+    }
     v.set_real(vr::MAX_SUPPORT_UPLIFT_M, 0.0);
 }
 
@@ -264,22 +347,29 @@ fn publish_initial(p: &Physics, v: &mut Values) {
 fn step(p: &mut Physics, v: &mut Values, h: f64) -> Result<(), String> {
     let line = p.line_m;
     let x = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { p.scalars[0] + v.real(vr::SPEED_KMH) / 3.6 * h };
-    if !(0.0..=line).contains(&x) {
-        return Err(format!("pantograph position {x} m has left the line (0 … {line} m)"));
+    for (k, b) in p.behind_m.iter().enumerate() {
+        if !(0.0..=line).contains(&(x - b)) {
+            let who = if k == 0 { "pantograph position".to_string() } else { format!("pantograph {} position", k + 1) };
+            return Err(format!("{who} {} m has left the line (0 … {line} m)", x - b));
+        }
     }
     p.scalars[0] = x;
-    let contacts = p.contacts([v.real(vr::STRIP1_HEIGHT_M), v.real(vr::STRIP2_HEIGHT_M)]);
+    let z: Vec<[f64; 2]> = (1..=p.behind_m.len() as u32).map(|k| [v.real(vr::strip_height_m(k, 1)), v.real(vr::strip_height_m(k, 2))]).collect();
+    let contacts = p.contacts(&z);
     let f = p.cat.step_with_contacts(h, &[], &contacts).to_vec();
     let up = (0..p.supports).map(|j| p.cat.support_uplift_at_m(j)).fold(p.scalars[5], f64::max);
     p.scalars[5] = up;
     let (h0, offset) = (p.scalars[4], p.scalars[3]);
     // Wire heights on the strips' footing: a strip at its working position reads contact_wire_height_m.
     let wire = p.cat.contact_heights_m().to_vec();
-    v.set_real(vr::STRIP1_CONTACT_FORCE_N, f[0]);
-    v.set_real(vr::STRIP2_CONTACT_FORCE_N, f[1]);
-    v.set_real(vr::WIRE1_HEIGHT_M, wire[0] + h0 - offset);
-    v.set_real(vr::WIRE2_HEIGHT_M, wire[1] + h0 - offset);
-    v.set_real(vr::POSITION_M, x);
+    for (k, b) in (1..).zip(&p.behind_m) {
+        let j = 2 * (k as usize - 1);
+        v.set_real(vr::contact_force_n(k, 1), f[j]);
+        v.set_real(vr::contact_force_n(k, 2), f[j + 1]);
+        v.set_real(vr::wire_height_m(k, 1), wire[j] + h0 - offset);
+        v.set_real(vr::wire_height_m(k, 2), wire[j + 1] + h0 - offset);
+        v.set_real(vr::position_m(k), x - b);
+    }
     v.set_real(vr::MAX_SUPPORT_UPLIFT_M, up);
     Ok(())
 }

@@ -6,6 +6,7 @@
 //! | --- | --- | --- |
 //! | Pantograph | [`pantograph::Pantograph`] | `fmu-build/pantograph-fmu` |
 //! | Catenary | [`catenary::Catenary`] | `fmu-build/catenary-fmu` |
+//! | TrainBody | [`train_body::TrainBody`] | `fmu-build/train-body-fmu` |
 //! | Oscillator (test FMU of the layer) | [`crate::fmi2::test_model::Oscillator`] | `fmu-build/oscillator-fmu` |
 //!
 //! Each adapter maps its values to the physics in two functions, `build` (parameters → model,
@@ -13,6 +14,7 @@
 
 pub mod catenary;
 pub mod pantograph;
+pub mod train_body;
 
 /// Names of the FMUs that `fmu-build` packages, with their generators (model name, model
 /// identifier, cdylib package, modelDescription, documentation page).
@@ -39,6 +41,7 @@ pub fn all() -> Vec<FmuSpec> {
     vec![
         spec::<pantograph::Pantograph>("pantograph-fmu"),
         spec::<catenary::Catenary>("catenary-fmu"),
+        spec::<train_body::TrainBody>("train-body-fmu"),
         spec::<crate::fmi2::test_model::Oscillator>("oscillator-fmu"),
     ]
 }

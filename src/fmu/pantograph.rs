@@ -3,6 +3,14 @@
 //!
 //! Strip heights are given above rail level: the strips' working position is at
 //! `working_height_m`, and the outputs add each strip's displacement from it.
+//!
+//! Mean uplift: with `aerodynamic_uplift` (the default) it follows the input `speed_kmh` as
+//! `uplift_static_n + uplift_aero_n_per_kmh2·v²` (EN 50367: 70 N + 0.00097·v²), the static part
+//! from the raising drive, the aerodynamic part from the air; without, it is `uplift_n`, all
+//! static. The model is built in equilibrium with the uplift at initialization.
+//! `roof_force_n` is the force the frame base puts on the roof (down): the pantograph's weight,
+//! the static part of the uplift, and the dynamic forces through the frame
+//! ([`crate::pantograph::Pantograph::roof_force_n`]).
 
 use crate::fmi2::{
     decode_f64s, encode_f64s, Fmi2Model, InstantiateContext, ModelInfo, Type, Unit, Value, Values,
@@ -16,17 +24,22 @@ pub mod vr {
     pub const UPLIFT_N: u32 = 1;
     pub const CONTACT_STIFFNESS_N_PER_M: u32 = 2;
     pub const WORKING_HEIGHT_M: u32 = 3;
+    pub const AERODYNAMIC_UPLIFT: u32 = 4;
+    pub const UPLIFT_STATIC_N: u32 = 5;
+    pub const UPLIFT_AERO_N_PER_KMH2: u32 = 6;
     // inputs 100..
     pub const STRIP1_CONTACT_FORCE_N: u32 = 100;
     pub const STRIP2_CONTACT_FORCE_N: u32 = 101;
     pub const ROOF_DISPLACEMENT_M: u32 = 102;
     pub const ROOF_VELOCITY_M_PER_S: u32 = 103;
+    pub const SPEED_KMH: u32 = 104;
     // outputs 200..
     pub const STRIP1_HEIGHT_M: u32 = 200;
     pub const STRIP2_HEIGHT_M: u32 = 201;
     pub const STRIP1_VELOCITY_M_PER_S: u32 = 202;
     pub const STRIP2_VELOCITY_M_PER_S: u32 = 203;
     pub const STRIP_COUNT: u32 = 204;
+    pub const ROOF_FORCE_N: u32 = 205;
 }
 
 /// Presets the `preset` parameter accepts.
@@ -54,9 +67,25 @@ impl Fmi2Model for Pantograph {
                 UPLIFT_N,
                 "uplift_n",
                 157.3,
-                "Mean uplift force on the head (default: EN 50367 AC target at 300 km/h, 0.00097 v^2 + 70 N)",
+                "Mean uplift force on the head if aerodynamic_uplift is false (all of it static; 157.3 N: EN 50367 AC target at 300 km/h)",
             )
             .unit(Unit::N)
+            .min(0.0),
+            Variable::parameter(
+                AERODYNAMIC_UPLIFT,
+                "aerodynamic_uplift",
+                true,
+                "If true the mean uplift follows the speed input: uplift_static_n + uplift_aero_n_per_kmh2 * speed_kmh^2 (EN 50367); else uplift_n",
+            ),
+            Variable::parameter(UPLIFT_STATIC_N, "uplift_static_n", 70.0, "Static part of the mean uplift (raising drive), if aerodynamic_uplift")
+                .unit(Unit::N)
+                .min(0.0),
+            Variable::parameter(
+                UPLIFT_AERO_N_PER_KMH2,
+                "uplift_aero_n_per_kmh2",
+                0.00097,
+                "Aerodynamic coefficient c of the uplift c * v^2 (v in km/h, force in N), if aerodynamic_uplift",
+            )
             .min(0.0),
             Variable::parameter(
                 CONTACT_STIFFNESS_N_PER_M,
@@ -74,6 +103,9 @@ impl Fmi2Model for Pantograph {
                 .unit(Unit::M),
             Variable::input(ROOF_VELOCITY_M_PER_S, "roof_velocity_m_per_s", 0.0, "Vertical velocity of the car roof")
                 .unit(Unit::MPerS),
+            Variable::input(SPEED_KMH, "speed_kmh", 300.0, "Train speed (sets the aerodynamic part of the uplift)")
+                .unit(Unit::KmPerH)
+                .min(0.0),
             Variable::output(STRIP1_HEIGHT_M, "strip1_height_m", Type::Real, "Height of collector strip 1 above rail level")
                 .unit(Unit::M),
             Variable::output(STRIP2_HEIGHT_M, "strip2_height_m", Type::Real, "Height of collector strip 2 above rail level")
@@ -83,6 +115,13 @@ impl Fmi2Model for Pantograph {
             Variable::output(STRIP2_VELOCITY_M_PER_S, "strip2_velocity_m_per_s", Type::Real, "Vertical velocity of strip 2")
                 .unit(Unit::MPerS),
             Variable::output(STRIP_COUNT, "strip_count", Type::Integer, "Number of collector strips (1 or 2)"),
+            Variable::output(
+                ROOF_FORCE_N,
+                "roof_force_n",
+                Type::Real,
+                "Vertical force of the frame base on the roof (down positive): weight, static uplift, inertia and contact forces through the frame, less the aerodynamic uplift",
+            )
+            .unit(Unit::N),
         ]
     }
 
@@ -166,11 +205,24 @@ impl Physics {
     }
 }
 
+/// The uplift's (static, aerodynamic) parts for the present parameters and speed input, N.
+fn uplift_parts(v: &Values) -> (f64, f64) {
+    if v.boolean(vr::AERODYNAMIC_UPLIFT) {
+        let s = v.real(vr::SPEED_KMH);
+        (v.real(vr::UPLIFT_STATIC_N), v.real(vr::UPLIFT_AERO_N_PER_KMH2) * s * s)
+    } else {
+        (v.real(vr::UPLIFT_N), 0.0)
+    }
+}
+
 /// Parameters (and initial inputs) → physics, at initialization.
 fn build(v: &Values) -> Result<Physics, String> {
     let name = v.string(vr::PRESET);
     let preset = PRESETS.iter().position(|p| *p == name).ok_or_else(|| format!("preset = {name:?}: unknown (known: {})", PRESETS.join(", ")))?;
-    Physics::new(preset, v.real(vr::UPLIFT_N), v.real(vr::WORKING_HEIGHT_M))
+    let (st, aero) = uplift_parts(v);
+    let mut p = Physics::new(preset, st + aero, v.real(vr::WORKING_HEIGHT_M))?;
+    p.panto.set_uplift_n(st, aero);
+    Ok(p)
 }
 
 /// Inputs → one communication step of the physics → outputs.
@@ -178,6 +230,8 @@ fn step(p: &mut Physics, v: &mut Values, h: f64) -> Result<(), String> {
     let forces = [v.real(vr::STRIP1_CONTACT_FORCE_N), v.real(vr::STRIP2_CONTACT_FORCE_N)];
     let n = p.panto.strip_count();
     let roof = crate::pantograph::RoofMotion { displacement_m: v.real(vr::ROOF_DISPLACEMENT_M), velocity_m_s: v.real(vr::ROOF_VELOCITY_M_PER_S) };
+    let (st, aero) = uplift_parts(v);
+    p.panto.set_uplift_n(st, aero);
     p.panto.step(h, roof, &forces[..n]);
     publish(p, v);
     Ok(())
@@ -192,4 +246,5 @@ fn publish(p: &Physics, v: &mut Values) {
     v.set_real(vr::STRIP1_VELOCITY_M_PER_S, p.panto.strip_velocity_m_s(a));
     v.set_real(vr::STRIP2_VELOCITY_M_PER_S, p.panto.strip_velocity_m_s(b));
     v.set_integer(vr::STRIP_COUNT, n as i32);
+    v.set_real(vr::ROOF_FORCE_N, p.panto.roof_force_n());
 }

@@ -20,7 +20,7 @@ from fmpy.logging import addLoggerProxy
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "fmu"
-NAMES = ["Pantograph", "Catenary", "Oscillator"]
+NAMES = ["Pantograph", "Catenary", "TrainBody", "Oscillator"]
 
 
 def fmu_path(name):
