@@ -24,7 +24,7 @@ enum Command {
     Static(static_cmd::Args),
     /// The pantograph's main frame: working position (eq. 30), raising torque (eqs. 32–35), Table 4, equivalent lumped model.
     Frame(frame::Args),
-    /// Coupled run of one pantograph under the catenary: EN 50317 contact-force statistics, CSV, plots.
+    /// Coupled run of one or more pantographs (rigid roof or car bodies) under the catenary: EN 50317 contact-force statistics, CSV, plots.
     Run(run::Args),
     /// The same scenario with the modal and the finite-element catenary: every statistic side by side, exit 1 when σ differs beyond --tolerance.
     Compare(compare::Args),
