@@ -38,6 +38,9 @@ pub struct Catenary {
     contact_forces: Vec<f64>,
     /// Wire heights under each contact at the end of the last step, m.
     contact_heights: Vec<f64>,
+    /// The given point forces of the last step (they deflect the wire through the dropped
+    /// modes too).
+    held: Vec<PointForce>,
     /// Step coefficients of the last few distinct dt, most recent last (a master whose clock
     /// counts whole nanoseconds, like libcosim, passes steps that differ by an ulp now and then).
     steps: Vec<(f64, Propagator)>,
@@ -133,6 +136,17 @@ enum Kind {
 }
 
 impl Kind {
+    /// Residual deflection of this unknown's pattern by given point forces on the contact wire, m.
+    fn known_residual(&self, model: &ModalModel, forces: &[PointForce]) -> f64 {
+        forces
+            .iter()
+            .map(|f| match *self {
+                Kind::Contact { x, .. } => model.residual_contact_pair(x, f.x_m) * f.force_n,
+                Kind::Dropper { d, .. } => model.residual_contact_dropper(f.x_m, d) * f.force_n,
+            })
+            .sum()
+    }
+
     /// Residual (dropped-mode) static flexibility between two unknown loads, m/N.
     fn residual(&self, model: &ModalModel, other: &Kind) -> f64 {
         match (*self, *other) {
@@ -194,6 +208,7 @@ impl Catenary {
             contact_x: Vec::new(),
             contact_forces: Vec::new(),
             contact_heights: Vec::new(),
+            held: Vec::new(),
             steps: Vec::new(),
             slack_count: 0,
             tension_only: true,
@@ -252,7 +267,7 @@ impl Catenary {
     /// slack-dropper loads through the dropped modes, m.
     fn residual_deflection_m(&self, x_m: f64) -> f64 {
         let m = &self.model;
-        let mut r = 0.0;
+        let mut r: f64 = self.held.iter().map(|f| m.residual_contact_pair(x_m, f.x_m) * f.force_n).sum();
         for (&xc, &f) in self.contact_x.iter().zip(&self.contact_forces) {
             if f != 0.0 {
                 r += m.residual_contact_pair(x_m, xc) * f;
@@ -285,7 +300,7 @@ impl Catenary {
         let m = &self.model;
         let t0 = m.statics.dropper_tension_n[d];
         let k = m.statics.dropper_stiffness_n_per_m[d];
-        let mut e = dot(m.dropper_modes(d), &self.eta);
+        let mut e = dot(m.dropper_modes(d), &self.eta) + self.held.iter().map(|f| m.residual_contact_dropper(f.x_m, d) * f.force_n).sum::<f64>();
         for (&xc, &f) in self.contact_x.iter().zip(&self.contact_forces) {
             e += m.residual_contact_dropper(xc, d) * f;
         }
@@ -394,7 +409,7 @@ impl Catenary {
             g.push(dots.own + kind.residual(&model, &kind));
             let w_norm = round_up(dots.ww.sqrt());
             sc.contact_chi[i] = chi;
-            unknowns.push(Unknown { free: dots.free, chi: ChiRef::Contact(i), kind, g, w_norm });
+            unknowns.push(Unknown { free: dots.free + kind.known_residual(&model, forces), chi: ChiRef::Contact(i), kind, g, w_norm });
         }
         let nd = model.statics.dropper_tension_n.len();
         sc.is_unknown.clear();
@@ -455,7 +470,8 @@ impl Catenary {
                     sc.taut0.extend((0..nd).map(|d| {
                         let (t0, kd) = (model.statics.dropper_tension_n[d], model.statics.dropper_stiffness_n_per_m[d]);
                         let (lo, hi) = interval(sc.m_screen[d], sc.r_screen[d] + screen.g64 * screen.chi_norm[d] * eta_f_norm);
-                        matches!(verdict(lo, hi, kd, t0), Verdict::Taut)
+                        let kr = Kind::Dropper { k: kd, t0, d }.known_residual(&model, forces);
+                        matches!(verdict(lo + kr, hi + kr, kd, t0), Verdict::Taut)
                     }));
                 }
                 for d in 0..nd {
@@ -487,7 +503,10 @@ impl Catenary {
                             };
                             (c, r0 + cn * delta + screen.g64 * cn * (eta_f_norm + delta))
                         };
+                        let kr = probe.known_residual(&model, forces);
                         let residual_sum = |lo: &mut f64, hi: &mut f64| {
+                            *lo += kr;
+                            *hi += kr;
                             for (b, un) in unknowns.iter().enumerate() {
                                 if active[b] && u[b] != 0.0 {
                                     let t = probe.residual(&model, &un.kind) * u[b];
@@ -540,11 +559,12 @@ impl Catenary {
                                 &sc.eta_end
                             };
                             let m0 = dot(model.dropper_modes(d), eta_end);
+                            let kr = probe.known_residual(&model, forces);
                             if iter == 0 {
                                 sc.exact0[d] = Some(m0);
-                                free = Some(m0);
+                                free = Some(m0 + kr);
                             }
-                            let mut m = m0;
+                            let mut m = m0 + kr;
                             for (b, un) in unknowns.iter().enumerate() {
                                 if active[b] && u[b] != 0.0 {
                                     m += probe.residual(&model, &un.kind) * u[b];
@@ -557,7 +577,7 @@ impl Catenary {
                         self.counts.slack += 1;
                         sc.is_unknown[d] = true;
                         let t = clock.map(|c| c.elapsed().as_secs_f64());
-                        let un = prop.cache.dropper_unknown(&model, resp, d, probe, free, &eta_f, &unknowns, &sc.contact_chi);
+                        let un = prop.cache.dropper_unknown(&model, resp, d, probe, free, &eta_f, forces, &unknowns, &sc.contact_chi);
                         if let (Some(c), Some(t)) = (clock, t) {
                             t_check -= c.elapsed().as_secs_f64() - t; // counted as solve
                         }
@@ -661,6 +681,8 @@ impl Catenary {
         }
         sc.eta_f = eta_f;
         self.scratch = sc;
+        self.held.clear();
+        self.held.extend_from_slice(forces);
         if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
             let end = c.elapsed().as_secs_f64();
             let tf = t_free.unwrap_or(0.0);
@@ -689,12 +711,25 @@ impl CatenaryState for Catenary {
         &self.contact_forces
     }
 
-    fn settle(&mut self, forces: &[PointForce]) {
-        self.contact_x.clear();
-        self.contact_forces.clear();
-        self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
+    fn settle(&mut self, forces: &[PointForce], speed_m_per_s: f64) {
         let mut prop = Propagator::static_limit(&self.model);
-        self.advance(&mut prop, forces, &[]);
+        let mut at = |this: &mut Self, shift: f64| {
+            this.contact_x.clear();
+            this.contact_forces.clear();
+            this.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
+            let moved: Vec<PointForce> = forces.iter().map(|f| PointForce { x_m: f.x_m + shift, ..*f }).collect();
+            this.advance(&mut prop, &moved, &[]);
+            this.eta.clone()
+        };
+        let vel = if speed_m_per_s != 0.0 {
+            let (ahead, behind) = (at(self, SETTLE_SHIFT_M), at(self, -SETTLE_SHIFT_M));
+            ahead.iter().zip(&behind).map(|(a, b)| speed_m_per_s * (a - b) / (2.0 * SETTLE_SHIFT_M)).collect()
+        } else {
+            vec![0.0; self.eta.len()]
+        };
+        at(self, 0.0);
+        self.vel = vel;
+        self.held.clear();
         self.contact_x = forces.iter().map(|f| f.x_m).collect();
         self.contact_forces = forces.iter().map(|f| f.force_n).collect();
         self.contact_heights = forces.iter().map(|f| self.height_m(f.x_m)).collect();
@@ -754,11 +789,11 @@ impl CatenaryState for Catenary {
         self.profile
     }
 
-    /// η, η̇, the droppers' cancelling loads, then the number of contacts, their positions,
-    /// forces and heights.
+    /// η, η̇, the droppers' cancelling loads, the number of contacts, their positions, forces
+    /// and heights, then the number of given point forces, their positions and forces.
     fn state(&self) -> Vec<f64> {
         let nc = self.contact_forces.len();
-        let mut s = Vec::with_capacity(2 * self.eta.len() + self.dropper_loads.len() + 3 * nc + 1);
+        let mut s = Vec::with_capacity(2 * self.eta.len() + self.dropper_loads.len() + 3 * nc + 2 + 2 * self.held.len());
         s.extend(&self.eta);
         s.extend(&self.vel);
         s.extend(&self.dropper_loads);
@@ -766,30 +801,41 @@ impl CatenaryState for Catenary {
         s.extend(&self.contact_x);
         s.extend(&self.contact_forces);
         s.extend(&self.contact_heights);
+        s.push(self.held.len() as f64);
+        s.extend(self.held.iter().map(|f| f.x_m));
+        s.extend(self.held.iter().map(|f| f.force_n));
         s
     }
 
     fn restore(&mut self, s: &[f64]) -> Result<(), String> {
         let k = self.eta.len();
         let nd = self.dropper_loads.len();
-        let head = 2 * k + nd + 1;
-        if s.len() < head {
-            return Err(format!("catenary state has {} values, needs at least {head}", s.len()));
-        }
-        let nc = s[head - 1];
-        if !(nc >= 0.0 && nc.fract() == 0.0 && s.len() as f64 == head as f64 + 3.0 * nc) {
-            return Err(format!("catenary state of {} values does not match {k} modes, {nd} droppers and {nc} contacts", s.len()));
-        }
+        let bad = || format!("catenary state of {} values does not match {k} modes and {nd} droppers", s.len());
         if s.iter().any(|v| !v.is_finite()) {
             return Err("catenary state holds a value that is not finite".into());
         }
-        let nc = nc as usize;
+        let count = |at: usize| -> Result<usize, String> {
+            let n = *s.get(at).ok_or_else(bad)?;
+            if n >= 0.0 && n.fract() == 0.0 && n <= s.len() as f64 {
+                Ok(n as usize)
+            } else {
+                Err(bad())
+            }
+        };
+        let nc = count(2 * k + nd)?;
+        let c0 = 2 * k + nd + 1;
+        let nh = count(c0 + 3 * nc)?;
+        let h0 = c0 + 3 * nc + 1;
+        if s.len() != h0 + 2 * nh {
+            return Err(bad());
+        }
         self.eta.copy_from_slice(&s[..k]);
         self.vel.copy_from_slice(&s[k..2 * k]);
         self.dropper_loads.copy_from_slice(&s[2 * k..2 * k + nd]);
-        self.contact_x = s[head..head + nc].to_vec();
-        self.contact_forces = s[head + nc..head + 2 * nc].to_vec();
-        self.contact_heights = s[head + 2 * nc..].to_vec();
+        self.contact_x = s[c0..c0 + nc].to_vec();
+        self.contact_forces = s[c0 + nc..c0 + 2 * nc].to_vec();
+        self.contact_heights = s[c0 + 2 * nc..c0 + 3 * nc].to_vec();
+        self.held = (0..nh).map(|i| PointForce { x_m: s[h0 + i], force_n: s[h0 + nh + i] }).collect();
         Ok(())
     }
 
@@ -884,9 +930,9 @@ impl Propagator {
 
 impl DropperCache {
     /// The unknown of slack dropper d, with its flexibilities to the unknowns already there
-    /// (the same values as computing each anew); `free`: χ_d·eta_f if already known.
+    /// (the same values as computing each anew); `free`: its free displacement if already known.
     #[allow(clippy::too_many_arguments)]
-    fn dropper_unknown(&mut self, model: &ModalModel, resp: &[f64], d: usize, kind: Kind, free: Option<f64>, eta_f: &[f64], earlier: &[Unknown], contact_chi: &[Vec<f64>]) -> Unknown {
+    fn dropper_unknown(&mut self, model: &ModalModel, resp: &[f64], d: usize, kind: Kind, free: Option<f64>, eta_f: &[f64], forces: &[PointForce], earlier: &[Unknown], contact_chi: &[Vec<f64>]) -> Unknown {
         let nd = self.dropper_w.len();
         let chi = model.dropper_modes(d);
         if self.dropper_w[d].is_none() {
@@ -914,8 +960,13 @@ impl DropperCache {
             });
         }
         g.push(pair(d));
-        let free = free.unwrap_or_else(|| dot(chi, eta_f));
+        // χ_d·eta_f plus the residual deflection by the given forces (known if already computed)
+        let free = free.unwrap_or_else(|| dot(chi, eta_f) + kind.known_residual(model, forces));
         Unknown { chi: ChiRef::Dropper(d), kind, free, g, w_norm: *w_norm }
     }
 }
 
+
+/// Half the shift of the forces between the two static states whose difference gives the
+/// quasi-static velocity of a settled line under moving forces, m.
+const SETTLE_SHIFT_M: f64 = 0.05;

@@ -2,6 +2,7 @@
 //! (paper §2.2, eqs. 8–29), joined by tension-only droppers, held by support springs, with
 //! dropper clamps and steady arms as point masses and Rayleigh damping (eq. 26).
 pub mod layout;
+pub mod limits;
 pub mod series;
 pub mod spec;
 pub mod statics;
@@ -11,6 +12,7 @@ pub use spec::CatenarySpec;
 pub use statics::{solve_static, StaticState};
 pub mod dynamics;
 pub mod elasticity;
+pub mod fe;
 pub mod integrator;
 pub mod kernels;
 pub mod modes;
@@ -22,5 +24,6 @@ pub mod ritz;
 pub mod screen;
 
 pub use dynamics::Catenary;
+pub use fe::{FeCatenary, FeModel};
 pub use model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
 pub use modes::ModalModel;

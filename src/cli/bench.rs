@@ -9,7 +9,7 @@
 //! runs with the screened dropper check and with the plain full check, which must give the same
 //! contact forces (checked: the bench fails otherwise). `--cutoffs-hz` adds the cost of a bare
 //! catenary step (one contact at 300 km/h) against the modal cut-off.
-use contactline::catenary::{Catenary, CatenaryModel, CatenarySpec, CatenaryState, CheckMode, Formulation, ModalModel, PenaltyContact, StepProfile};
+use contactline::catenary::{Catenary, CatenaryModel, CatenarySpec, CatenaryState, CheckMode, FeModel, Formulation, ModalModel, PenaltyContact, StepProfile};
 use contactline::pantograph::PantographSpec;
 use contactline::sim::run::{build_model, Coupled};
 use contactline::sim::Scenario;
@@ -25,7 +25,10 @@ pub struct Args {
     /// Also time a bare catenary step against these modal cut-offs, Hz (comma-separated).
     #[arg(long = "cutoffs-hz", value_delimiter = ',')]
     cutoffs_hz: Vec<f64>,
-    /// Steps per cut-off measurement.
+    /// Also time a bare finite-element catenary step against these element lengths, m.
+    #[arg(long = "fe-element-lengths-m", value_delimiter = ',')]
+    fe_element_lengths_m: Vec<f64>,
+    /// Steps per cut-off or element-length measurement.
     #[arg(long, default_value_t = 4000)]
     steps: usize,
     /// Print one JSON object instead of the table.
@@ -246,8 +249,25 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         let us = (thread_time() - t) / a.steps as f64 * 1e6;
         cutoffs.push(serde_json::json!({"cutoff_hz": fc, "modes": m.modes(), "basis_size": m.basis_size, "build_s": build, "us_per_step": us}));
     }
+    let mut fe_sizes = Vec::new();
+    for &h in &a.fe_element_lengths_m {
+        let mut spec = CatenarySpec::benchmark();
+        spec.discretization.fe_element_length_m = h;
+        let t = Instant::now();
+        let m = Arc::new(FeModel::new(&spec)?);
+        let build = t.elapsed().as_secs_f64();
+        let mut c = m.clone().start();
+        let (dt, v) = (1e-3, 300.0 / 3.6);
+        let t = thread_time();
+        for i in 0..a.steps {
+            let x = 100.0 + v * dt * i as f64;
+            c.step_with_contacts(dt, &[], &[PenaltyContact { x_m: x, z_m: m.static_height_m(x) + 0.05, stiffness_n_per_m: 50_000.0 }]);
+        }
+        let us = (thread_time() - t) / a.steps as f64 * 1e6;
+        fe_sizes.push(serde_json::json!({"element_m": h, "nodes": m.mesh.nodes(), "unknowns": m.dofs(), "build_s": build, "us_per_step": us}));
+    }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"default_scenario": benches, "cutoffs": cutoffs}))?);
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"default_scenario": benches, "cutoffs": cutoffs, "fe_element_lengths": fe_sizes}))?);
         return Ok(ExitCode::SUCCESS);
     }
     println!("default scenario (multibody pantograph, 300 km/h, dt 1 ms, benchmark catenary): best of {} runs, CPU time of the stepping thread;", a.repeat.max(1));
@@ -295,6 +315,14 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         for c in &cutoffs {
             let us = c["us_per_step"].as_f64().unwrap_or(f64::NAN);
             println!("{:>10} {:>7} {:>11} {:>9.2} {:>11.2} {:>11.0}", c["cutoff_hz"], c["modes"], c["basis_size"], c["build_s"].as_f64().unwrap_or(f64::NAN), us, 1e3 / us);
+        }
+    }
+    if !fe_sizes.is_empty() {
+        println!("\nbare finite-element catenary step (one penalty contact at 300 km/h, dt = 1 ms) against the element length");
+        println!("{:>10} {:>7} {:>11} {:>9} {:>11} {:>11}", "element_m", "nodes", "unknowns", "build_s", "us_per_step", "x_real_time");
+        for c in &fe_sizes {
+            let us = c["us_per_step"].as_f64().unwrap_or(f64::NAN);
+            println!("{:>10} {:>7} {:>11} {:>9.2} {:>11.2} {:>11.1}", c["element_m"], c["nodes"], c["unknowns"], c["build_s"].as_f64().unwrap_or(f64::NAN), us, 1e3 / us);
         }
     }
     Ok(ExitCode::SUCCESS)
