@@ -110,7 +110,7 @@ fn planned_interfaces_are_present() {
         names(&c, Causality::Parameter),
         [
             "catenary_file", "contact_stiffness_n_per_m", "start_position_m", "strip_offset_m", "use_position_input", "pantograph_uplift_n",
-            "contact_wire_height_m", "pantograph_count", "pantograph2_offset_m", "pantograph3_offset_m", "pantograph4_offset_m"
+            "contact_wire_height_m", "use_model_cache", "pantograph_count", "pantograph2_offset_m", "pantograph3_offset_m", "pantograph4_offset_m"
         ]
     );
     let inputs = names(&c, Causality::Input);
