@@ -1,9 +1,13 @@
 //! `fmu-build`: builds the FMUs' shared libraries and packs `target/fmu/<Name>.fmu`.
 //!
 //! ```text
-//! cargo run --release -p fmu-build                               # build + package all FMUs
-//! cargo run --release -p fmu-build -- --write-model-descriptions # regenerate modelDescription/*.xml
+//! cargo run --release -p fmu-build                               # build + package all FMUs and target/fmu/vehicle.ssp
+//! cargo run --release -p fmu-build -- --write-model-descriptions # regenerate modelDescription/*.xml and systems/vehicle.ssd
 //! ```
+//!
+//! `target/fmu/vehicle.ssp` (SSP 1.0) holds `SystemStructure.ssd` (the vehicle system of
+//! [`contactline::fmu::system`]) and the FMUs it uses under `resources/`, packed the same
+//! deterministic way.
 //!
 //! One source of truth: the modelDescription.xml packed into an FMU comes from the generator in
 //! the `contactline` library (`fmi2::model_description_xml`), the very code whose GUID the
@@ -48,6 +52,10 @@ fn write_model_descriptions(root: &Path) -> Result<()> {
         std::fs::write(&p, (f.model_description)()).with_context(|| format!("writing {}", p.display()))?;
         println!("wrote {}", p.display());
     }
+    let p = root.join("systems/vehicle.ssd");
+    std::fs::create_dir_all(p.parent().unwrap())?;
+    std::fs::write(&p, fmu::system::committed_vehicle_ssd()).with_context(|| format!("writing {}", p.display()))?;
+    println!("wrote {}", p.display());
     Ok(())
 }
 
@@ -113,6 +121,27 @@ fn fmu_zip(spec: &FmuSpec, so: Vec<u8>, resources: &Path, platform: &str) -> Res
     for (rel, p) in files_below(resources)? {
         entries.push((format!("resources/{rel}"), std::fs::read(&p)?, 0o644));
     }
+    deterministic_zip(entries)
+}
+
+/// `target/fmu/vehicle.ssp`: SystemStructure.ssd and the packaged FMUs under resources/.
+fn package_ssp(root: &Path) -> Result<PathBuf> {
+    let dir = target_dir(root).join("fmu");
+    let mut entries: Vec<(String, Vec<u8>, u32)> = vec![("SystemStructure.ssd".into(), fmu::system::packaged_vehicle_ssd().into_bytes(), 0o644)];
+    for name in fmu::system::VEHICLE_FMUS {
+        let p = dir.join(format!("{name}.fmu"));
+        entries.push((format!("resources/{name}.fmu"), std::fs::read(&p).with_context(|| format!("reading {}", p.display()))?, 0o644));
+    }
+    let out = dir.join("vehicle.ssp");
+    let tmp = out.with_extension("ssp.tmp");
+    std::fs::write(&tmp, deterministic_zip(entries)?)?;
+    std::fs::rename(&tmp, &out)?;
+    Ok(out)
+}
+
+/// Entries (name, bytes, mode) and their parent directories in sorted order, deflated, with the
+/// fixed timestamp 1980-01-01 00:00 and fixed permissions.
+fn deterministic_zip(entries: Vec<(String, Vec<u8>, u32)>) -> Result<Vec<u8>> {
     // Directory entries: every parent, and resources/ always (models may look for it).
     let mut dirs: Vec<String> = vec!["resources/".into()];
     for (name, _, _) in &entries {
@@ -168,6 +197,8 @@ fn main() -> Result<()> {
         let size = std::fs::metadata(&p)?.len();
         println!("{} ({} bytes)", p.strip_prefix(&root).unwrap_or(&p).display(), size);
     }
+    let p = package_ssp(&root)?;
+    println!("{} ({} bytes)", p.strip_prefix(&root).unwrap_or(&p).display(), std::fs::metadata(&p)?.len());
     Ok(())
 }
 

@@ -14,6 +14,7 @@
 
 pub mod catenary;
 pub mod pantograph;
+pub mod system;
 pub mod train_body;
 
 /// Names of the FMUs that `fmu-build` packages, with their generators (model name, model

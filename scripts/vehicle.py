@@ -1,0 +1,381 @@
+#!/usr/bin/env python3
+"""The vehicle system (two car bodies, two pantographs, one catenary) run by a plain fmpy master.
+
+The system comes from an SSP file: target/fmu/vehicle.ssp by default (built by
+`cargo run --release -p fmu-build`), or systems/vehicle.ssd (the same system with the FMUs in
+target/fmu). Its components, parameter bindings, connections and default experiment are read
+from the SystemStructure.ssd; each component's role follows from its FMU (TrainBody,
+Pantograph, Catenary).
+
+Coupling (Gauss-Seidel with the pantograph corrector, as scripts/cosim.py and `contactline run`):
+each communication step the car bodies advance under the pantographs' last roof forces; the
+pantographs (their states saved first) advance with the roof's new motion under the last contact
+forces; the catenary advances with all strips' new heights and returns the new contact forces;
+each pantograph is rolled back and advanced again under the mean of its old and new forces, and
+its roof force goes to its car for the next step. Everything starts at rest (the strips meet the
+undeflected wire), as in `contactline run --start at-rest`.
+
+With --jacobi --ns-clock: libcosim's order and clock instead (every FMU advances from the same
+communication point with the others' outputs of the last step; whole-nanosecond time points),
+which reproduces libcosim running the same SSP file (scripts/vehicle_ssp.py).
+
+Statistics (EN 50317, 20 Hz low-pass as `contactline run`) are taken for every pantograph over
+the same time: the last pantograph over spans 4-9 of the line, each other one over as many
+metres shifted by its distance ahead of the last, so that both run on fully developed line.
+
+    python scripts/vehicle.py [--ssp FILE] [--jacobi] [--ns-clock] [--speed-profile T:V,T:V...]
+                              [--set COMPONENT.VARIABLE=VALUE ...] [--out DIR] [--json]
+
+Prints each pantograph's statistics, the last line a one-line summary of both; writes
+DIR/vehicle.csv and a plot of both contact forces (DIR/vehicle.svg, and vehicle.png if matplotlib
+is installed); DIR defaults to target/vehicle.
+"""
+import argparse
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cosim import lowpass_20hz  # noqa: E402  (the filter of `contactline run`)
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+TARGET = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
+NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+      "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+      "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+      "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+SPAN_M = 55.0  # span length of the benchmark line
+STATS_SPANS = (4, 9)  # the last pantograph's statistics spans (as `contactline run --pantographs 2`)
+
+
+class Component:
+    """One SSD component: its FMU instance, value references by name and parameter bindings."""
+
+    def __init__(self, name, fmu_path, params):
+        self.name = name
+        self.path = fmu_path
+        self.md = read_model_description(fmu_path)
+        self.model = self.md.modelName
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.type = {v.name: v.type for v in self.md.modelVariables}
+        self.params = params
+        self.inputs = {}  # input name -> (source component, source output)
+        self.fmu = None
+
+    def load(self):
+        """Extract the FMU and load its library."""
+        self.dir = extract(self.path)
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
+
+    def apply_params(self):
+        for name, (ty, value) in self.params.items():
+            vr = [self.vr[name]]
+            if ty == "Real":
+                self.fmu.setReal(vr, [float(value)])
+            elif ty == "Integer":
+                self.fmu.setInteger(vr, [int(value)])
+            elif ty == "Boolean":
+                self.fmu.setBoolean(vr, [value in ("true", "1")])
+            else:
+                self.fmu.setString(vr, [value])
+
+    def get(self, names):
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def set(self, names, values):
+        self.fmu.setReal([self.vr[n] for n in names], [float(v) for v in values])
+
+
+def read_system(path):
+    """Components, connections and the default experiment of an .ssp (zip) or .ssd file."""
+    tmp = None
+    if path.endswith(".ssp"):
+        tmp = tempfile.mkdtemp(prefix="vehicle-ssp-")
+        with zipfile.ZipFile(path) as z:
+            z.extractall(tmp)
+        ssd_path = os.path.join(tmp, "SystemStructure.ssd")
+    else:
+        ssd_path = path
+    base = os.path.dirname(os.path.abspath(ssd_path))
+    root = ET.parse(ssd_path).getroot()
+    comps = {}
+    for c in root.findall("ssd:System/ssd:Elements/ssd:Component", NS):
+        params = {}
+        for p in c.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS):
+            (v,) = list(p)
+            params[p.get("name")] = (v.tag.split("}")[1], v.get("value"))
+        comps[c.get("name")] = Component(c.get("name"), os.path.join(base, c.get("source")), params)
+    for k in root.findall("ssd:System/ssd:Connections/ssd:Connection", NS):
+        comps[k.get("endElement")].inputs[k.get("endConnector")] = (k.get("startElement"), k.get("startConnector"))
+    de = root.find("ssd:DefaultExperiment", NS)
+    stop = float(de.get("stopTime"))
+    algo = de.find("ssd:Annotations/ssc:Annotation/osp:Algorithm/osp:FixedStepAlgorithm", NS)
+    step = float(algo.get("baseStepSize"))
+    return comps, stop, step, tmp
+
+
+def speed_at(profile, t, default):
+    """Speed (km/h) of a piecewise-linear profile [(t, v), ...] at t, constant beyond its ends."""
+    if not profile:
+        return default
+    if t <= profile[0][0]:
+        return profile[0][1]
+    if t >= profile[-1][0]:
+        return profile[-1][1]
+    for (t0, v0), (t1, v1) in zip(profile, profile[1:]):
+        if t < t1:
+            return v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+    return profile[-1][1]
+
+
+def stats(raw, filtered, x, x0, x1):
+    """EN 50317 statistics of the filtered total force over positions [x0, x1)."""
+    win = (x >= x0) & (x < x1)
+    fw = filtered[win]
+    mean, std = fw.mean(), fw.std()
+    return dict(mean_n=mean, std_n=std, stat_max_n=mean + 3 * std, stat_min_n=mean - 3 * std, max_n=fw.max(),
+                min_n=fw.min(), loss_pct=100.0 * np.mean(raw[win] <= 0.0), samples=int(win.sum()), window_m=[x0, x1])
+
+
+def write_svg(path, series, title):
+    """A plain SVG line plot (no plotting library needed): series = [(label, x, y, colour)]."""
+    w, h, m = 1200, 420, 60
+    xs = np.concatenate([s[1] for s in series])
+    ys = np.concatenate([s[2] for s in series])
+    x0, x1, y0, y1 = xs.min(), xs.max(), min(0.0, ys.min()), ys.max() * 1.05
+    px = lambda v: m + (v - x0) / (x1 - x0) * (w - 2 * m)  # noqa: E731
+    py = lambda v: h - m - (v - y0) / (y1 - y0) * (h - 2 * m)  # noqa: E731
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
+           f'<rect width="{w}" height="{h}" fill="white"/>', f'<text x="{w / 2}" y="20" text-anchor="middle" font-size="14">{title}</text>',
+           f'<rect x="{m}" y="{m}" width="{w - 2 * m}" height="{h - 2 * m}" fill="none" stroke="black"/>']
+    for k in range(6):
+        yv = y0 + (y1 - y0) * k / 5
+        out.append(f'<text x="{m - 5}" y="{py(yv) + 4:.1f}" text-anchor="end">{yv:.0f}</text>')
+        xv = x0 + (x1 - x0) * k / 5
+        out.append(f'<text x="{px(xv):.1f}" y="{h - m + 16}" text-anchor="middle">{xv:.0f}</text>')
+    out.append(f'<text x="{w / 2}" y="{h - 15}" text-anchor="middle">position x (m)</text>')
+    out.append(f'<text x="15" y="{h / 2}" transform="rotate(-90 15 {h / 2})" text-anchor="middle">contact force (N)</text>')
+    for i, (label, x, y, colour) in enumerate(series):
+        every = max(1, len(x) // 3000)
+        pts = " ".join(f"{px(a):.1f},{py(b):.1f}" for a, b in zip(x[::every], y[::every]))
+        out.append(f'<polyline fill="none" stroke="{colour}" stroke-width="1" points="{pts}"/>')
+        out.append(f'<text x="{m + 10}" y="{m + 16 + 16 * i}" fill="{colour}">{label}</text>')
+    out.append("</svg>")
+    with open(path, "w") as f:
+        f.write("\n".join(out) + "\n")
+
+
+def summary_line(res):
+    parts = [f"p{p['pantograph']} std {p['std_n']:.2f} N mean {p['mean_n']:.2f} N loss {p['loss_pct']:.2f} %" for p in res["pantographs"]]
+    return (f"vehicle co-simulation ({res['coupling']}, fmpy) at {res['speed_kmh']} km/h, {res['spacing_m']:g} m apart: "
+            + "; ".join(parts) + f"; {res['real_time_factor']:.1f}x real time")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ssp", default=os.path.join(TARGET, "fmu", "vehicle.ssp"), help="the system: an .ssp or .ssd file")
+    ap.add_argument("--jacobi", action="store_true", help="libcosim's Jacobi coupling order instead of Gauss-Seidel")
+    ap.add_argument("--ns-clock", action="store_true", help="libcosim's clock: communication points in whole ns")
+    ap.add_argument("--speed-profile", default=None,
+                    help="speeds T:V,T:V... (s:km/h), linear between, set on every speed input at each step's start")
+    ap.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
+                    help="override a parameter binding or start value (repeatable), e.g. car1.irregularity_std_m=0")
+    ap.add_argument("--out", default=os.path.join(TARGET, "vehicle"), help="directory for vehicle.csv and the plot")
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args()
+    if not os.path.isfile(a.ssp):
+        sys.exit(f"error: {a.ssp} not found (build it with `cargo run --release -p fmu-build`)")
+    profile = [tuple(float(v) for v in p.split(":")) for p in a.speed_profile.split(",")] if a.speed_profile else None
+
+    comps, stop, h, tmp = read_system(a.ssp)
+    for item in a.set:
+        target, _, value = item.partition("=")
+        cname, _, var = target.partition(".")
+        if cname not in comps or var not in comps[cname].vr:
+            sys.exit(f"error: --set {item}: no variable {var!r} in component {cname!r}")
+        comps[cname].params[var] = (comps[cname].type[var], value)
+    cars = [c for c in comps.values() if c.model == "TrainBody"]
+    pans = sorted((c for c in comps.values() if c.model == "Pantograph"), key=lambda c: c.name)
+    (cat,) = [c for c in comps.values() if c.model == "Catenary"]
+    speed = float(cat.params["speed_kmh"][1])
+    npan = int(cat.params.get("pantograph_count", ("Integer", "1"))[1])
+    behind = [0.0] + [float(cat.params.get(f"pantograph{k}_offset_m", ("Real", 200.0 * (k - 1)))[1]) for k in range(2, npan + 1)]
+    x_lead0 = float(cat.params["start_position_m"][1])
+    # Which catenary outputs belong to which pantograph (from the connections).
+    force_src = {p.name: [p.inputs[f"strip{i}_contact_force_n"][1] for i in (1, 2)] for p in pans}
+    order = {p.name: next(k for k in range(npan) if force_src[p.name][0] == ("strip1_contact_force_n" if k == 0 else f"pantograph{k + 1}_strip1_contact_force_n")) for p in pans}
+    pans.sort(key=lambda p: order[p.name])
+    pos_names = ["position_m"] + [f"pantograph{k}_position_m" for k in range(2, npan + 1)]
+    speed_inputs = {c.name: "speed_kmh" for c in comps.values() if "speed_kmh" in c.vr}
+
+    # Initialization, as libcosim's: parameters before initialization mode, then the outputs
+    # passed to the connected inputs (so each car starts under its pantograph's static roof force).
+    everything = list(comps.values())
+    for c in everything:
+        c.load()
+        c.fmu.instantiate()
+        c.fmu.setupExperiment(startTime=0.0)
+        c.apply_params()
+    for c in everything:
+        c.fmu.enterInitializationMode()
+
+    def transfer(c):
+        names = list(c.inputs)
+        c.set(names, [comps[s].get([o])[0] for s, o in (c.inputs[n] for n in names)])
+
+    for _ in range(2):
+        for c in everything:
+            if c.inputs:
+                transfer(c)
+    for c in everything:
+        c.fmu.exitInitializationMode()
+
+    # The default experiment's stop time gives the steps; with a speed profile the run goes on
+    # until the lead reaches the point where the constant-speed run ends.
+    steps = int(round(stop / h))
+    step_ns = round(h * 1e9)
+    if a.ns_clock and abs(step_ns * 1e-9 - h) > 1e-15 * h:
+        sys.exit(f"error: the step {h} s is not a whole number of nanoseconds")
+    x_end = x_lead0 + (speed / 3.6) * h * steps + 1e-9
+    car_of = {p.name: comps[p.inputs["roof_displacement_m"][0]] for p in pans}
+    pan_of_car = {c.name: comps[c.inputs["roof1_force_n"][0]] for c in cars}
+    forces = {p.name: cat.get(force_src[p.name]) for p in pans}
+    heights = {p.name: p.get(["strip1_height_m", "strip2_height_m"]) for p in pans}
+    roof_force = {p.name: p.get(["roof_force_n"])[0] for p in pans}
+    roof_motion = {p.name: car_of[p.name].get(["roof1_displacement_m", "roof1_velocity_m_per_s"]) for p in pans}
+    cat_heights = {p.name: [next(n for n, (s, o) in cat.inputs.items() if s == p.name and o == f"strip{i}_height_m") for i in (1, 2)] for p in pans}
+
+    rows = []
+    wall0 = time.perf_counter()
+    i = 0
+    x_now = x_lead0
+    while True:
+        ti, hi = i * h, h
+        if a.ns_clock:
+            ti = i * step_ns / 1e9
+            hi = (i + 1) * step_ns / 1e9 - ti
+        if profile:
+            v = speed_at(profile, ti, speed)
+            if x_now + v / 3.6 * hi > x_end:
+                break
+            for c in everything:
+                c.set([speed_inputs[c.name]], [v])
+        elif i >= steps:
+            break
+        if a.jacobi:
+            for p in pans:
+                p.set(["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s"],
+                      list(forces[p.name]) + list(roof_motion[p.name]))
+            for c in cars:
+                c.set(["roof1_force_n"], [roof_force[pan_of_car[c.name].name]])
+            cat.set([n for p in pans for n in cat_heights[p.name]], [z for p in pans for z in heights[p.name]])
+            for c in everything:
+                c.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+            for p in pans:
+                heights[p.name] = p.get(["strip1_height_m", "strip2_height_m"])
+                roof_force[p.name] = p.get(["roof_force_n"])[0]
+                roof_motion[p.name] = car_of[p.name].get(["roof1_displacement_m", "roof1_velocity_m_per_s"])
+                forces[p.name] = cat.get(force_src[p.name])
+        else:
+            for c in cars:
+                c.set(["roof1_force_n"], [roof_force[pan_of_car[c.name].name]])
+                c.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+            saved = {}
+            for p in pans:
+                roof_motion[p.name] = car_of[p.name].get(["roof1_displacement_m", "roof1_velocity_m_per_s"])
+                saved[p.name] = p.fmu.getFMUstate()
+                p.set(["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s"],
+                      list(forces[p.name]) + list(roof_motion[p.name]))
+                p.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+                heights[p.name] = p.get(["strip1_height_m", "strip2_height_m"])
+            cat.set([n for p in pans for n in cat_heights[p.name]], [z for p in pans for z in heights[p.name]])
+            cat.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+            for p in pans:
+                new = cat.get(force_src[p.name])
+                p.fmu.setFMUstate(saved[p.name])
+                p.fmu.freeFMUstate(saved[p.name])
+                old = forces[p.name]
+                # (the restored state holds the inputs of the save: set the roof motion again)
+                p.set(["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s"],
+                      [0.5 * (old[0] + new[0]), 0.5 * (old[1] + new[1])] + list(roof_motion[p.name]))
+                p.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+                forces[p.name] = new
+                roof_force[p.name] = p.get(["roof_force_n"])[0]
+        x = cat.get(pos_names)
+        x_now = x[0]
+        row = [ti + hi]
+        for k, p in enumerate(pans):
+            row += [x[k], forces[p.name][0] + forces[p.name][1], roof_force[p.name], roof_motion[p.name][0]]
+        rows.append(row)
+        i += 1
+    wall = time.perf_counter() - wall0
+    for c in everything:
+        c.fmu.terminate()
+        c.fmu.freeInstance()
+        shutil.rmtree(c.dir, ignore_errors=True)
+    if tmp:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    data = np.array(rows)
+    steps = len(rows)
+    a0, a1 = (STATS_SPANS[0] - 1) * SPAN_M, STATS_SPANS[1] * SPAN_M
+    tail = behind[-1]
+    per, filtered = [], []
+    for k, p in enumerate(pans):
+        x, raw = data[:, 1 + 4 * k], data[:, 2 + 4 * k]
+        f = lowpass_20hz(raw, h)
+        filtered.append(f)
+        ahead = tail - behind[k]
+        per.append(dict(pantograph=k + 1, component=p.name, behind_m=behind[k], **stats(raw, f, x, a0 + ahead, a1 + ahead),
+                        roof_force_mean_n=float(np.mean(data[:, 3 + 4 * k]))))
+    res = dict(master="fmpy", coupling="jacobi" if a.jacobi else "gauss-seidel", speed_kmh=speed, spacing_m=behind[-1],
+               pantographs=per, simulated_s=steps * h, wall_s=wall, real_time_factor=steps * h / wall, dt_s=h, steps=steps)
+
+    os.makedirs(a.out, exist_ok=True)
+    header = ["time_s"]
+    cols = [data[:, 0]]
+    for k in range(len(pans)):
+        n = k + 1
+        header += [f"pantograph{n}_position_m", f"pantograph{n}_total_force_raw_n", f"pantograph{n}_total_force_filtered_n",
+                   f"pantograph{n}_roof_force_n", f"pantograph{n}_roof_displacement_m"]
+        cols += [data[:, 1 + 4 * k], data[:, 2 + 4 * k], filtered[k], data[:, 3 + 4 * k], data[:, 4 + 4 * k]]
+    np.savetxt(os.path.join(a.out, "vehicle.csv"), np.column_stack(cols), delimiter=",", header=",".join(header), comments="")
+    colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"]
+    title = f"Contact force of both pantographs at {speed:g} km/h, {behind[-1]:g} m apart (20 Hz low-pass)"
+    series = [(f"pantograph {k + 1} (std {per[k]['std_n']:.1f} N)", data[:, 1 + 4 * k], filtered[k], colours[k]) for k in range(len(pans))]
+    write_svg(os.path.join(a.out, "vehicle.svg"), series, title)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        plt.figure(figsize=(12, 4))
+        for label, x, y, colour in series:
+            plt.plot(x, y, lw=0.8, color=colour, label=label)
+        plt.xlabel("position x (m)"), plt.ylabel("contact force (N)"), plt.title(title), plt.legend()
+        plt.savefig(os.path.join(a.out, "vehicle.png"), dpi=100)
+    except ImportError:
+        pass
+
+    if a.json:
+        print(json.dumps(res))
+        return
+    for p in per:
+        print(f"pantograph {p['pantograph']} ({p['component']}, {p['behind_m']:g} m behind the lead, window {p['window_m'][0]:g}-{p['window_m'][1]:g} m): "
+              f"mean {p['mean_n']:.2f} N, std {p['std_n']:.2f} N, max {p['max_n']:.1f} N, min {p['min_n']:.1f} N, "
+              f"loss {p['loss_pct']:.2f} %, mean roof force {p['roof_force_mean_n']:.1f} N")
+    print(f"wrote {os.path.join(a.out, 'vehicle.csv')} and vehicle.svg")
+    print(summary_line(res))
+
+
+if __name__ == "__main__":
+    main()
