@@ -233,3 +233,27 @@ fn the_shipped_long_line_is_the_built_in_one() {
     assert_eq!(fmu, text);
     assert_eq!(Scenario { pantographs: 2, ..Scenario::default() }.catenary_spec().unwrap(), benchmark_long());
 }
+
+/// The README's table: σ of both pantographs at 250/300/350 km/h for spacings 100/200/400 m,
+/// on a rigid roof and on car bodies over the built-in 1 mm track. Not a check (slow):
+/// `cargo test --release --test vehicle_run -- --ignored --nocapture sigma_table`.
+#[test]
+#[ignore]
+fn sigma_table() {
+    let model = long();
+    println!("| speed | spacing | σ lead, rigid roof | σ trailing, rigid roof | σ lead, car bodies, 1 mm track | σ trailing, car bodies, 1 mm track |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    for v in [250.0, 300.0, 350.0] {
+        for d in [100.0, 200.0, 400.0] {
+            let base = Scenario { end_m: Some(55.0 * 9.0 + d + 55.0), ..pair(v, d) };
+            let rigid = go(&base, model.clone());
+            let cars = go(&Scenario { train_body: Some(TrainBodySpec::default()), ..base.clone() }, model.clone());
+            let s = |r: &RunResult, k: usize| r.pantographs[k].stats.std_n;
+            let l = |r: &RunResult, k: usize| r.pantographs[k].stats.loss_pct;
+            println!(
+                "| {v} km/h | {d} m | {:.2} N ({:.1} %) | {:.2} N ({:.1} %) | {:.2} N ({:.1} %) | {:.2} N ({:.1} %) |",
+                s(&rigid, 0), l(&rigid, 0), s(&rigid, 1), l(&rigid, 1), s(&cars, 0), l(&cars, 0), s(&cars, 1), l(&cars, 1)
+            );
+        }
+    }
+}
