@@ -187,7 +187,8 @@ def main():
     ap.add_argument("--jacobi", action="store_true", help="libcosim's Jacobi coupling order instead of Gauss-Seidel")
     ap.add_argument("--ns-clock", action="store_true", help="libcosim's clock: communication points in whole ns")
     ap.add_argument("--speed-profile", default=None,
-                    help="speeds T:V,T:V... (s:km/h), linear between, set on every speed input at each step's start")
+                    help="speeds T:V,T:V... (s:km/h), linear between, set on every speed input at each step's start; "
+                         "the run goes on until the lead reaches where the default experiment's run ends")
     ap.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
                     help="override a parameter binding or start value (repeatable), e.g. car1.irregularity_std_m=0")
     ap.add_argument("--out", default=os.path.join(TARGET, "vehicle"), help="directory for vehicle.csv and the plot")
@@ -204,10 +205,24 @@ def main():
         if cname not in comps or var not in comps[cname].vr:
             sys.exit(f"error: --set {item}: no variable {var!r} in component {cname!r}")
         comps[cname].params[var] = (comps[cname].type[var], value)
+    if profile:
+        # The system starts at the profile's first speed: every speed input, and the uplift the
+        # catenary places the strips' working position for (EN 50367 at that speed, as `contactline run`).
+        v0 = speed_at(profile, 0.0, None)
+        for c in comps.values():
+            if "speed_kmh" in c.params:
+                nominal = float(c.params["speed_kmh"][1]) if c.model == "Catenary" else None
+                c.params["speed_kmh"] = ("Real", repr(v0))
+                if nominal is not None:
+                    c.params["nominal_speed_kmh"] = nominal
+            if c.model == "Catenary":
+                c.params["pantograph_uplift_n"] = ("Real", repr(70.0 + 0.00097 * v0 * v0))
     cars = [c for c in comps.values() if c.model == "TrainBody"]
     pans = sorted((c for c in comps.values() if c.model == "Pantograph"), key=lambda c: c.name)
     (cat,) = [c for c in comps.values() if c.model == "Catenary"]
+    nominal = cat.params.pop("nominal_speed_kmh", None)
     speed = float(cat.params["speed_kmh"][1])
+    nominal = speed if nominal is None else nominal  # the default experiment's speed
     npan = int(cat.params.get("pantograph_count", ("Integer", "1"))[1])
     behind = [0.0] + [float(cat.params.get(f"pantograph{k}_offset_m", ("Real", 200.0 * (k - 1)))[1]) for k in range(2, npan + 1)]
     x_lead0 = float(cat.params["start_position_m"][1])
@@ -246,7 +261,7 @@ def main():
     step_ns = round(h * 1e9)
     if a.ns_clock and abs(step_ns * 1e-9 - h) > 1e-15 * h:
         sys.exit(f"error: the step {h} s is not a whole number of nanoseconds")
-    x_end = x_lead0 + (speed / 3.6) * h * steps + 1e-9
+    x_end = x_lead0 + (nominal / 3.6) * h * steps + 1e-9
     car_of = {p.name: comps[p.inputs["roof_displacement_m"][0]] for p in pans}
     pan_of_car = {c.name: comps[c.inputs["roof1_force_n"][0]] for c in cars}
     forces = {p.name: cat.get(force_src[p.name]) for p in pans}

@@ -126,3 +126,21 @@ def test_libcosim_loads_the_committed_ssd_and_fmpy_cannot_set_its_strings():
     p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "vehicle_ssp.py"), "--ssp", SSP, "--fmpy"],
                        capture_output=True, text=True)
     assert p.returncode != 0 and "Unsupported type: String" in p.stderr, p.stderr
+
+
+def test_a_speed_ramp_through_the_fmus_is_the_in_process_ramp(tmp_path):
+    """250 km/h until 1.5 s, then linear to 300 km/h at 3.5 s: the master sets every speed input at
+    each step's start; the Catenary and TrainBody FMUs integrate it, the Pantograph FMUs' uplift follows it."""
+    scenario = tmp_path / "ramp.json"
+    scenario.write_text(json.dumps({"pantographs": 2, "spacing_m": 200.0, "train_body": {}, "start_state": "at-rest",
+                                    "stats_spans": [4, 9], "speed_profile": [[1.5, 250.0], [3.5, 300.0]]}))
+    p = subprocess.run([BIN, "run", "--scenario", str(scenario), "--json"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    run = json.loads(p.stdout)
+    fm = result("fmpy", "--speed-profile", "1.5:250,3.5:300")
+    assert run["speed_kmh"] == fm["speed_kmh"] == 250.0
+    assert_close(fm, run, REL, "fmpy vs contactline run, speed ramp")
+    # and it is not the constant-speed run (the trailing pantograph's window lies in the ramp)
+    const = result("fmpy")
+    diff = max(abs(p[k] - q[k]) for p, q in zip(fm["pantographs"], const["pantographs"]) for k in ("std_n", "mean_n"))
+    assert diff > 1.0, diff
