@@ -74,7 +74,7 @@ impl TrackProfile {
             if line.is_empty() || line.starts_with('#') {
                 continue;
             }
-            let cols: Vec<&str> = line.split(|c| c == ',' || c == ';' || c == '\t').map(str::trim).collect();
+            let cols: Vec<&str> = line.split([',', ';', '\t']).map(str::trim).collect();
             let parsed = (cols.len() >= 2).then(|| (cols[0].parse::<f64>(), cols[1].parse::<f64>()));
             match parsed {
                 Some((Ok(x), Ok(z))) if x.is_finite() && z.is_finite() => {
