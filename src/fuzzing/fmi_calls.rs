@@ -168,18 +168,19 @@ fn step_size(pick: u8) -> f64 {
 /// Strings tried for a String variable of FMU `model`.
 fn strings(model: &str) -> Vec<String> {
     let small = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/small-catenary.json").to_string();
+    // Built for fuzzing (instrumented, AddressSanitizer), building the built-in benchmark's modal
+    // model takes longer than libFuzzer's timeout: there, the strings stay with the small
+    // catenary (the first fmi_calls run reported exactly that as a timeout).
+    let benchmark: Vec<String> = if cfg!(fuzzing) { vec![small.clone(), small.clone()] } else { vec!["benchmark-catenary.json".into(), "".into()] };
     match model {
-        "Catenary" => vec![
-            small.clone(),
-            small,
-            "benchmark-catenary.json".into(),
-            "".into(),
+        "Catenary" => [vec![small.clone(), small], benchmark, vec![
             "../../../etc/passwd".into(),
             "/dev/zero".into(),
             "/tmp".into(),
             "/nonexistent/catenary.json".into(),
             "x".repeat(5000),
-        ],
+        ]]
+        .concat(),
         "Pantograph" => vec!["multibody".into(), "en50318-2002".into(), "dsa380".into(), "benchmark-3mass".into(), "nonsense".into(), "".into()],
         _ => vec!["".into(), "label".into(), "ü%s%n".into(), "x".repeat(70_000)],
     }
@@ -299,6 +300,13 @@ pub fn run<M: Fmi2Model>(calls: &[Call]) -> Result<Stats, String> {
     let c = unsafe { abi::instantiate::<M>(cname.as_ptr(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), res.as_ptr(), &cb, 0, 0) };
     if c.is_null() {
         return Err("fmi2Instantiate returned NULL for a valid GUID".into());
+    }
+    if cfg!(fuzzing) && M::MODEL_IDENTIFIER == "Catenary" {
+        // the default (empty) catenary_file is the benchmark: too slow instrumented, see strings()
+        let small = CString::new(pool[0].clone()).unwrap();
+        let p = small.as_ptr();
+        let vr = 0u32;
+        unsafe { abi::set_string::<M>(c, &vr, 1, &p) };
     }
     let mut modes: BTreeSet<Mode> = [Instantiated].into();
     let mut slots: Vec<(fmi2FMUstate, BTreeSet<Mode>)> = vec![(std::ptr::null_mut(), BTreeSet::new()); SLOTS];
