@@ -18,3 +18,5 @@ pub mod fmu;
 pub mod fmi2_import;
 pub mod csv_out;
 pub mod plot;
+pub mod limits;
+pub mod fuzzing;

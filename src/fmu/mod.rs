@@ -13,6 +13,7 @@
 //! at initialization) and `step` (inputs → one communication step → outputs).
 
 pub mod catenary;
+pub mod limits;
 pub mod pantograph;
 pub mod system;
 pub mod train_body;

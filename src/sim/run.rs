@@ -6,7 +6,7 @@
 //! then advances with the strips' new heights and solves the penalty contact implicitly with its
 //! own flexibility ([`crate::catenary::Catenary::step_with_contacts`]); the pantograph redoes its
 //! step under the mean of the old and new forces ([`Coupled::step`]).
-use crate::catenary::{CatenaryModel, CatenaryState, ModalModel, PenaltyContact, PointForce};
+use crate::catenary::{CatenaryModel, CatenaryState, FeModel, ModalModel, PenaltyContact, PointForce};
 use crate::pantograph::{Pantograph, PantographSpec, RoofMotion};
 use crate::stats::{lowpass_20hz, window_by_position, ContactStats};
 use serde::Serialize;
@@ -21,7 +21,7 @@ use crate::vehicle::{CarBody, TrackProfile, TrainBodySpec};
 pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<dyn CatenaryModel>, RunError> {
     match formulation {
         Formulation::Modal => Ok(Arc::new(ModalModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
-        Formulation::Fe => Err(invalid("the finite-element catenary is not built yet")),
+        Formulation::Fe => Ok(Arc::new(FeModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
     }
 }
 
@@ -280,7 +280,7 @@ impl Coupled {
         let damper = 2.0 * (kc * strip_mass_kg).sqrt();
         for iter in 1..=50 {
             let loads = self.loads();
-            self.catenary.settle(&loads);
+            self.catenary.settle(&loads, self.speed_m_per_s);
             let wire_all: Vec<f64> = self.catenary.contact_heights_m().to_vec();
             let mut change: f64 = 0.0;
             let mut first = 0;
@@ -304,7 +304,7 @@ impl Coupled {
             }
             if change <= 1e-9 * total {
                 let loads = self.loads();
-                self.catenary.settle(&loads);
+                self.catenary.settle(&loads, self.speed_m_per_s);
                 return Ok(iter);
             }
         }
@@ -495,8 +495,9 @@ pub fn run_recording(
             xb + tail - spec.extra_length_m
         )));
     }
-    let steps = ((x_end - x0) / (v * s.dt_s)).floor() as usize;
     let pantos = (0..np).map(|_| pspec.build(uplift)).collect::<Result<Vec<_>, _>>()?;
+    let strips: usize = pantos.iter().map(|p| p.strip_count()).sum();
+    let steps = super::limits::check_steps(x_end - x0, v, s.dt_s, strips, model.support_x_m().len(), record == Record::All).map_err(invalid)?;
     let mut c = Coupled::with_pantographs(model.clone(), pantos, behind.clone(), uplift, x0, v, s.contact_stiffness_n_per_m);
     c.catenary.set_tension_only(!s.linear_droppers);
     if s.uplift_n.is_none() {
