@@ -184,3 +184,25 @@ fn the_study_shares_each_frames_start_between_speeds_bit_for_bit() {
         assert_eq!(r.std_n.unwrap().to_bits(), alone.to_bits(), "{} {} at {} km/h", r.parameter, r.ratio, r.speed_kmh);
     }
 }
+
+#[test]
+fn recording_only_the_statistics_series_gives_the_same_result() {
+    // `contactline run` without --out keeps only what the statistics need; its JSON must be the
+    // full recording's (roof force included), on a rigid roof and on a car body
+    use contactline::sim::{run_recording, Record};
+    let m: Arc<dyn CatenaryModel> = modal();
+    for s in [Scenario::default(), Scenario { train_body: Some(Default::default()), ..Scenario::default() }] {
+        let pspec = PantographSpec::from_arg(&s.pantograph).unwrap();
+        let json = |record| {
+            let r = run_recording(&s, &pspec, Some(m.clone()), record, &mut |_| {}).unwrap();
+            let mut v = serde_json::to_value(&r).unwrap();
+            for k in ["wall_s", "real_time_factor"] {
+                v.as_object_mut().unwrap().remove(k);
+            }
+            v
+        };
+        let (all, lean) = (json(Record::All), json(Record::ContactForce));
+        assert!(all["pantographs"][0]["roof_force_mean_n"].is_number(), "{all}");
+        assert_eq!(lean, all, "train body: {}", s.train_body.is_some());
+    }
+}

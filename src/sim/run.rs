@@ -86,7 +86,7 @@ pub struct PantographResult {
     pub window_m: [f64; 2],
     #[serde(flatten)]
     pub stats: ContactStats,
-    /// Mean force on the roof over the window (raw), N; absent when only contact forces were kept.
+    /// Mean force on the roof over the window (raw), N.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub roof_force_mean_n: Option<f64>,
 }
@@ -123,7 +123,7 @@ pub struct PantographSeries {
     pub total_force_n: Vec<f64>,
     /// Total contact force after the 20 Hz low-pass, N.
     pub filtered_force_n: Vec<f64>,
-    /// Force on the roof, N (empty with [`Record::ContactForce`]).
+    /// Force on the roof, N.
     pub roof_force_n: Vec<f64>,
     /// Roof displacement under it, m (only with car bodies, and not with [`Record::ContactForce`]).
     pub roof_displacement_m: Vec<f64>,
@@ -383,8 +383,9 @@ pub enum Record {
     /// Every series.
     #[default]
     All,
-    /// Only time, position and contact forces: `wire_height_m` and `support_uplift_m` stay
-    /// empty (about a fifth less work per step; for sweeps that need only the statistics).
+    /// Only time, positions, contact and roof forces: `wire_height_m`, `support_uplift_m` and
+    /// `roof_displacement_m` stay empty (about a fifth less work per step; for sweeps that need
+    /// only the statistics).
     ContactForce,
 }
 
@@ -628,8 +629,9 @@ pub fn run_memo(
                 ps.strip_force_n[j].push(*fj);
             }
             ps.total_force_n.push(f.iter().sum());
+            // kept either way: the result's mean roof force comes from it
+            ps.roof_force_n.push(if c.cars.is_empty() { c.pantographs[k].roof_force_n() } else { c.roof_force_n(k) });
             if all {
-                ps.roof_force_n.push(if c.cars.is_empty() { c.pantographs[k].roof_force_n() } else { c.roof_force_n(k) });
                 if let Some(car) = c.cars.get(k) {
                     ps.roof_displacement_m.push(car.roof(0).displacement_m);
                 }
