@@ -1,4 +1,4 @@
-"""scripts/study.py (the study on Dask, one CLI run per case) agrees with `contactline study --json`."""
+"""scripts/study.py (the study on Dask, one `contactline study --serve` process per worker) agrees with `contactline study --json`."""
 
 import json
 import os
