@@ -7,8 +7,7 @@ use std::sync::{Arc, OnceLock};
 /// One 200 m span, no droppers, no bending stiffness, no damping: two uncoupled taut strings.
 fn bare_wire(cutoff_hz: f64) -> CatenarySpec {
     let mut s = CatenarySpec::benchmark();
-    s.spans.count = 1;
-    s.spans.length_m = 200.0;
+    s.spans = contactline::catenary::spec::Spans::uniform(1, 200.0);
     s.droppers.positions_m.clear();
     s.droppers.presag_m.clear();
     s.messenger.bending_stiffness_n_m2 = 0.0;

@@ -5,7 +5,7 @@ use contactline::catenary::{relaxation, solve_static, CatenarySpec, Layout};
 const OSCAR: [f64; 5] = [167.90, 50.67, 55.47, 47.52, 55.39];
 
 fn central_span(layout: &Layout, forces: &[f64]) -> Vec<f64> {
-    let mid = layout.spec.spans.count.div_ceil(2);
+    let mid = layout.span_count().div_ceil(2);
     layout.droppers.iter().zip(forces).filter(|(d, _)| d.span == mid).map(|(_, f)| *f).collect()
 }
 

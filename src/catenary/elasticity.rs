@@ -12,8 +12,7 @@ pub fn elasticity_m(layout: &Layout, statics: &StaticState, xs: &[f64], force_n:
 
 /// Points every `step_m` across span `span` (1-based), both supports included.
 pub fn span_points(layout: &Layout, span: usize, step_m: f64) -> Vec<f64> {
-    let sp = &layout.spec.spans;
-    let x0 = layout.spec.extra_length_m + (span - 1) as f64 * sp.length_m;
+    let sp = &layout.spans[span - 1];
     let n = (sp.length_m / step_m).round() as usize;
-    (0..=n).map(|i| x0 + sp.length_m * i as f64 / n as f64).collect()
+    (0..=n).map(|i| sp.x_start_m + sp.length_m * i as f64 / n as f64).collect()
 }

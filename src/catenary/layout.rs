@@ -1,6 +1,11 @@
 //! Where the catenary is loaded: supports, droppers and the point masses on each wire.
+//!
+//! Every site carries its own data (resolved from the description: per-span values where the
+//! description gives them, the top-level ones otherwise), so a formulation iterates the sites
+//! and reads them there ([`DropperSite`], [`SupportSite`], [`Layout::support_stiffness_at`],
+//! [`Layout::support_point_mass_at`]).
 use super::series::SineSeries;
-use super::spec::{CatenarySpec, GRAVITY_M_PER_S2};
+use super::spec::{CatenarySpec, StitchWire, GRAVITY_M_PER_S2};
 
 /// Messenger (index 0) or contact wire (index 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,6 +23,17 @@ pub struct DropperSite {
     pub presag_m: f64,
     /// Nominal length (encumbrance − pre-sag), used to lump the dropper's own mass, m.
     pub nominal_length_m: f64,
+    /// Axial stiffness EA of this dropper, N.
+    pub axial_stiffness_ea_n: f64,
+    /// Line density of this dropper, kg/m.
+    pub mass_per_length_kg_per_m: f64,
+    /// Clamp on the messenger (or on the stitch wire it hangs from), kg.
+    pub messenger_clamp_mass_kg: f64,
+    /// Clamp on the contact wire, kg.
+    pub contact_clamp_mass_kg: f64,
+    /// Index into [`Layout::supports`] of the support whose stitch wire this dropper hangs
+    /// from (the dropper lies strictly within the stitch wire's length), if any.
+    pub stitch_support: Option<usize>,
 }
 
 /// One support; `interior` when it lies strictly inside the series (not at a fixed end).
@@ -27,6 +43,22 @@ pub struct SupportSite {
     pub number: usize,
     pub x_m: f64,
     pub interior: bool,
+    /// Vertical spring of the messenger support, N/m.
+    pub messenger_stiffness_n_per_m: f64,
+    /// Vertical spring of the steady arm on the contact wire, N/m.
+    pub steady_arm_stiffness_n_per_m: f64,
+    /// Steady-arm mass lumped on the contact wire, kg.
+    pub steady_arm_mass_kg: f64,
+    /// The stitch wire at this support, if any (interior supports only).
+    pub stitch_wire: Option<StitchWire>,
+}
+
+/// One span: 1-based number, start (its first support) and length, m.
+#[derive(Clone, Debug)]
+pub struct SpanSite {
+    pub number: usize,
+    pub x_start_m: f64,
+    pub length_m: f64,
 }
 
 /// The geometry and point data of the whole line.
@@ -34,6 +66,7 @@ pub struct SupportSite {
 pub struct Layout {
     pub spec: CatenarySpec,
     pub length_m: f64,
+    pub spans: Vec<SpanSite>,
     pub droppers: Vec<DropperSite>,
     pub supports: Vec<SupportSite>,
     /// The two wires' sine series, messenger first.
@@ -41,34 +74,60 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// The layout of a description (validate it first: data that do not fit are taken as
+    /// they come, e.g. a missing pre-sag as 0).
     pub fn new(spec: &CatenarySpec) -> Self {
         let length_m = spec.total_length_m();
-        let mut droppers = Vec::new();
-        for span in 0..spec.spans.count {
-            let x0 = spec.extra_length_m + span as f64 * spec.spans.length_m;
-            for (i, (&x, &s)) in spec.droppers.positions_m.iter().zip(&spec.droppers.presag_m).enumerate() {
-                droppers.push(DropperSite {
-                    span: span + 1,
-                    index: i + 1,
-                    x_m: x0 + x,
-                    presag_m: s,
-                    nominal_length_m: spec.encumbrance_m - s,
-                });
-            }
-        }
+        let spans: Vec<SpanSite> = (0..spec.spans.count())
+            .map(|i| SpanSite { number: i + 1, x_start_m: spec.extra_length_m + spec.spans.start_m(i), length_m: spec.spans.length_m(i) })
+            .collect();
         let eps = 1e-9 * length_m;
-        let supports = spec
+        let supports: Vec<SupportSite> = spec
             .support_positions_m()
             .into_iter()
+            .zip(spec.support_data())
             .enumerate()
-            .map(|(i, x)| SupportSite { number: i + 1, x_m: x, interior: x > eps && x < length_m - eps })
+            .map(|(i, (x, d))| {
+                let interior = x > eps && x < length_m - eps;
+                SupportSite {
+                    number: i + 1,
+                    x_m: x,
+                    interior,
+                    messenger_stiffness_n_per_m: d.messenger_stiffness_n_per_m,
+                    steady_arm_stiffness_n_per_m: d.steady_arm_stiffness_n_per_m,
+                    steady_arm_mass_kg: d.steady_arm_mass_kg,
+                    stitch_wire: if interior { d.stitch_wire } else { None },
+                }
+            })
+            .collect();
+        let droppers = spec
+            .dropper_data()
+            .into_iter()
+            .map(|d| {
+                let x_m = spans[d.span].x_start_m + d.x_in_span_m;
+                let stitch_support = supports
+                    .iter()
+                    .position(|s| s.stitch_wire.as_ref().is_some_and(|w| (x_m - s.x_m).abs() < 0.5 * w.length_m));
+                DropperSite {
+                    span: d.span + 1,
+                    index: d.index + 1,
+                    x_m,
+                    presag_m: d.presag_m,
+                    nominal_length_m: spec.encumbrance_m - d.presag_m,
+                    axial_stiffness_ea_n: d.axial_stiffness_ea_n,
+                    mass_per_length_kg_per_m: d.mass_per_length_kg_per_m,
+                    messenger_clamp_mass_kg: d.messenger_clamp_mass_kg,
+                    contact_clamp_mass_kg: d.contact_clamp_mass_kg,
+                    stitch_support,
+                }
+            })
             .collect();
         let n = spec.discretization.sine_terms_per_wire;
         let wires = [
             SineSeries::new(&spec.messenger, length_m, n),
             SineSeries::new(&spec.contact_wire, length_m, n),
         ];
-        Layout { spec: spec.clone(), length_m, droppers, supports, wires }
+        Layout { spec: spec.clone(), length_m, spans, droppers, supports, wires }
     }
 
     pub fn wire(&self, w: WireId) -> &SineSeries {
@@ -79,30 +138,87 @@ impl Layout {
         self.supports.iter().filter(|s| s.interior)
     }
 
+    /// Number of spans.
+    pub fn span_count(&self) -> usize {
+        self.spans.len()
+    }
+
+    /// Start of span `span` (1-based; `span_count() + 1` is the last support), m.
+    pub fn span_start_m(&self, span: usize) -> f64 {
+        match self.spans.get(span - 1) {
+            Some(s) => s.x_start_m,
+            None => self.spec.extra_length_m + self.spec.spans.start_m(self.spans.len()),
+        }
+    }
+
+    /// End of span `span` (1-based), m.
+    pub fn span_end_m(&self, span: usize) -> f64 {
+        self.span_start_m(span + 1)
+    }
+
     /// Mass lumped on wire `w` at dropper `d`: the clamp plus half the dropper, kg.
     pub fn dropper_point_mass_kg(&self, w: WireId, d: &DropperSite) -> f64 {
-        let dr = &self.spec.droppers;
-        let half = 0.5 * dr.mass_per_length_kg_per_m * d.nominal_length_m;
+        let half = 0.5 * d.mass_per_length_kg_per_m * d.nominal_length_m;
         half + match w {
-            WireId::Messenger => dr.messenger_clamp_mass_kg,
-            WireId::Contact => dr.contact_clamp_mass_kg,
+            WireId::Messenger => d.messenger_clamp_mass_kg,
+            WireId::Contact => d.contact_clamp_mass_kg,
         }
     }
 
-    /// Mass lumped on wire `w` at an interior support: the steady arm on the contact wire, kg.
-    pub fn support_point_mass_kg(&self, w: WireId) -> f64 {
+    /// Mass lumped on wire `w` at support `s`: the steady arm on the contact wire, kg.
+    pub fn support_point_mass_at(&self, w: WireId, s: &SupportSite) -> f64 {
         match w {
             WireId::Messenger => 0.0,
-            WireId::Contact => self.spec.supports.steady_arm_mass_kg,
+            WireId::Contact => s.steady_arm_mass_kg,
         }
     }
 
-    /// Support spring on wire `w`, N/m.
-    pub fn support_stiffness_n_per_m(&self, w: WireId) -> f64 {
+    /// Support spring on wire `w` at support `s`, N/m.
+    pub fn support_stiffness_at(&self, w: WireId, s: &SupportSite) -> f64 {
         match w {
+            WireId::Messenger => s.messenger_stiffness_n_per_m,
+            WireId::Contact => s.steady_arm_stiffness_n_per_m,
+        }
+    }
+
+    /// The value `f` gives at every interior support, if they all agree.
+    fn common_support_value(&self, f: impl Fn(&SupportSite) -> f64) -> Option<f64> {
+        let mut it = self.interior_supports().map(f);
+        let first = it.next()?;
+        it.all(|v| v == first).then_some(first)
+    }
+
+    /// Mass lumped on wire `w` at an interior support, when it is the same at all of them (the
+    /// uniform description; a line without interior supports gives the top-level value), kg.
+    ///
+    /// # Panics
+    /// When the supports differ: use [`Layout::support_point_mass_at`].
+    pub fn support_point_mass_kg(&self, w: WireId) -> f64 {
+        let top = match w {
+            WireId::Messenger => 0.0,
+            WireId::Contact => self.spec.supports.steady_arm_mass_kg,
+        };
+        if self.interior_supports().next().is_none() {
+            return top;
+        }
+        self.common_support_value(|s| self.support_point_mass_at(w, s))
+            .expect("support masses differ between supports: use Layout::support_point_mass_at(w, support)")
+    }
+
+    /// Support spring on wire `w`, when it is the same at all interior supports, N/m.
+    ///
+    /// # Panics
+    /// When the supports differ: use [`Layout::support_stiffness_at`].
+    pub fn support_stiffness_n_per_m(&self, w: WireId) -> f64 {
+        let top = match w {
             WireId::Messenger => self.spec.supports.messenger_stiffness_n_per_m,
             WireId::Contact => self.spec.supports.steady_arm_stiffness_n_per_m,
+        };
+        if self.interior_supports().next().is_none() {
+            return top;
         }
+        self.common_support_value(|s| self.support_stiffness_at(w, s))
+            .expect("support stiffnesses differ between supports: use Layout::support_stiffness_at(w, support)")
     }
 
     /// Eq. (28)/(29) gravity part: generalized load of the wire's weight and of the point masses
@@ -125,13 +241,13 @@ impl Layout {
             add_point(d.x_m, self.dropper_point_mass_kg(w, d), &mut q);
         }
         for sup in self.interior_supports() {
-            add_point(sup.x_m, self.support_point_mass_kg(w), &mut q);
+            add_point(sup.x_m, self.support_point_mass_at(w, sup), &mut q);
         }
         q
     }
 
-    /// Total weight of the line (both wires, all droppers, clamps and steady arms), N.
-    /// Computed from the description alone, for force-balance checks.
+    /// Total weight of the line (both wires, all droppers, clamps and steady arms, stitch wires
+    /// and their clamps), N. Computed from the description alone, for force-balance checks.
     pub fn total_weight_n(&self) -> f64 {
         let s = &self.spec;
         let g = GRAVITY_M_PER_S2;
@@ -139,9 +255,14 @@ impl Layout {
         let droppers: f64 = self
             .droppers
             .iter()
-            .map(|d| s.droppers.messenger_clamp_mass_kg + s.droppers.contact_clamp_mass_kg + s.droppers.mass_per_length_kg_per_m * d.nominal_length_m)
+            .map(|d| d.messenger_clamp_mass_kg + d.contact_clamp_mass_kg + d.mass_per_length_kg_per_m * d.nominal_length_m)
             .sum();
-        let arms = s.supports.steady_arm_mass_kg * self.interior_supports().count() as f64;
-        (wires + droppers + arms) * g
+        let arms: f64 = self.interior_supports().map(|s| s.steady_arm_mass_kg).sum();
+        let stitch: f64 = self
+            .interior_supports()
+            .filter_map(|s| s.stitch_wire.as_ref())
+            .map(|w| w.mass_per_length_kg_per_m * w.length_m + 2.0 * w.clamp_mass_kg)
+            .sum();
+        (wires + droppers + arms + stitch) * g
     }
 }

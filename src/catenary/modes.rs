@@ -89,6 +89,7 @@ pub struct ModalModel {
 impl ModalModel {
     pub fn new(spec: &CatenarySpec) -> Result<Self, SpecError> {
         spec.validate()?;
+        spec.check_modal()?;
         let layout = Layout::new(spec);
         let statics = solve_static(&layout);
         let cutoff = spec.discretization.modal_cutoff_hz;
@@ -220,8 +221,8 @@ impl ModalModel {
             return *h;
         }
         let net = Network::new(&self.layout, &self.statics);
-        let span = self.layout.spec.spans.length_m;
-        let mid = self.layout.spec.extra_length_m + span * (self.layout.spec.spans.count / 2) as f64;
+        let central = &self.layout.spans[self.layout.span_count() / 2];
+        let (span, mid) = (central.length_m, central.x_start_m);
         let samples = 12;
         let mean = (0..samples)
             .map(|i| {

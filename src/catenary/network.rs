@@ -58,8 +58,8 @@ impl Network {
             }
         }
         let mut stiffness = statics.dropper_stiffness_n_per_m.clone();
-        stiffness.extend(std::iter::repeat(layout.support_stiffness_n_per_m(WireId::Contact)).take(ns));
-        stiffness.extend(std::iter::repeat(layout.support_stiffness_n_per_m(WireId::Messenger)).take(ns));
+        stiffness.extend(layout.interior_supports().map(|s| layout.support_stiffness_at(WireId::Contact, s)));
+        stiffness.extend(layout.interior_supports().map(|s| layout.support_stiffness_at(WireId::Messenger, s)));
         Network { points_m: pts, droppers: nd, supports: ns, stiffness, tension0: statics.dropper_tension_n.clone(), g }
     }
 

@@ -56,9 +56,9 @@ fn relax_wire(layout: &Layout, w: WireId, pins: &[(f64, f64)], point_loads: &[(f
     }
     let sx: Vec<f64> = layout.interior_supports().map(|s| s.x_m).collect();
     let sv = basis.values(layout, &sx);
-    for i in 0..sx.len() {
+    for (i, sup) in layout.interior_supports().enumerate() {
         let r = sv.row(i).transpose();
-        m.ger(layout.support_point_mass_kg(w), &r, &r, 1.0);
+        m.ger(layout.support_point_mass_at(w, sup), &r, &r, 1.0);
     }
     // Pins: stiff springs towards the target heights.
     let pv = basis.values(layout, &pin_x);

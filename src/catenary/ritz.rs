@@ -202,9 +202,9 @@ impl Assembly {
                 let mut mb = mass.view_mut((off, off), (b, b));
                 mb.ger(mp, &row.transpose(), &row.transpose(), 1.0);
             }
-            let ms = layout.support_point_mass_kg(w);
-            let ks = layout.support_stiffness_n_per_m(w);
-            for i in 0..sx.len() {
+            for (i, sup) in layout.interior_supports().enumerate() {
+                let ms = layout.support_point_mass_at(w, sup);
+                let ks = layout.support_stiffness_at(w, sup);
                 let row = sv.row(i).transpose();
                 if ms > 0.0 {
                     let mut mb = mass.view_mut((off, off), (b, b));

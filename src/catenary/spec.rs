@@ -10,38 +10,205 @@ use std::fmt;
 pub const GRAVITY_M_PER_S2: f64 = 9.81;
 
 /// A complete catenary description.
+///
+/// The line is either uniform (`"spans": {"count": 10, "length_m": 55.0}` with the same
+/// `droppers` in every span and the same `supports` everywhere: the shorthand every existing
+/// file uses) or a list of spans (`"spans": [{"length_m": 55.0, "droppers": [...], "support":
+/// {...}}, ...]`), each with its own length, droppers and the data of the support at its start;
+/// what a span leaves out is taken from the top-level `droppers` and `supports`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CatenarySpec {
-    /// Number of spans and their length.
+    /// Where the data come from (documentation only, not read by the model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub source: Option<Notes>,
+    /// Free-form remarks (documentation only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<Notes>,
+    /// The spans: uniform shorthand or one entry per span.
     pub spans: Spans,
     /// Wire length beyond the first and the last support, up to the fixed ends of the sine
     /// series (the anchors), m.
     pub extra_length_m: f64,
     /// System height at the supports: messenger above contact wire, m.
     pub encumbrance_m: f64,
+    /// Contact-wire height above rail at the supports, m: needed only when droppers give their
+    /// design height (`design_height_m`) instead of a pre-sag.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_wire_height_m: Option<f64>,
+    /// Dropper layout of the uniform form, and the dropper properties every span's droppers
+    /// take unless they give their own.
     pub droppers: Droppers,
     pub messenger: Wire,
     pub contact_wire: Wire,
+    /// Support data of every support that a span does not override.
     pub supports: Supports,
+    /// Changes of wire data along the line (a different contact wire on one section, ...).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub wire_changes: Vec<WireChange>,
+    /// A stitch wire (Y-stitch) at every interior support that does not override it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stitch_wire: Option<StitchWire>,
     pub damping: Damping,
     pub discretization: Discretization,
 }
 
+/// Documentation text: one string or a list of strings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Notes {
+    One(String),
+    Many(Vec<String>),
+}
+
+/// The spans of the line: `{"count", "length_m"}` (uniform shorthand) or a list of spans.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Spans {
+    Uniform(UniformSpans),
+    List(Vec<SpanSpec>),
+}
+
+/// N equal spans, each with the top-level dropper layout and support data.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Spans {
+pub struct UniformSpans {
     pub count: usize,
     pub length_m: f64,
 }
 
-/// The dropper layout, the same in every span.
+impl<'de> Deserialize<'de> for Spans {
+    // An object is the uniform form, an array the list; a visitor (not `untagged`) keeps serde's
+    // error messages and the path to the bad field (`spans[3].droppers[2].presag_m`).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Spans;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an object {\"count\", \"length_m\"} (uniform spans) or a list of spans")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Spans, A::Error> {
+                UniformSpans::deserialize(serde::de::value::MapAccessDeserializer::new(map)).map(Spans::Uniform)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Spans, A::Error> {
+                Vec::<SpanSpec>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq)).map(Spans::List)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl Spans {
+    /// `count` equal spans of `length_m`.
+    pub fn uniform(count: usize, length_m: f64) -> Self {
+        Spans::Uniform(UniformSpans { count, length_m })
+    }
+
+    /// Number of spans.
+    pub fn count(&self) -> usize {
+        match self {
+            Spans::Uniform(u) => u.count,
+            Spans::List(l) => l.len(),
+        }
+    }
+
+    /// Length of span `i` (0-based), m.
+    pub fn length_m(&self, i: usize) -> f64 {
+        match self {
+            Spans::Uniform(u) => u.length_m,
+            Spans::List(l) => l[i].length_m,
+        }
+    }
+
+    /// Start of span `i` (0-based) from the first support, m; `i = count` is the last support.
+    /// Uniform: i·length (as the uniform form always computed it); list: the running sum.
+    pub fn start_m(&self, i: usize) -> f64 {
+        match self {
+            Spans::Uniform(u) => i as f64 * u.length_m,
+            Spans::List(l) => l[..i].iter().map(|s| s.length_m).sum(),
+        }
+    }
+
+    /// Sum of the span lengths, m.
+    pub fn total_m(&self) -> f64 {
+        match self {
+            Spans::Uniform(u) => u.count as f64 * u.length_m,
+            Spans::List(l) => l.iter().map(|s| s.length_m).sum(),
+        }
+    }
+}
+
+/// One span of the list form. Absent keys take the top-level data.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpanSpec {
+    pub length_m: f64,
+    /// This span's droppers, positions from its first support; absent: the top-level layout
+    /// (`droppers.positions_m`, `droppers.presag_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub droppers: Option<Vec<DropperSpec>>,
+    /// Data of the support at the start of this span; absent: the top-level `supports`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub support: Option<SupportSpec>,
+    /// Data of the support at the end of the line (the last span only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_support: Option<SupportSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<Notes>,
+}
+
+/// One dropper of a span: its position, the contact wire's design position there (pre-sag or
+/// design height, exactly one), and any property that differs from the top-level `droppers`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DropperSpec {
+    /// Position from the span's first support, m.
+    pub x_m: f64,
+    /// Contact-wire pre-sag (below the support height), m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub presag_m: Option<f64>,
+    /// Design contact-wire height above rail, m (pre-sag = `contact_wire_height_m` − this).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design_height_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axial_stiffness_ea_n: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_per_length_kg_per_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub messenger_clamp_mass_kg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_clamp_mass_kg: Option<f64>,
+}
+
+/// Support data of one support; absent keys take the top-level `supports`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SupportSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub messenger_stiffness_n_per_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady_arm_stiffness_n_per_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady_arm_mass_kg: Option<f64>,
+    /// A stitch wire at this support (overrides the top-level `stitch_wire`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stitch_wire: Option<StitchWire>,
+    /// No stitch wire at this support even if the top level has one.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub no_stitch_wire: bool,
+}
+
+/// The dropper layout of the uniform form (the same in every span) and the default dropper
+/// properties.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Droppers {
-    /// Positions measured from the span's first support, m.
+    /// Positions measured from the span's first support, m (uniform form; in the list form the
+    /// layout of spans without their own `droppers`).
+    #[serde(default)]
     pub positions_m: Vec<f64>,
     /// Contact-wire pre-sag (below the support height) at each dropper, m.
+    #[serde(default)]
     pub presag_m: Vec<f64>,
     /// Axial stiffness EA; a dropper of unstretched length l₀ is a spring EA/l₀ in tension only, N.
     pub axial_stiffness_ea_n: f64,
@@ -50,6 +217,45 @@ pub struct Droppers {
     pub messenger_clamp_mass_kg: f64,
     /// Clamp on the contact wire, kg.
     pub contact_clamp_mass_kg: f64,
+}
+
+/// A stitch wire (Y-stitch): a short tensioned wire hung from the messenger at both ends,
+/// centred on the support; the droppers strictly inside its length hang from it instead of
+/// from the messenger.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StitchWire {
+    pub length_m: f64,
+    pub tension_n: f64,
+    pub mass_per_length_kg_per_m: f64,
+    /// Clamp at each end, where it hangs from the messenger, kg.
+    #[serde(default)]
+    pub clamp_mass_kg: f64,
+}
+
+/// Which wire a [`WireChange`] applies to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WireName {
+    Messenger,
+    ContactWire,
+}
+
+/// From `x_m` (measured from the first support) on, `wire` has the given data (absent keys:
+/// unchanged).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireChange {
+    pub x_m: f64,
+    pub wire: WireName,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tension_n: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_per_length_kg_per_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bending_stiffness_n_m2: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub notes: Option<Notes>,
 }
 
 /// A tensioned wire: tension, line density and bending stiffness (eqs. 13–16).
@@ -125,6 +331,41 @@ fn non_negative(field: &str, v: f64) -> Result<(), SpecError> {
     }
 }
 
+/// One dropper of the line with every property resolved from the description.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DropperData {
+    /// Span (0-based) and index in the span (0-based).
+    pub span: usize,
+    pub index: usize,
+    /// Position from the span's first support, m.
+    pub x_in_span_m: f64,
+    pub presag_m: f64,
+    pub axial_stiffness_ea_n: f64,
+    pub mass_per_length_kg_per_m: f64,
+    pub messenger_clamp_mass_kg: f64,
+    pub contact_clamp_mass_kg: f64,
+    /// Where the position, the pre-sag and the other properties were read (for errors).
+    pub x_field: String,
+    pub presag_field: String,
+    pub property_field: String,
+}
+
+/// One support of the line (support s at the start of span s, the last at the end of the
+/// line) with its data resolved from the description.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SupportData {
+    /// 0-based support number.
+    pub number: usize,
+    pub messenger_stiffness_n_per_m: f64,
+    pub steady_arm_stiffness_n_per_m: f64,
+    pub steady_arm_mass_kg: f64,
+    pub stitch_wire: Option<StitchWire>,
+    /// Where the data were read (for errors): `supports` or `spans[3].support`.
+    pub field: String,
+    /// Where the stitch wire was read, if there is one.
+    pub stitch_field: Option<String>,
+}
+
 impl CatenarySpec {
     /// The 2015 benchmark catenary (reference README §1) with 10 spans.
     ///
@@ -132,9 +373,12 @@ impl CatenarySpec {
     /// α = 0.0125 s⁻¹, β = 1·10⁻⁴ s (the benchmark's values); anchors 0 m beyond the end supports.
     pub fn benchmark() -> Self {
         CatenarySpec {
-            spans: Spans { count: 10, length_m: 55.0 },
+            source: None,
+            notes: None,
+            spans: Spans::uniform(10, 55.0),
             extra_length_m: 0.0,
             encumbrance_m: 1.2,
+            contact_wire_height_m: None,
             droppers: Droppers {
                 positions_m: vec![4.5, 10.25, 16.0, 21.75, 27.5, 33.25, 39.0, 44.75, 50.5],
                 presag_m: vec![0.0, 0.024, 0.041, 0.052, 0.055, 0.052, 0.041, 0.024, 0.0],
@@ -150,44 +394,235 @@ impl CatenarySpec {
                 steady_arm_stiffness_n_per_m: 2673.58,
                 steady_arm_mass_kg: 1.0,
             },
+            wire_changes: Vec::new(),
+            stitch_wire: None,
             damping: Damping { rayleigh_alpha_per_s: 0.0125, rayleigh_beta_s: 1.0e-4 },
             discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0 },
         }
     }
 
-    /// Parse and validate a JSON description; errors name the field.
+    /// Parse and validate a JSON description; errors name the field (with its path, e.g.
+    /// `spans[3].droppers[2].presag_m`).
     pub fn from_json_str(text: &str) -> Result<Self, SpecError> {
-        let spec: CatenarySpec = serde_json::from_str(text).map_err(|e| {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let spec: CatenarySpec = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path.is_empty() || path == "." { "<json>".to_string() } else { path };
             // serde names unknown and missing fields in its message; keep its position too.
-            err("<json>", e.to_string())
+            err(&field, e.into_inner().to_string())
         })?;
         spec.validate()?;
         Ok(spec)
     }
 
+    /// The same line written as a list of spans (each span with its own droppers and support
+    /// data): the per-span form of a uniform description, e.g. to edit one span.
+    pub fn to_span_list(&self) -> CatenarySpec {
+        let mut out = self.clone();
+        let drop = self.dropper_data();
+        let sup = self.support_data();
+        let n = self.spans.count();
+        let list = (0..n)
+            .map(|i| SpanSpec {
+                length_m: self.spans.length_m(i),
+                droppers: Some(
+                    drop.iter()
+                        .filter(|d| d.span == i)
+                        .map(|d| DropperSpec {
+                            x_m: d.x_in_span_m,
+                            presag_m: Some(d.presag_m),
+                            design_height_m: None,
+                            axial_stiffness_ea_n: Some(d.axial_stiffness_ea_n),
+                            mass_per_length_kg_per_m: Some(d.mass_per_length_kg_per_m),
+                            messenger_clamp_mass_kg: Some(d.messenger_clamp_mass_kg),
+                            contact_clamp_mass_kg: Some(d.contact_clamp_mass_kg),
+                        })
+                        .collect(),
+                ),
+                support: Some(sup[i].to_spec()),
+                end_support: (i + 1 == n).then(|| sup[n].to_spec()),
+                notes: match &self.spans {
+                    Spans::List(l) => l[i].notes.clone(),
+                    Spans::Uniform(_) => None,
+                },
+            })
+            .collect();
+        out.spans = Spans::List(list);
+        out
+    }
+
     /// Total length of the sine series, L (eq. 8), m.
     pub fn total_length_m(&self) -> f64 {
-        2.0 * self.extra_length_m + self.spans.count as f64 * self.spans.length_m
+        2.0 * self.extra_length_m + self.spans.total_m()
     }
 
     /// Support positions along the line, m.
     pub fn support_positions_m(&self) -> Vec<f64> {
-        (0..=self.spans.count).map(|i| self.extra_length_m + i as f64 * self.spans.length_m).collect()
+        (0..=self.spans.count()).map(|i| self.extra_length_m + self.spans.start_m(i)).collect()
     }
 
-    /// Check every field; the first problem found is returned.
-    pub fn validate(&self) -> Result<(), SpecError> {
-        if self.spans.count == 0 {
-            return Err(err("spans.count", "must be at least 1, got 0"));
+    /// Every dropper with its data, span by span.
+    pub fn dropper_data(&self) -> Vec<DropperData> {
+        let d = &self.droppers;
+        let top = |span: usize| -> Vec<DropperData> {
+            d.positions_m
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| DropperData {
+                    span,
+                    index: i,
+                    x_in_span_m: x,
+                    presag_m: d.presag_m.get(i).copied().unwrap_or(0.0),
+                    axial_stiffness_ea_n: d.axial_stiffness_ea_n,
+                    mass_per_length_kg_per_m: d.mass_per_length_kg_per_m,
+                    messenger_clamp_mass_kg: d.messenger_clamp_mass_kg,
+                    contact_clamp_mass_kg: d.contact_clamp_mass_kg,
+                    x_field: format!("droppers.positions_m[{i}]"),
+                    presag_field: format!("droppers.presag_m[{i}]"),
+                    property_field: "droppers".into(),
+                })
+                .collect()
+        };
+        let mut out = Vec::new();
+        for span in 0..self.spans.count() {
+            match &self.spans {
+                Spans::List(l) if l[span].droppers.is_some() => {
+                    for (i, e) in l[span].droppers.as_ref().unwrap_or(&Vec::new()).iter().enumerate() {
+                        let at = format!("spans[{span}].droppers[{i}]");
+                        let presag = match (e.presag_m, e.design_height_m, self.contact_wire_height_m) {
+                            (Some(p), _, _) => p,
+                            (None, Some(h), Some(h0)) => h0 - h,
+                            _ => 0.0,
+                        };
+                        out.push(DropperData {
+                            span,
+                            index: i,
+                            x_in_span_m: e.x_m,
+                            presag_m: presag,
+                            axial_stiffness_ea_n: e.axial_stiffness_ea_n.unwrap_or(d.axial_stiffness_ea_n),
+                            mass_per_length_kg_per_m: e.mass_per_length_kg_per_m.unwrap_or(d.mass_per_length_kg_per_m),
+                            messenger_clamp_mass_kg: e.messenger_clamp_mass_kg.unwrap_or(d.messenger_clamp_mass_kg),
+                            contact_clamp_mass_kg: e.contact_clamp_mass_kg.unwrap_or(d.contact_clamp_mass_kg),
+                            x_field: format!("{at}.x_m"),
+                            presag_field: if e.presag_m.is_some() || e.design_height_m.is_none() { format!("{at}.presag_m") } else { format!("{at}.design_height_m") },
+                            property_field: at,
+                        });
+                    }
+                }
+                _ => out.extend(top(span)),
+            }
         }
-        positive("spans.length_m", self.spans.length_m)?;
+        out
+    }
+
+    /// Every support (count + 1) with its data.
+    pub fn support_data(&self) -> Vec<SupportData> {
+        let n = self.spans.count();
+        let s = &self.supports;
+        (0..=n)
+            .map(|i| {
+                let (over, field) = match &self.spans {
+                    Spans::List(l) if i < n => (l[i].support.clone(), format!("spans[{i}].support")),
+                    Spans::List(l) if n > 0 => (l[n - 1].end_support.clone(), format!("spans[{}].end_support", n - 1)),
+                    _ => (None, "supports".to_string()),
+                };
+                let o = over.clone().unwrap_or_default();
+                let field = if over.is_some() { field } else { "supports".to_string() };
+                // A support at a fixed end of the series (no anchor span beyond it) is the end
+                // of the wires: no stitch wire there.
+                let at_end = self.extra_length_m == 0.0 && (i == 0 || i == n);
+                let (stitch_wire, stitch_field) = if o.no_stitch_wire || at_end {
+                    (None, None)
+                } else if let Some(w) = o.stitch_wire {
+                    (Some(w), Some(format!("{field}.stitch_wire")))
+                } else {
+                    (self.stitch_wire.clone(), self.stitch_wire.as_ref().map(|_| "stitch_wire".to_string()))
+                };
+                SupportData {
+                    number: i,
+                    messenger_stiffness_n_per_m: o.messenger_stiffness_n_per_m.unwrap_or(s.messenger_stiffness_n_per_m),
+                    steady_arm_stiffness_n_per_m: o.steady_arm_stiffness_n_per_m.unwrap_or(s.steady_arm_stiffness_n_per_m),
+                    steady_arm_mass_kg: o.steady_arm_mass_kg.unwrap_or(s.steady_arm_mass_kg),
+                    stitch_wire,
+                    field,
+                    stitch_field,
+                }
+            })
+            .collect()
+    }
+
+    /// Check every field; the first problem found is returned. The checks run in groups (one
+    /// function each), so that further groups (e.g. resource limits) can be added beside them.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        self.validate_spans()?;
+        self.validate_wires()?;
+        self.validate_droppers()?;
+        self.validate_supports()?;
+        self.validate_damping()?;
+        self.validate_discretization()?;
+        Ok(())
+    }
+
+    /// Span count and lengths, anchors, encumbrance.
+    pub fn validate_spans(&self) -> Result<(), SpecError> {
+        match &self.spans {
+            Spans::Uniform(u) => {
+                if u.count == 0 {
+                    return Err(err("spans.count", "must be at least 1, got 0"));
+                }
+                positive("spans.length_m", u.length_m)?;
+            }
+            Spans::List(l) => {
+                if l.is_empty() {
+                    return Err(err("spans", "the list of spans is empty: give at least one span"));
+                }
+                for (i, sp) in l.iter().enumerate() {
+                    positive(&format!("spans[{i}].length_m"), sp.length_m)?;
+                    if sp.end_support.is_some() && i + 1 != l.len() {
+                        return Err(err(
+                            &format!("spans[{i}].end_support"),
+                            format!("only the last span (spans[{}]) has an end support; the end of this span is the support of spans[{}]", l.len() - 1, i + 1),
+                        ));
+                    }
+                }
+            }
+        }
         non_negative("extra_length_m", self.extra_length_m)?;
         positive("encumbrance_m", self.encumbrance_m)?;
+        if let Some(h) = self.contact_wire_height_m {
+            positive("contact_wire_height_m", h)?;
+        }
+        Ok(())
+    }
+
+    /// The two wires and the changes of wire data along the line.
+    pub fn validate_wires(&self) -> Result<(), SpecError> {
         for (name, w) in [("messenger", &self.messenger), ("contact_wire", &self.contact_wire)] {
             positive(&format!("{name}.tension_n"), w.tension_n)?;
             positive(&format!("{name}.mass_per_length_kg_per_m"), w.mass_per_length_kg_per_m)?;
             non_negative(&format!("{name}.bending_stiffness_n_m2"), w.bending_stiffness_n_m2)?;
         }
+        let line = self.spans.total_m();
+        for (i, c) in self.wire_changes.iter().enumerate() {
+            let at = format!("wire_changes[{i}]");
+            if !(c.x_m.is_finite() && c.x_m > 0.0 && c.x_m < line) {
+                return Err(err(&format!("{at}.x_m"), format!("{} m must lie strictly inside the line (0, {line} m) from the first support", c.x_m)));
+            }
+            if let Some(v) = c.tension_n {
+                positive(&format!("{at}.tension_n"), v)?;
+            }
+            if let Some(v) = c.mass_per_length_kg_per_m {
+                positive(&format!("{at}.mass_per_length_kg_per_m"), v)?;
+            }
+            if let Some(v) = c.bending_stiffness_n_m2 {
+                non_negative(&format!("{at}.bending_stiffness_n_m2"), v)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Dropper properties, positions and pre-sags, span by span.
+    pub fn validate_droppers(&self) -> Result<(), SpecError> {
         let d = &self.droppers;
         positive("droppers.axial_stiffness_ea_n", d.axial_stiffness_ea_n)?;
         non_negative("droppers.mass_per_length_kg_per_m", d.mass_per_length_kg_per_m)?;
@@ -199,27 +634,118 @@ impl CatenarySpec {
                 format!("needs one value per dropper: {} droppers, {} pre-sag values", d.positions_m.len(), d.presag_m.len()),
             ));
         }
-        let mut last = 0.0;
-        for (i, &x) in d.positions_m.iter().enumerate() {
-            if !(x.is_finite() && x > last && x < self.spans.length_m) {
-                return Err(err(
-                    &format!("droppers.positions_m[{i}]"),
-                    format!("{x} m is not strictly inside the span (0, {} m) after the previous dropper", self.spans.length_m),
-                ));
+        if let Spans::List(l) = &self.spans {
+            for (s, sp) in l.iter().enumerate() {
+                for (i, e) in sp.droppers.iter().flatten().enumerate() {
+                    let at = format!("spans[{s}].droppers[{i}]");
+                    match (e.presag_m, e.design_height_m) {
+                        (Some(_), Some(_)) => return Err(err(&at, "give either presag_m or design_height_m, not both")),
+                        (None, None) => return Err(err(&format!("{at}.presag_m"), "missing: give presag_m (below the support height) or design_height_m")),
+                        (None, Some(h)) => {
+                            if self.contact_wire_height_m.is_none() {
+                                return Err(err(&format!("{at}.design_height_m"), "a design height needs the contact-wire height at the supports (top-level contact_wire_height_m)"));
+                            }
+                            positive(&format!("{at}.design_height_m"), h)?;
+                        }
+                        (Some(_), None) => {}
+                    }
+                    if let Some(v) = e.axial_stiffness_ea_n {
+                        positive(&format!("{at}.axial_stiffness_ea_n"), v)?;
+                    }
+                    for (k, v) in [
+                        ("mass_per_length_kg_per_m", e.mass_per_length_kg_per_m),
+                        ("messenger_clamp_mass_kg", e.messenger_clamp_mass_kg),
+                        ("contact_clamp_mass_kg", e.contact_clamp_mass_kg),
+                    ] {
+                        if let Some(v) = v {
+                            non_negative(&format!("{at}.{k}"), v)?;
+                        }
+                    }
+                }
             }
-            last = x;
         }
-        for (i, &s) in d.presag_m.iter().enumerate() {
+        let all = self.dropper_data();
+        let mut last: Option<(usize, f64)> = None;
+        for dd in &all {
+            let len = self.spans.length_m(dd.span);
+            let prev = match last {
+                Some((s, x)) if s == dd.span => x,
+                _ => 0.0,
+            };
+            let x = dd.x_in_span_m;
+            if !(x.is_finite() && x > prev && x < len) {
+                let which = if matches!(self.spans, Spans::List(_)) { format!(" of spans[{}]", dd.span) } else { String::new() };
+                return Err(err(&dd.x_field, format!("{x} m is not strictly inside the span{which} (0, {len} m) after the previous dropper")));
+            }
+            last = Some((dd.span, x));
+            let s = dd.presag_m;
             if !(s.is_finite() && s.abs() < self.encumbrance_m) {
-                return Err(err(&format!("droppers.presag_m[{i}]"), format!("{s} m must be finite and smaller than the encumbrance")));
+                return Err(err(&dd.presag_field, format!("pre-sag {s} m must be finite and smaller than the encumbrance")));
             }
         }
+        Ok(())
+    }
+
+    /// Support data (top level and per span) and stitch wires.
+    pub fn validate_supports(&self) -> Result<(), SpecError> {
         let s = &self.supports;
         non_negative("supports.messenger_stiffness_n_per_m", s.messenger_stiffness_n_per_m)?;
         non_negative("supports.steady_arm_stiffness_n_per_m", s.steady_arm_stiffness_n_per_m)?;
         non_negative("supports.steady_arm_mass_kg", s.steady_arm_mass_kg)?;
+        if let Spans::List(l) = &self.spans {
+            for (i, sp) in l.iter().enumerate() {
+                for (key, o) in [("support", &sp.support), ("end_support", &sp.end_support)] {
+                    let Some(o) = o else { continue };
+                    let at = format!("spans[{i}].{key}");
+                    for (k, v) in [
+                        ("messenger_stiffness_n_per_m", o.messenger_stiffness_n_per_m),
+                        ("steady_arm_stiffness_n_per_m", o.steady_arm_stiffness_n_per_m),
+                        ("steady_arm_mass_kg", o.steady_arm_mass_kg),
+                    ] {
+                        if let Some(v) = v {
+                            non_negative(&format!("{at}.{k}"), v)?;
+                        }
+                    }
+                    if o.no_stitch_wire && o.stitch_wire.is_some() {
+                        return Err(err(&at, "both stitch_wire and no_stitch_wire are given"));
+                    }
+                }
+            }
+        }
+        let xs = self.support_positions_m();
+        let drop = self.dropper_data();
+        for sup in self.support_data() {
+            let (Some(w), Some(at)) = (&sup.stitch_wire, &sup.stitch_field) else { continue };
+            positive(&format!("{at}.length_m"), w.length_m)?;
+            positive(&format!("{at}.tension_n"), w.tension_n)?;
+            positive(&format!("{at}.mass_per_length_kg_per_m"), w.mass_per_length_kg_per_m)?;
+            non_negative(&format!("{at}.clamp_mass_kg"), w.clamp_mass_kg)?;
+            // The stitch wire must lie within the neighbouring spans and carry at least one
+            // dropper on each side that has a span.
+            let x0 = xs[sup.number];
+            let half = 0.5 * w.length_m;
+            let n = self.spans.count();
+            let before = if sup.number > 0 { self.spans.length_m(sup.number - 1) } else { f64::INFINITY };
+            let after = if sup.number < n { self.spans.length_m(sup.number) } else { f64::INFINITY };
+            if half >= before.min(after) {
+                return Err(err(&format!("{at}.length_m"), format!("{} m is longer than twice the shorter neighbouring span", w.length_m)));
+            }
+            let on = drop.iter().filter(|d| (self.extra_length_m + self.spans.start_m(d.span) + d.x_in_span_m - x0).abs() < half).count();
+            if on == 0 {
+                return Err(err(&format!("{at}.length_m"), format!("a stitch wire of {} m at support {} carries no dropper (droppers strictly within ±{half} m hang from it)", w.length_m, sup.number + 1)));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn validate_damping(&self) -> Result<(), SpecError> {
         non_negative("damping.rayleigh_alpha_per_s", self.damping.rayleigh_alpha_per_s)?;
         non_negative("damping.rayleigh_beta_s", self.damping.rayleigh_beta_s)?;
+        Ok(())
+    }
+
+    /// Modal cut-off and the number of sine terms against the spacing of the loaded points.
+    pub fn validate_discretization(&self) -> Result<(), SpecError> {
         positive("discretization.modal_cutoff_hz", self.discretization.modal_cutoff_hz)?;
         // Resolution: the shortest half-wave L/n must be well below the smallest spacing of
         // loaded points (droppers, supports), or the point loads are smeared out.
@@ -235,13 +761,73 @@ impl CatenarySpec {
         Ok(())
     }
 
-    /// Smallest distance between two loaded points (droppers and supports), m.
+    /// What the sine-series (modal) model cannot carry exactly: a stitch wire (a third, short
+    /// wire) and any change of wire data along the line (each wire is one series with one
+    /// tension, density and bending stiffness over the whole length; a different density or EI
+    /// on a section would need coupling terms between the sine terms). A change that repeats
+    /// the wire's data is no change and is accepted.
+    pub fn check_modal(&self) -> Result<(), SpecError> {
+        for sup in self.support_data() {
+            if let (Some(_), Some(at)) = (&sup.stitch_wire, &sup.stitch_field) {
+                return Err(err(
+                    at,
+                    format!(
+                        "stitch wire at support {}: the sine-series (modal) catenary has exactly two wires over the whole length and cannot carry a third, short wire; this line needs the finite-element formulation (--catenary-model fe)",
+                        sup.number + 1
+                    ),
+                ));
+            }
+        }
+        for (i, c) in self.wire_changes.iter().enumerate() {
+            let w = match c.wire {
+                WireName::Messenger => &self.messenger,
+                WireName::ContactWire => &self.contact_wire,
+            };
+            for (k, v, base) in [
+                ("tension_n", c.tension_n, w.tension_n),
+                ("mass_per_length_kg_per_m", c.mass_per_length_kg_per_m, w.mass_per_length_kg_per_m),
+                ("bending_stiffness_n_m2", c.bending_stiffness_n_m2, w.bending_stiffness_n_m2),
+            ] {
+                if let Some(v) = v {
+                    if v != base {
+                        return Err(err(
+                            &format!("wire_changes[{i}].{k}"),
+                            format!(
+                                "{v} differs from the wire's {base}: the sine-series (modal) catenary has one {k} per wire over the whole length and cannot represent a change at {} m exactly (a different density or bending stiffness on a section would couple the sine terms); this line needs the finite-element formulation (--catenary-model fe)",
+                                c.x_m
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Smallest distance between two loaded points (droppers and supports) in any span, m.
     pub fn min_point_spacing_m(&self) -> f64 {
-        let mut xs: Vec<f64> = self.droppers.positions_m.clone();
-        xs.push(0.0);
-        xs.push(self.spans.length_m);
-        xs.sort_by(f64::total_cmp);
-        xs.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min)
+        let drop = self.dropper_data();
+        let mut best = f64::INFINITY;
+        for span in 0..self.spans.count() {
+            let mut xs: Vec<f64> = drop.iter().filter(|d| d.span == span).map(|d| d.x_in_span_m).collect();
+            xs.push(0.0);
+            xs.push(self.spans.length_m(span));
+            xs.sort_by(f64::total_cmp);
+            best = xs.windows(2).map(|w| w[1] - w[0]).fold(best, f64::min);
+        }
+        best
+    }
+}
+
+impl SupportData {
+    fn to_spec(&self) -> SupportSpec {
+        SupportSpec {
+            messenger_stiffness_n_per_m: Some(self.messenger_stiffness_n_per_m),
+            steady_arm_stiffness_n_per_m: Some(self.steady_arm_stiffness_n_per_m),
+            steady_arm_mass_kg: Some(self.steady_arm_mass_kg),
+            stitch_wire: self.stitch_wire.clone(),
+            no_stitch_wire: self.stitch_wire.is_none(),
+        }
     }
 }
 

@@ -155,7 +155,7 @@ pub fn solve_static(layout: &Layout) -> StaticState {
             all.push((d.x_m, -layout.dropper_point_mass_kg(w, d) * g));
         }
         for s in layout.interior_supports() {
-            all.push((s.x_m, -layout.support_point_mass_kg(w) * g));
+            all.push((s.x_m, -layout.support_point_mass_at(w, s) * g));
         }
         end_reactions(layout, w, &all)
     };
@@ -179,12 +179,12 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     }
 
     // Dropper lengths from the wire heights, unstretched lengths from Hooke's law.
-    let ea = layout.spec.droppers.axial_stiffness_ea_n;
     let h = layout.spec.encumbrance_m;
     let mut length = Vec::with_capacity(nd);
     let mut stiffness = Vec::with_capacity(nd);
     for (d, &t) in layout.droppers.iter().zip(&tension) {
         let l = h + series_m.eval(&a_m, d.x_m) - series_c.eval(&a_c, d.x_m);
+        let ea = d.axial_stiffness_ea_n;
         let l0 = l / (1.0 + t / ea);
         length.push(l);
         stiffness.push(ea / l0);

@@ -13,9 +13,52 @@ pub struct Args {
     /// Steps per measurement.
     #[arg(long, default_value_t = 4000)]
     steps: usize,
+    /// Long tension sections instead: build the benchmark line with this many spans at the
+    /// benchmark's converged resolution (2400 sine terms per 550 m, the default cut-off), report
+    /// build time, size and the process's peak memory, then one coupled run over it.
+    #[arg(long)]
+    spans: Option<usize>,
+}
+
+/// Peak resident memory of this process so far (VmHWM), MiB.
+fn peak_rss_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn long_section(spans: usize) -> anyhow::Result<ExitCode> {
+    let mut spec = CatenarySpec::benchmark();
+    spec.spans = contactline::catenary::spec::Spans::uniform(spans, 55.0);
+    spec.discretization.sine_terms_per_wire = (2400.0 * spans as f64 / 10.0).round() as usize;
+    let t = Instant::now();
+    let m = Arc::new(ModalModel::new(&spec)?);
+    let build = t.elapsed().as_secs_f64();
+    let rss_build = peak_rss_mib();
+    let s = contactline::sim::Scenario { stats_spans: [4, spans - 3], ..Default::default() };
+    let r = contactline::sim::run(&s, Some(m.clone()), &mut |_| {})?;
+    println!(
+        "{{\"spans\": {spans}, \"length_m\": {}, \"sine_terms_per_wire\": {}, \"modes\": {}, \"basis_size\": {}, \"build_s\": {build:.2}, \"peak_rss_after_build_mib\": {rss_build:.0}, \"peak_rss_mib\": {:.0}, \"run_simulated_s\": {:.2}, \"run_wall_s\": {:.2}, \"real_time_factor\": {:.1}, \"std_n\": {:.3}, \"mean_n\": {:.3}}}",
+        m.layout.length_m,
+        spec.discretization.sine_terms_per_wire,
+        m.modes(),
+        m.basis_size,
+        peak_rss_mib(),
+        r.simulated_s,
+        r.wall_s,
+        r.real_time_factor,
+        r.stats.std_n,
+        r.stats.mean_n
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    if let Some(n) = a.spans {
+        anyhow::ensure!(n >= 8, "--spans: at least 8 spans (statistics over spans 4..n-3)");
+        return long_section(n);
+    }
     println!("catenary step, benchmark catenary (10 spans), one penalty contact at 300 km/h, dt = 1 ms");
     println!("{:>10} {:>7} {:>11} {:>9} {:>10} {:>11}", "cutoff_hz", "modes", "basis_size", "build_s", "us_per_step", "x_real_time");
     for &fc in &a.cutoffs_hz {

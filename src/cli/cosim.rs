@@ -87,11 +87,11 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let scenario = Scenario { speed_kmh: a.speed_kmh, ..Scenario::default() };
     let spec = scenario.catenary_spec().map_err(anyhow::Error::msg)?;
     let uplift = scenario.mean_uplift_n();
+    let layout = contactline::catenary::Layout::new(&spec);
     let [first, last] = scenario.stats_spans;
-    let span = spec.spans.length_m;
-    let (xa, xb) = (spec.extra_length_m + (first - 1) as f64 * span, spec.extra_length_m + last as f64 * span);
+    let (xa, xb) = scenario.stats_window_x_m(&layout).map_err(anyhow::Error::msg)?;
     let x0 = spec.extra_length_m + scenario.start_m;
-    let x_end = spec.extra_length_m + spec.spans.count as f64 * span - 2.0;
+    let x_end = layout.span_end_m(layout.span_count()) - 2.0;
     let (h, v) = (a.step_s, a.speed_kmh / 3.6);
     let steps = ((x_end - x0) / (v * h)).floor() as usize;
     let step_ns = (h * 1e9).round();

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 mod bench;
 mod cosim;
 mod frame;
+mod montecarlo;
 mod run;
 mod static_cmd;
 mod study;
@@ -33,6 +34,8 @@ enum Command {
     Validate(validate::Args),
     /// The paper's study: σ of the contact force per size parameter × ratio × speed, e (eq. 36), the paper's laws, Figs. 14, 16–18.
     Study(study::Args),
+    /// Monte Carlo over random contact-wire geometry deviations (and tension / dropper-length tolerances): distribution of σ, F_max, F_min, contact loss.
+    Montecarlo(montecarlo::Args),
 }
 
 pub fn main() -> ExitCode {
@@ -45,6 +48,7 @@ pub fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Study(a) => study::run(a),
+        Command::Montecarlo(a) => montecarlo::run(a),
     };
     match result {
         Ok(code) => code,

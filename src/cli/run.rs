@@ -10,6 +10,19 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    json: bool,
+    /// Write a CSV of the time series and PNG plots into this directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// The flags that set up a scenario (shared by `run` and `montecarlo`).
+#[derive(clap::Args, Clone)]
+pub struct ScenarioArgs {
     /// Scenario file (JSON); the built-in default scenario when absent.
     #[arg(long)]
     scenario: Option<PathBuf>,
@@ -38,16 +51,51 @@ pub struct Args {
     /// Droppers as linear springs (they also carry compression).
     #[arg(long = "linear-droppers")]
     linear_droppers: bool,
-    /// Print one JSON object instead of the summary.
-    #[arg(long)]
-    json: bool,
-    /// Write a CSV of the time series and PNG plots into this directory.
-    #[arg(long)]
-    out: Option<PathBuf>,
+    /// Statistics over spans FIRST,LAST (1-based, inclusive).
+    #[arg(long = "stats-spans", value_delimiter = ',', num_args = 2)]
+    stats_spans: Option<Vec<usize>>,
+    /// Statistics over [A, B) metres from the first support (instead of spans).
+    #[arg(long = "stats-window-m", value_delimiter = ',', num_args = 2)]
+    stats_window_m: Option<Vec<f64>>,
+    /// Contact-wire height deviation measured along the line: CSV of x_m, deviation_m.
+    #[arg(long = "deviation-csv")]
+    deviation_csv: Option<PathBuf>,
+    /// Random contact-wire deviation of this RMS, mm (band-limited power-law PSD, see
+    /// --deviation-wavelengths-m and --deviation-exponent), drawn with --deviation-seed.
+    #[arg(long = "deviation-rms-mm")]
+    deviation_rms_mm: Option<f64>,
+    /// Seed of the random deviation.
+    #[arg(long = "deviation-seed", default_value_t = 0)]
+    deviation_seed: u64,
+    /// Wavelength band of the random deviation MIN,MAX, m.
+    #[arg(long = "deviation-wavelengths-m", value_delimiter = ',', num_args = 2)]
+    deviation_wavelengths_m: Option<Vec<f64>>,
+    /// Exponent n of the random deviation's PSD S ∝ k^−n.
+    #[arg(long = "deviation-exponent")]
+    deviation_exponent: Option<f64>,
+}
+
+impl ScenarioArgs {
+    /// The power-law PSD the deviation flags describe (defaults: those of `montecarlo`).
+    pub fn psd(&self, rms_mm: Option<f64>) -> contactline::sim::deviation::Psd {
+        use contactline::sim::deviation::Psd;
+        let Psd::PowerLaw { rms_m, wavelength_min_m, wavelength_max_m, exponent } = contactline::sim::montecarlo::default_psd() else { unreachable!() };
+        let w = self.deviation_wavelengths_m.clone().unwrap_or(vec![wavelength_min_m, wavelength_max_m]);
+        Psd::PowerLaw {
+            rms_m: rms_mm.map_or(rms_m, |r| r * 1e-3),
+            wavelength_min_m: w[0],
+            wavelength_max_m: w[1],
+            exponent: self.deviation_exponent.unwrap_or(exponent),
+        }
+    }
+
+    pub fn deviation_rms_mm(&self) -> Option<f64> {
+        self.deviation_rms_mm
+    }
 }
 
 /// The scenario with command-line overrides applied.
-pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
+pub fn scenario_from(a: &ScenarioArgs) -> anyhow::Result<Scenario> {
     let mut s = match &a.scenario {
         None => Scenario::default(),
         Some(p) => {
@@ -78,6 +126,20 @@ pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
     }
     if a.linear_droppers {
         s.linear_droppers = true;
+    }
+    if let Some(v) = &a.stats_spans {
+        s.stats_spans = [v[0], v[1]];
+        s.stats_window_m = None;
+    }
+    if let Some(v) = &a.stats_window_m {
+        s.stats_window_m = Some([v[0], v[1]]);
+    }
+    use contactline::sim::deviation::DeviationSpec;
+    match (&a.deviation_csv, a.deviation_rms_mm) {
+        (Some(_), Some(_)) => anyhow::bail!("--deviation-csv and --deviation-rms-mm: give one of the two"),
+        (Some(p), None) => s.contact_wire_deviation = Some(DeviationSpec::Measured { file: Some(p.display().to_string()), points: None }),
+        (None, Some(r)) => s.contact_wire_deviation = Some(DeviationSpec::Psd { psd: a.psd(Some(r)), seed: a.deviation_seed, stream: 0 }),
+        (None, None) => {}
     }
     Ok(s)
 }
@@ -115,6 +177,10 @@ pub fn print_summary(r: &RunResult) {
     println!("{} pantograph at {} km/h, mean uplift {:.1} N, statistics over spans {}–{} (20 Hz low-pass)", r.pantograph, r.speed_kmh, r.applied_mean_force_n, r.stats_spans[0], r.stats_spans[1]);
     print_stats(&r.stats);
     println!("  max uplift at supports  {:8.1} mm", r.uplift_max_mm);
+    if let Some(d) = &r.deviation {
+        let seed = d.seed.map_or(String::new(), |s| format!(", seed {s}, stream {}", d.stream.unwrap_or(0)));
+        println!("  contact-wire deviation  {:8.2} mm RMS over the window ({}{seed})", d.rms_mm, d.kind);
+    }
     println!("  {:.1} s simulated in {:.2} s of stepping: {:.0}× real time ({} catenary, {} degrees of freedom, dt {} s)", r.simulated_s, r.wall_s, r.real_time_factor, r.catenary_model.name(), r.dofs, r.dt_s);
 }
 
@@ -155,7 +221,7 @@ pub fn write_outputs(dir: &Path, r: &RunResult) -> anyhow::Result<()> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let s = scenario_from(&a)?;
+    let s = scenario_from(&a.scenario)?;
     let r = run_with_progress(&s)?;
     if let Some(dir) = &a.out {
         write_outputs(dir, &r)?;

@@ -75,7 +75,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|f| Support { span: f.number, x_m: f.x_m, messenger_force_n: f.messenger_n, steady_arm_force_n: f.steady_arm_n })
         .collect();
-    let central = spec.spans.count.div_ceil(2);
+    let central = layout.span_count().div_ceil(2);
     let xs = elasticity::span_points(&layout, central, 0.5);
     let up = elasticity::elasticity_m(&layout, &s, &xs, ELASTICITY_FORCE_N);
     let el: Vec<Elasticity> = xs.iter().zip(&up).map(|(&x, &u)| Elasticity { x_m: x, uplift_mm: u * 1e3 }).collect();
@@ -84,7 +84,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("Static state: {} spans of {} m, {} sine terms per wire", spec.spans.count, spec.spans.length_m, spec.discretization.sine_terms_per_wire);
+    let lengths: Vec<f64> = layout.spans.iter().map(|s| s.length_m).collect();
+    let span_text = if lengths.iter().all(|&l| l == lengths[0]) {
+        format!("{} spans of {} m", lengths.len(), lengths[0])
+    } else {
+        format!("{} spans of {:.1}–{:.1} m", lengths.len(), lengths.iter().copied().fold(f64::INFINITY, f64::min), lengths.iter().copied().fold(0.0, f64::max))
+    };
+    println!("Static state: {span_text} ({:.1} m), {} sine terms per wire", layout.length_m, spec.discretization.sine_terms_per_wire);
     println!("\nDroppers (central span {central})\n span idx      x (m)   force (N)  length (m)");
     for d in report.droppers.iter().filter(|d| d.span == central) {
         println!("{:5} {:4} {:10.2} {:11.2} {:11.4}", d.span, d.index, d.x_m, d.force_n, d.length_m);

@@ -19,10 +19,11 @@ pub struct Args {
 /// The reconstructed EN 50318:2002 reference catenary.
 pub fn en50318_2002_reconstruction() -> CatenarySpec {
     let mut s = CatenarySpec::benchmark();
-    s.spans.length_m = 60.0;
+    let span_m = 60.0;
+    s.spans = contactline::catenary::spec::Spans::uniform(10, span_m);
     let (first, last) = (4.5, 55.5);
     let xs: Vec<f64> = (0..9).map(|i| first + (last - first) * i as f64 / 8.0).collect();
-    let sag = s.spans.length_m / 1000.0;
+    let sag = span_m / 1000.0;
     s.droppers.presag_m = xs.iter().map(|x| 4.0 * sag * (x - first) * (last - x) / ((last - first) * (last - first))).collect();
     s.droppers.positions_m = xs;
     s.droppers.axial_stiffness_ea_n = 1.0e5; // ≈ 10⁵ N/m for a 1 m dropper

@@ -1,5 +1,7 @@
 //! Simulation: scenarios, the in-process coupled run of pantograph and catenary (the reference
 //! the FMU co-simulation is checked against), and the paper's parametric study.
+pub mod deviation;
+pub mod montecarlo;
 pub mod run;
 pub mod scenario;
 

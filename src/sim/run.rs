@@ -13,6 +13,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use super::scenario::{Scenario, StartState};
+use super::deviation::DeviationProfile;
 use crate::catenary::{CatenarySpec, Formulation};
 
 /// Build the catenary model of `formulation` from a description.
@@ -60,6 +61,11 @@ pub struct RunResult {
     pub dofs: usize,
     pub dt_s: f64,
     pub stats_spans: [usize; 2],
+    /// The statistics window actually used, m from the first support.
+    pub stats_window_m: [f64; 2],
+    /// The contact-wire deviation, if any: kind, seed and stream, RMS over the window.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deviation: Option<super::deviation::DeviationInfo>,
     #[serde(skip)]
     pub series: Series,
 }
@@ -101,6 +107,10 @@ pub struct Coupled {
     pub position_m: f64,
     pub speed_m_per_s: f64,
     pub contact_stiffness_n_per_m: f64,
+    /// Deviation of the contact surface from the wire (a geometric offset, up positive, as a
+    /// function of x from the line's start, the sine series' x = 0): the strips meet the wire at
+    /// its height plus this. None: the perfect line.
+    pub surface: Option<(Arc<DeviationProfile>, f64)>,
     forces: Vec<f64>,
 }
 
@@ -119,16 +129,33 @@ impl Coupled {
             position_m,
             speed_m_per_s,
             contact_stiffness_n_per_m: k_c,
+            surface: None,
             forces: vec![per_strip; n],
+        }
+    }
+
+    /// Set the contact surface's deviation `profile` (x measured from `x0_m`, the first support).
+    pub fn set_surface(&mut self, profile: Arc<DeviationProfile>, x0_m: f64) {
+        self.surface = Some((profile, x0_m));
+    }
+
+    /// Deviation of the contact surface at x, m (0 on the perfect line).
+    #[inline]
+    pub fn surface_offset_m(&self, x_m: f64) -> f64 {
+        match &self.surface {
+            Some((p, x0)) => p.at(x_m - x0),
+            None => 0.0,
         }
     }
 
     fn contacts(&self) -> Vec<PenaltyContact> {
         (0..self.pantograph.strip_count())
-            .map(|i| PenaltyContact {
-                x_m: self.position_m + self.pantograph.strip_offset_m(i),
-                z_m: self.working_height_m + self.pantograph.strip_displacement_m(i),
-                stiffness_n_per_m: self.contact_stiffness_n_per_m,
+            .map(|i| {
+                let x_m = self.position_m + self.pantograph.strip_offset_m(i);
+                let z = self.working_height_m + self.pantograph.strip_displacement_m(i);
+                // the strip meets the surface at wire + d: the same as meeting the wire at z − d
+                let z_m = if self.surface.is_some() { z - self.surface_offset_m(x_m) } else { z };
+                PenaltyContact { x_m, z_m, stiffness_n_per_m: self.contact_stiffness_n_per_m }
             })
             .collect()
     }
@@ -157,7 +184,13 @@ impl Coupled {
                 .map(|i| PointForce { x_m: self.position_m + self.pantograph.strip_offset_m(i), force_n: self.forces[i] })
                 .collect();
             self.catenary.settle(&loads);
-            let wire: Vec<f64> = self.catenary.contact_heights_m().to_vec();
+            let wire: Vec<f64> = self
+                .catenary
+                .contact_heights_m()
+                .iter()
+                .enumerate()
+                .map(|(i, &h)| if self.surface.is_some() { h + self.surface_offset_m(self.position_m + self.pantograph.strip_offset_m(i)) } else { h })
+                .collect();
             // Relax the pantograph against the settled wire.
             self.pantograph.restore(&start).map_err(invalid)?;
             let penalty = |p: &dyn Pantograph, i: usize| kc * (self.working_height_m + p.strip_displacement_m(i) - wire[i]).max(0.0);
@@ -243,6 +276,23 @@ pub fn run_recording(
     record: Record,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
+    let model = match model {
+        Some(m) => m,
+        None => build_model(&s.catenary_spec().map_err(invalid)?, s.catenary_model)?,
+    };
+    check_scenario(s, pspec, model.as_ref())?;
+    let layout = model.layout();
+    let spec = &layout.spec;
+    let profile = match &s.contact_wire_deviation {
+        None => None,
+        Some(d) => Some(Arc::new(DeviationProfile::from_spec(d, layout.span_end_m(layout.span_count()) - spec.extra_length_m).map_err(invalid)?)),
+    };
+    run_prepared(s, pspec, model, record, progress, profile)
+}
+
+/// Every check of a scenario against its pantograph and catenary (errors name the key), before
+/// anything runs.
+pub fn check_scenario(s: &Scenario, pspec: &PantographSpec, model: &dyn CatenaryModel) -> Result<(), RunError> {
     for (name, v) in [("speed_kmh", s.speed_kmh), ("dt_s", s.dt_s), ("contact_stiffness_n_per_m", s.contact_stiffness_n_per_m), ("start_m", s.start_m)] {
         if !v.is_finite() {
             return Err(invalid(format!("{name} must be a finite number, got {v}")));
@@ -261,11 +311,8 @@ pub fn run_recording(
     if !(uplift.is_finite() && uplift > 0.0) {
         return Err(invalid(format!("uplift_n must be a positive finite force, got {uplift}")));
     }
-    let model = match model {
-        Some(m) => m,
-        None => build_model(&s.catenary_spec().map_err(invalid)?, s.catenary_model)?,
-    };
-    let spec = &model.layout().spec;
+    let layout = model.layout();
+    let spec = &layout.spec;
     let wave = model.contact_wave_speed_m_per_s();
     let v = s.speed_kmh / 3.6;
     if v >= wave {
@@ -275,33 +322,64 @@ pub fn run_recording(
             wave * 3.6
         )));
     }
-    let [first, last] = s.stats_spans;
-    if !(first >= 1 && first <= last && last <= spec.spans.count) {
-        return Err(invalid(format!("stats_spans = [{first}, {last}] must lie within spans 1..{} and be in order", spec.spans.count)));
-    }
-    let panto = pspec.build(uplift)?;
+    let (_, stats_end) = s.stats_window_x_m(layout).map_err(invalid)?;
+    pspec.build(uplift)?; // the pantograph can be set up for the uplift
     let x0 = spec.extra_length_m + s.start_m;
-    let line_end = spec.extra_length_m + spec.spans.count as f64 * spec.spans.length_m - 2.0;
+    let line_end = layout.span_end_m(layout.span_count()) - 2.0;
     if !(x0 >= spec.extra_length_m && x0 < line_end) {
         return Err(invalid(format!("start_m = {} m lies outside the line", s.start_m)));
     }
-    let stats_end = spec.extra_length_m + last as f64 * spec.spans.length_m;
-    let x_end = match s.end_m {
-        None => line_end,
+    match s.end_m {
+        None => {}
         Some(e) => {
             let x = spec.extra_length_m + e;
             if !(x.is_finite() && x >= stats_end.min(line_end) && x <= line_end) {
                 return Err(invalid(format!(
-                    "end_m = {e} m must lie between the end of the statistics spans ({:.1} m) and 2 m before the end of the line ({:.1} m)",
+                    "end_m = {e} m must lie between the end of the statistics window ({:.1} m) and 2 m before the end of the line ({:.1} m)",
                     stats_end - spec.extra_length_m,
                     line_end - spec.extra_length_m
                 )));
             }
-            x
         }
+    }
+    if let Some(super::deviation::DeviationSpec::Psd { psd, .. }) = &s.contact_wire_deviation {
+        psd.validate().map_err(|e| invalid(format!("contact_wire_deviation: {e}")))?;
+    }
+    Ok(())
+}
+
+/// [`run_recording`] with the deviation profile already drawn (`None`: the perfect line): the
+/// Monte Carlo draws each sample's profile itself and runs it on the shared model.
+pub fn run_prepared(
+    s: &Scenario,
+    pspec: &PantographSpec,
+    model: Arc<dyn CatenaryModel>,
+    record: Record,
+    progress: &mut dyn FnMut(f64),
+    profile: Option<Arc<DeviationProfile>>,
+) -> Result<RunResult, RunError> {
+    let layout = model.layout();
+    let spec = &layout.spec;
+    let uplift = s.mean_uplift_n();
+    let v = s.speed_kmh / 3.6;
+    let (xa, xb) = s.stats_window_x_m(layout).map_err(invalid)?;
+    let panto = pspec.build(uplift)?;
+    let x0 = spec.extra_length_m + s.start_m;
+    let line_end = layout.span_end_m(layout.span_count()) - 2.0;
+    let x_end = match s.end_m {
+        None => line_end,
+        Some(e) => spec.extra_length_m + e,
     };
     let steps = ((x_end - x0) / (v * s.dt_s)).floor() as usize;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
+    let deviation = profile.as_ref().map(|p| {
+        let mut info = p.info.clone();
+        info.rms_mm = p.rms_m(xa - spec.extra_length_m, xb - spec.extra_length_m) * 1e3;
+        info
+    });
+    if let Some(p) = profile {
+        c.set_surface(p, spec.extra_length_m);
+    }
     c.catenary.set_tension_only(!s.linear_droppers);
     if s.start_state == StartState::Equilibrium {
         c.settle()?;
@@ -314,8 +392,6 @@ pub fn run_recording(
         support_x_m: model.support_x_m().to_vec(),
         ..Default::default()
     };
-    let xa = spec.extra_length_m + (first - 1) as f64 * spec.spans.length_m;
-    let xb = spec.extra_length_m + last as f64 * spec.spans.length_m;
     // Uplift at the steady arms bounding and inside the statistics spans.
     let sx = model.support_x_m();
     let window_supports: Vec<usize> = (0..sx.len()).filter(|&j| sx[j] >= xa - 1e-6 && sx[j] <= xb + 1e-6).collect();
@@ -363,6 +439,8 @@ pub fn run_recording(
         dofs: model.dofs(),
         dt_s: s.dt_s,
         stats_spans: s.stats_spans,
+        stats_window_m: [xa - spec.extra_length_m, xb - spec.extra_length_m],
+        deviation,
         series,
     })
 }

@@ -36,6 +36,10 @@ pub struct Scenario {
     pub contact_stiffness_n_per_m: f64,
     /// First and last span (1-based, inclusive) over which statistics are taken.
     pub stats_spans: [usize; 2],
+    /// Statistics window in metres from the first support, [start, end); when given it takes
+    /// the place of `stats_spans` (for long or uneven lines).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stats_window_m: Option<[f64; 2]>,
     /// Where the pantograph starts, measured from the first support, m.
     pub start_m: f64,
     /// Where the run ends, measured from the first support, m; absent: 2 m before the end of
@@ -50,6 +54,10 @@ pub struct Scenario {
     /// Droppers as linear springs that also carry compression (a check of the linear part);
     /// false (default): tension only.
     pub linear_droppers: bool,
+    /// Geometry deviation of the contact wire's running surface (measured or from a PSD);
+    /// absent: the perfect line. See [`super::deviation`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_wire_deviation: Option<super::deviation::DeviationSpec>,
 }
 
 /// The state a coupled run starts from.
@@ -86,11 +94,13 @@ impl Default for Scenario {
             dt_s: 1.0e-3,
             contact_stiffness_n_per_m: 50_000.0,
             stats_spans: [4, 7],
+            stats_window_m: None,
             start_m: 5.0,
             end_m: None,
             catenary_model: Formulation::Modal,
             start_state: StartState::Equilibrium,
             linear_droppers: false,
+            contact_wire_deviation: None,
         }
     }
 }
@@ -103,6 +113,32 @@ impl Scenario {
     /// Mean uplift force: as given, or EN 50367 at the scenario's speed, N.
     pub fn mean_uplift_n(&self) -> f64 {
         self.uplift_n.unwrap_or_else(|| en50367_mean_force_n(self.speed_kmh))
+    }
+
+    /// The statistics window along the line (absolute positions, from `stats_window_m` or
+    /// `stats_spans`), m; an error names the key when it does not fit the line.
+    pub fn stats_window_x_m(&self, layout: &crate::catenary::Layout) -> Result<(f64, f64), String> {
+        let x_first = layout.spec.extra_length_m;
+        let x_last = layout.span_end_m(layout.span_count());
+        match self.stats_window_m {
+            Some([a, b]) => {
+                if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b && x_first + b <= x_last) {
+                    return Err(format!(
+                        "stats_window_m = [{a}, {b}] must be an increasing pair within the line (0 … {} m from the first support)",
+                        x_last - x_first
+                    ));
+                }
+                Ok((x_first + a, x_first + b))
+            }
+            None => {
+                let [first, last] = self.stats_spans;
+                let n = layout.span_count();
+                if !(first >= 1 && first <= last && last <= n) {
+                    return Err(format!("stats_spans = [{first}, {last}] must lie within spans 1..{n} and be in order"));
+                }
+                Ok((layout.span_start_m(first), layout.span_end_m(last)))
+            }
+        }
     }
 
     /// The catenary description (reads the file if there is one).

@@ -198,9 +198,11 @@ impl StudySpec {
         let spec = PantographSpec::Multibody(MultibodySpec { frame: params, ..self.base.clone() });
         let mut s = Scenario { speed_kmh, uplift_n: Some(self.uplift_n(speed_kmh)), ..self.scenario.clone() };
         if s.end_m.is_none() {
-            let spans = &model.layout().spec.spans;
-            let last = (s.stats_spans[1] + STUDY_TAIL_SPANS).min(spans.count);
-            s.end_m = Some((last as f64 * spans.length_m).min(spans.count as f64 * spans.length_m - 2.0));
+            let layout = model.layout();
+            let n = layout.span_count();
+            let last = (s.stats_spans[1] + STUDY_TAIL_SPANS).min(n);
+            let x0 = layout.spec.extra_length_m;
+            s.end_m = Some((layout.span_end_m(last) - x0).min(layout.span_end_m(n) - x0 - 2.0));
         }
         run_recording(&s, &spec, Some(model.clone()), Record::ContactForce, &mut |_| {}).map(|r| r.stats.std_n).map_err(|e| e.to_string())
     }

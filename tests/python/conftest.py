@@ -73,3 +73,7 @@ class Fmu:
 def fmus(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("fmus")
     return {n: Fmu(n, tmp) for n in NAMES}
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: runs several CLI processes (a Dask LocalCluster); deselect with -m 'not slow'")

@@ -1,0 +1,213 @@
+//! Real lines: the per-span description (same bits as the uniform shorthand when it repeats the
+//! benchmark's span), errors naming the span and field, what the sine series refuses (stitch
+//! wires, wire changes), and per-site data reaching the model.
+use contactline::catenary::spec::{SpanSpec, Spans, StitchWire, SupportSpec, WireChange, WireName};
+use contactline::catenary::{solve_static, CatenaryModel, CatenarySpec, Layout, ModalModel};
+use contactline::sim::{run, Scenario};
+use std::sync::Arc;
+
+fn short_run(model: Arc<dyn CatenaryModel>) -> contactline::sim::RunResult {
+    let s = Scenario { pantograph: "benchmark-3mass".into(), stats_spans: [2, 3], end_m: Some(170.0), ..Scenario::default() };
+    run(&s, Some(model), &mut |_| {}).unwrap()
+}
+
+#[test]
+fn a_span_list_repeating_the_benchmark_gives_the_same_bits() {
+    let uniform = CatenarySpec::benchmark();
+    let list = uniform.to_span_list();
+    assert!(matches!(list.spans, Spans::List(ref l) if l.len() == 10));
+    // through JSON, as a user would write it
+    let text = serde_json::to_string_pretty(&list).unwrap();
+    let list = CatenarySpec::from_json_str(&text).unwrap();
+
+    let (la, lb) = (Layout::new(&uniform), Layout::new(&list));
+    let (sa, sb) = (solve_static(&la), solve_static(&lb));
+    assert_eq!(sa.dropper_tension_n, sb.dropper_tension_n);
+    assert_eq!(sa.dropper_length_m, sb.dropper_length_m);
+    assert_eq!(sa.coefficients, sb.coefficients);
+    assert_eq!(sa.supports, sb.supports);
+
+    let ma: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&uniform).unwrap());
+    let mb: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&list).unwrap());
+    assert_eq!(ma.dofs(), mb.dofs());
+    let (ra, rb) = (short_run(ma), short_run(mb));
+    assert_eq!(ra.series.total_force_n, rb.series.total_force_n);
+    assert_eq!(ra.stats, rb.stats);
+}
+
+#[test]
+fn the_shipped_benchmark_file_loads_unchanged() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/benchmark-catenary.json");
+    let spec = CatenarySpec::from_json_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    assert_eq!(spec, CatenarySpec::benchmark());
+}
+
+#[test]
+fn every_shipped_line_description_loads() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/data");
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "json") {
+            let text = std::fs::read_to_string(&p).unwrap();
+            CatenarySpec::from_json_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "{n} line descriptions in data/");
+}
+
+fn list_json(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v = serde_json::to_value(CatenarySpec::benchmark().to_span_list()).unwrap();
+    edit(&mut v);
+    v.to_string()
+}
+
+#[test]
+fn errors_name_the_span_and_the_field() {
+    // a bad value: validation
+    let e = CatenarySpec::from_json_str(&list_json(|v| v["spans"][3]["droppers"][2]["presag_m"] = 5.0.into())).unwrap_err();
+    assert_eq!(e.field, "spans[3].droppers[2].presag_m", "{e}");
+    let e = CatenarySpec::from_json_str(&list_json(|v| v["spans"][4]["droppers"][8]["x_m"] = 70.0.into())).unwrap_err();
+    assert_eq!(e.field, "spans[4].droppers[8].x_m", "{e}");
+    assert!(e.message.contains("spans[4]"), "{e}");
+    let e = CatenarySpec::from_json_str(&list_json(|v| v["spans"][2]["support"]["steady_arm_mass_kg"] = (-1.0).into())).unwrap_err();
+    assert_eq!(e.field, "spans[2].support.steady_arm_mass_kg", "{e}");
+    let e = CatenarySpec::from_json_str(&list_json(|v| v["spans"][1]["length_m"] = 0.0.into())).unwrap_err();
+    assert_eq!(e.field, "spans[1].length_m", "{e}");
+    // a bad type or an unknown key: the parser, with the path
+    let e = CatenarySpec::from_json_str(&list_json(|v| v["spans"][3]["droppers"][2]["presag_m"] = "deep".into())).unwrap_err();
+    assert_eq!(e.field, "spans[3].droppers[2].presag_m", "{e}");
+    let e = CatenarySpec::from_json_str(&list_json(|v| v["spans"][6]["droppers"][0]["presag_mm"] = 1.0.into())).unwrap_err();
+    assert!(e.field.starts_with("spans[6].droppers[0]") && e.message.contains("presag_mm"), "{e}");
+    // both or neither of pre-sag and design height
+    let e = CatenarySpec::from_json_str(&list_json(|v| {
+        v["spans"][0]["droppers"][1].as_object_mut().unwrap().remove("presag_m");
+    }))
+    .unwrap_err();
+    assert_eq!(e.field, "spans[0].droppers[1].presag_m", "{e}");
+}
+
+#[test]
+fn design_heights_give_the_same_line_as_presags() {
+    let mut a = CatenarySpec::benchmark().to_span_list();
+    let mut b = a.clone();
+    b.contact_wire_height_m = Some(5.3);
+    if let Spans::List(l) = &mut b.spans {
+        for sp in l {
+            for d in sp.droppers.as_mut().unwrap() {
+                d.design_height_m = Some(5.3 - d.presag_m.take().unwrap());
+            }
+        }
+    }
+    b.validate().unwrap();
+    a.validate().unwrap();
+    let (la, lb) = (Layout::new(&a), Layout::new(&b));
+    for (da, db) in la.droppers.iter().zip(&lb.droppers) {
+        assert!((da.presag_m - db.presag_m).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn per_span_data_reach_the_statics() {
+    // a stiffer steady arm at support 6 (start of span 6) carries more of the contact wire's
+    // weight there; the other supports are the benchmark's
+    let mut spec = CatenarySpec::benchmark().to_span_list();
+    if let Spans::List(l) = &mut spec.spans {
+        l[5].support.as_mut().unwrap().steady_arm_stiffness_n_per_m = Some(2.0e4);
+        l[5].support.as_mut().unwrap().steady_arm_mass_kg = Some(3.0);
+        // and a heavier dropper in span 3
+        l[2].droppers.as_mut().unwrap()[4].mass_per_length_kg_per_m = Some(0.5);
+    }
+    spec.validate().unwrap();
+    let layout = Layout::new(&spec);
+    assert_eq!(layout.supports[5].steady_arm_stiffness_n_per_m, 2.0e4);
+    assert_eq!(layout.supports[4].steady_arm_stiffness_n_per_m, 2673.58);
+    let base = Layout::new(&CatenarySpec::benchmark());
+    let w = layout.total_weight_n() - base.total_weight_n();
+    let expect = 9.81 * (2.0 + (0.5 - 0.117) * (1.2 - 0.055));
+    assert!((w - expect).abs() < 1e-9, "{w} vs {expect}");
+    let s = solve_static(&layout);
+    let rel = (s.total_support_force_n() - layout.total_weight_n()).abs() / layout.total_weight_n();
+    assert!(rel < 1e-6, "{rel}");
+    // the stiffness matters in the network (elasticity at that support falls)
+    let up = |l: &Layout| {
+        let st = solve_static(l);
+        contactline::catenary::elasticity::elasticity_m(l, &st, &[l.supports[5].x_m], 100.0)[0]
+    };
+    assert!(up(&layout) < 0.8 * up(&base), "{} vs {}", up(&layout), up(&base));
+    // the uniform accessor refuses to guess; the per-site one answers
+    assert!(std::panic::catch_unwind(|| layout.support_stiffness_n_per_m(contactline::catenary::WireId::Contact)).is_err());
+    assert_eq!(base.support_stiffness_n_per_m(contactline::catenary::WireId::Contact), 2673.58);
+}
+
+#[test]
+fn uneven_spans_run() {
+    let mut spec = CatenarySpec::benchmark().to_span_list();
+    if let Spans::List(l) = &mut spec.spans {
+        // span 5 shortened to 50 m: its droppers squeezed proportionally
+        let sp: &mut SpanSpec = &mut l[4];
+        sp.length_m = 50.0;
+        for d in sp.droppers.as_mut().unwrap() {
+            d.x_m *= 50.0 / 55.0;
+        }
+    }
+    spec.validate().unwrap();
+    let layout = Layout::new(&spec);
+    assert_eq!(layout.span_start_m(6), 270.0);
+    assert_eq!(layout.length_m, 545.0);
+    let s = Scenario { pantograph: "benchmark-3mass".into(), stats_window_m: Some([200.0, 300.0]), end_m: Some(320.0), ..Scenario::default() };
+    let m: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&spec).unwrap());
+    let r = run(&s, Some(m), &mut |_| {}).unwrap();
+    assert!(r.stats.mean_n > 100.0 && r.stats.std_n > 0.0, "{:?}", r.stats);
+}
+
+#[test]
+fn the_sine_series_refuses_a_stitch_wire_naming_the_field() {
+    let mut spec = CatenarySpec::benchmark();
+    spec.stitch_wire = Some(StitchWire { length_m: 18.0, tension_n: 3500.0, mass_per_length_kg_per_m: 0.31, clamp_mass_kg: 0.2 });
+    spec.validate().unwrap(); // a valid description…
+    let e = ModalModel::new(&spec).err().unwrap(); // …that the modal model cannot carry
+    assert_eq!(e.field, "stitch_wire");
+    assert!(e.message.contains("third") && e.message.contains("fe"), "{e}");
+    let layout = Layout::new(&spec);
+    // the first and last dropper of every span hang from the stitch wires of the interior supports
+    let hung: Vec<(usize, usize)> = layout.droppers.iter().filter(|d| d.stitch_support.is_some()).map(|d| (d.span, d.index)).collect();
+    assert_eq!(hung.len(), 18, "{hung:?}");
+    assert!(!hung.contains(&(1, 1)) && hung.contains(&(1, 9)) && hung.contains(&(2, 1)));
+
+    let mut spec = CatenarySpec::benchmark().to_span_list();
+    if let Spans::List(l) = &mut spec.spans {
+        l[3].support = Some(SupportSpec {
+            stitch_wire: Some(StitchWire { length_m: 18.0, tension_n: 3500.0, mass_per_length_kg_per_m: 0.31, clamp_mass_kg: 0.0 }),
+            ..SupportSpec::default()
+        });
+    }
+    let e = ModalModel::new(&spec).err().unwrap();
+    assert_eq!(e.field, "spans[3].support.stitch_wire", "{e}");
+    // a stitch wire too short to carry a dropper is an error of the description
+    if let Spans::List(l) = &mut spec.spans {
+        l[3].support.as_mut().unwrap().stitch_wire.as_mut().unwrap().length_m = 6.0;
+    }
+    assert_eq!(spec.validate().unwrap_err().field, "spans[3].support.stitch_wire.length_m");
+}
+
+#[test]
+fn the_sine_series_refuses_a_change_of_wire_data() {
+    let mut spec = CatenarySpec::benchmark();
+    let change = |mass: f64| WireChange {
+        x_m: 220.0,
+        wire: WireName::ContactWire,
+        tension_n: Some(22_000.0),
+        mass_per_length_kg_per_m: Some(mass),
+        bending_stiffness_n_m2: None,
+        notes: None,
+    };
+    spec.wire_changes = vec![change(1.35)]; // the same data: no change, carried exactly
+    spec.check_modal().unwrap_or_else(|e| panic!("{e}"));
+    spec.wire_changes = vec![change(1.08)];
+    spec.validate().unwrap();
+    let e = ModalModel::new(&spec).err().unwrap();
+    assert_eq!(e.field, "wire_changes[0].mass_per_length_kg_per_m");
+    assert!(e.message.contains("220"), "{e}");
+}
