@@ -804,6 +804,23 @@ impl CatenarySpec {
         Ok(())
     }
 
+    /// What the finite-element model does not carry (yet): a stitch wire (its mesh has exactly
+    /// two wires on one node set) and changes of wire data along the line.
+    pub fn check_fe(&self) -> Result<(), SpecError> {
+        for sup in self.support_data() {
+            if let (Some(_), Some(at)) = (&sup.stitch_wire, &sup.stitch_field) {
+                return Err(err(
+                    at,
+                    format!("stitch wire at support {}: not implemented in the finite-element catenary yet (it meshes exactly two wires); remove the stitch wire to run this line", sup.number + 1),
+                ));
+            }
+        }
+        if let Some(i) = (0..self.wire_changes.len()).next() {
+            return Err(err(&format!("wire_changes[{i}]"), "changes of wire data along the line are not implemented in the finite-element catenary yet"));
+        }
+        Ok(())
+    }
+
     /// Smallest distance between two loaded points (droppers and supports) in any span, m.
     pub fn min_point_spacing_m(&self) -> f64 {
         let drop = self.dropper_data();

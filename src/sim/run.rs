@@ -20,7 +20,10 @@ use crate::catenary::{CatenarySpec, Formulation};
 pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<dyn CatenaryModel>, RunError> {
     match formulation {
         Formulation::Modal => Ok(Arc::new(ModalModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
-        Formulation::Fe => Err(invalid("the finite-element catenary is not built yet")),
+        Formulation::Fe => {
+            spec.check_fe().map_err(|e| invalid(e.to_string()))?;
+            Err(invalid("the finite-element catenary is not built yet"))
+        }
     }
 }
 
