@@ -52,10 +52,10 @@ pub struct ScenarioArgs {
     #[arg(long = "linear-droppers")]
     linear_droppers: bool,
     /// Statistics over spans FIRST,LAST (1-based, inclusive).
-    #[arg(long = "stats-spans", value_delimiter = ',', num_args = 2)]
+    #[arg(long = "stats-spans", value_delimiter = ',')]
     stats_spans: Option<Vec<usize>>,
     /// Statistics over [A, B) metres from the first support (instead of spans).
-    #[arg(long = "stats-window-m", value_delimiter = ',', num_args = 2)]
+    #[arg(long = "stats-window-m", value_delimiter = ',')]
     stats_window_m: Option<Vec<f64>>,
     /// Contact-wire height deviation measured along the line: CSV of x_m, deviation_m.
     #[arg(long = "deviation-csv")]
@@ -68,7 +68,7 @@ pub struct ScenarioArgs {
     #[arg(long = "deviation-seed", default_value_t = 0)]
     deviation_seed: u64,
     /// Wavelength band of the random deviation MIN,MAX, m.
-    #[arg(long = "deviation-wavelengths-m", value_delimiter = ',', num_args = 2)]
+    #[arg(long = "deviation-wavelengths-m", value_delimiter = ',')]
     deviation_wavelengths_m: Option<Vec<f64>>,
     /// Exponent n of the random deviation's PSD S ∝ k^−n.
     #[arg(long = "deviation-exponent")]
@@ -96,6 +96,15 @@ impl ScenarioArgs {
 
 /// The scenario with command-line overrides applied.
 pub fn scenario_from(a: &ScenarioArgs) -> anyhow::Result<Scenario> {
+    for (flag, n) in [
+        ("--stats-spans", a.stats_spans.as_ref().map(Vec::len)),
+        ("--stats-window-m", a.stats_window_m.as_ref().map(Vec::len)),
+        ("--deviation-wavelengths-m", a.deviation_wavelengths_m.as_ref().map(Vec::len)),
+    ] {
+        if let Some(n) = n {
+            anyhow::ensure!(n == 2, "{flag} takes two comma-separated values (A,B), got {n}");
+        }
+    }
     let mut s = match &a.scenario {
         None => Scenario::default(),
         Some(p) => {
@@ -174,7 +183,10 @@ pub fn print_stats(st: &contactline::stats::ContactStats) {
 }
 
 pub fn print_summary(r: &RunResult) {
-    println!("{} pantograph at {} km/h, mean uplift {:.1} N, statistics over spans {}–{} (20 Hz low-pass)", r.pantograph, r.speed_kmh, r.applied_mean_force_n, r.stats_spans[0], r.stats_spans[1]);
+    println!(
+        "{} pantograph at {} km/h, mean uplift {:.1} N, statistics over {:.1}–{:.1} m (spans {}–{} unless a window in metres was given; 20 Hz low-pass)",
+        r.pantograph, r.speed_kmh, r.applied_mean_force_n, r.stats_window_m[0], r.stats_window_m[1], r.stats_spans[0], r.stats_spans[1]
+    );
     print_stats(&r.stats);
     println!("  max uplift at supports  {:8.1} mm", r.uplift_max_mm);
     if let Some(d) = &r.deviation {

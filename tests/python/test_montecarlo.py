@@ -24,8 +24,8 @@ def binary():
     return BINARY
 
 
-def cli(binary, *extra):
-    out = subprocess.run([binary, "montecarlo", "--json", "--samples", str(SAMPLES), "--seed", str(SEED), *extra, *RUN_FLAGS],
+def cli(binary, *extra, seed=SEED):
+    out = subprocess.run([binary, "montecarlo", "--json", "--samples", str(SAMPLES), "--seed", str(seed), *extra, *RUN_FLAGS],
                          capture_output=True, text=True, check=True)
     return json.loads(out.stdout)
 
@@ -48,5 +48,5 @@ def test_the_same_seed_gives_the_same_distribution(binary):
     a, b = cli(binary, "--jobs", "1"), cli(binary, "--jobs", "2")
     strip = lambda d: {k: v for k, v in d.items() if "wall" not in k and "per_s" not in k}
     assert strip(a) == strip(b)
-    other = cli(binary, "--seed", str(SEED + 1))
+    other = cli(binary, seed=SEED + 1)
     assert other["rows"] != a["rows"]
