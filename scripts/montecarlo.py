@@ -94,7 +94,7 @@ def montecarlo(client, binary, samples, seed, run_flags, workers):
     head = dict(reports[0])
     head.update(first_sample=0, samples=len(rows), rows=rows)
     head["summary"] = {q: distribution([r[q] for r in rows]) for q in QUANTITIES}
-    for k in ("build_wall_s", "samples_wall_s", "samples_per_s"):
+    for k in ("build_wall_s", "samples_wall_s", "samples_per_wall_s"):
         head.pop(k, None)
     head["workers"] = len(futures)
     return head

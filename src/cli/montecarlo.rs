@@ -62,7 +62,7 @@ struct Report<'a> {
     summary: serde_json::Map<String, serde_json::Value>,
     build_wall_s: f64,
     samples_wall_s: f64,
-    samples_per_s: f64,
+    samples_per_wall_s: f64,
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
@@ -127,7 +127,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             summary: map,
             build_wall_s,
             samples_wall_s,
-            samples_per_s: rows.len() as f64 / samples_wall_s.max(1e-12),
+            samples_per_wall_s: rows.len() as f64 / samples_wall_s.max(1e-12),
         };
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(ExitCode::SUCCESS);

@@ -46,7 +46,7 @@ def test_dask_agrees_with_the_cli(binary, tmp_path):
 
 def test_the_same_seed_gives_the_same_distribution(binary):
     a, b = cli(binary, "--jobs", "1"), cli(binary, "--jobs", "2")
-    strip = lambda d: {k: v for k, v in d.items() if "wall" not in k and "per_s" not in k}
+    strip = lambda d: {k: v for k, v in d.items() if "wall" not in k}
     assert strip(a) == strip(b)
     other = cli(binary, seed=SEED + 1)
     assert other["rows"] != a["rows"]
