@@ -211,3 +211,84 @@ fn the_sine_series_refuses_a_change_of_wire_data() {
     assert_eq!(e.field, "wire_changes[0].mass_per_length_kg_per_m");
     assert!(e.message.contains("220"), "{e}");
 }
+
+fn stitched_line() -> CatenarySpec {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/highspeed-stitched-c350-like.json");
+    CatenarySpec::from_json_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn elasticity_of(spec: &CatenarySpec, xs: &[f64], force_n: f64) -> Vec<f64> {
+    let l = Layout::new(spec);
+    let s = solve_static(&l);
+    contactline::catenary::elasticity::elasticity_m(&l, &s, xs, force_n)
+}
+
+#[test]
+fn a_stitch_wire_flattens_the_elasticity() {
+    let with = stitched_line();
+    let mut without = with.clone();
+    without.stitch_wire = None;
+    let (lw, lo) = (Layout::new(&with), Layout::new(&without));
+    let (sw, so) = (solve_static(&lw), solve_static(&lo));
+    // the design rule holds the contact wire at its pre-sag either way: the same dropper forces
+    assert_eq!(sw.dropper_tension_n, so.dropper_tension_n);
+    // the supports carry the weight, stitch wires and their clamps included
+    let w = lw.total_weight_n();
+    assert!((sw.total_support_force_n() - w).abs() / w < 1e-9, "{} vs {w}", sw.total_support_force_n());
+    assert!(w > lo.total_weight_n());
+    // stitched droppers are longer: the stitch wire hangs below the messenger between its clamps
+    let stitched: Vec<usize> = (0..lw.droppers.len()).filter(|&i| lw.droppers[i].stitch_support.is_some()).collect();
+    assert!(!stitched.is_empty());
+    for &i in &stitched {
+        assert!(sw.dropper_length_m[i] < so.dropper_length_m[i] + 1e-12, "the stitch sags: a shorter dropper");
+    }
+    // elasticity across the central span: softer at the support, less variation
+    let central = lw.span_count().div_ceil(2);
+    let xs = contactline::catenary::elasticity::span_points(&lw, central, 0.5);
+    let (ew, eo) = (elasticity_of(&with, &xs, 100.0), elasticity_of(&without, &xs, 100.0));
+    let variation = |e: &[f64]| {
+        let (lo, hi) = (e.iter().copied().fold(f64::INFINITY, f64::min), e.iter().copied().fold(0.0, f64::max));
+        (hi - lo) / (hi + lo)
+    };
+    assert!(ew[0] > 1.3 * eo[0], "at the support: {} vs {} mm", ew[0] * 1e3, eo[0] * 1e3);
+    assert!(variation(&ew) < 0.8 * variation(&eo), "{} vs {}", variation(&ew), variation(&eo));
+}
+
+#[test]
+fn a_soft_stitch_wire_is_a_line_without_its_droppers() {
+    // Independent check of the stitch wire in the static network: with almost no tension the
+    // stitch wire gives way, so under a small force the droppers hung from it carry nothing
+    // more — the line is elastically the same as one without them.
+    let mut soft = stitched_line();
+    soft.stitch_wire.as_mut().unwrap().tension_n = 1.0e-3;
+    soft.stitch_wire.as_mut().unwrap().mass_per_length_kg_per_m = 1.0e-9;
+    soft.stitch_wire.as_mut().unwrap().clamp_mass_kg = 0.0;
+    let layout = Layout::new(&soft);
+    let mut none = soft.to_span_list();
+    none.stitch_wire = None;
+    if let Spans::List(l) = &mut none.spans {
+        let n = l.len();
+        for (i, sp) in l.iter_mut().enumerate() {
+            let ds = sp.droppers.as_mut().unwrap();
+            if i + 1 < n {
+                ds.pop(); // hung from the stitch wire of the support at the end of the span
+            }
+            if i > 0 {
+                ds.remove(0); // … and of the support at its start
+            }
+            sp.support.as_mut().unwrap().stitch_wire = None;
+            sp.support.as_mut().unwrap().no_stitch_wire = false;
+            if let Some(e) = sp.end_support.as_mut() {
+                e.no_stitch_wire = false;
+            }
+        }
+    }
+    none.validate().unwrap();
+    assert_eq!(Layout::new(&none).droppers.len() + layout.droppers.iter().filter(|d| d.stitch_support.is_some()).count(), layout.droppers.len());
+    let central = layout.span_count().div_ceil(2);
+    let xs = contactline::catenary::elasticity::span_points(&layout, central, 4.0);
+    let (a, b) = (elasticity_of(&soft, &xs, 1.0), elasticity_of(&none, &xs, 1.0));
+    for (x, (ua, ub)) in xs.iter().zip(a.iter().zip(&b)) {
+        assert!((ua - ub).abs() <= 1e-4 * ub.abs(), "x = {x}: {ua} vs {ub}");
+    }
+}

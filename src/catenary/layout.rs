@@ -53,6 +53,44 @@ pub struct SupportSite {
     pub stitch_wire: Option<StitchWire>,
 }
 
+/// A stitch wire as the statics see it: a taut string between two clamps on the messenger at
+/// `x0_m` and `x1_m` (its bending stiffness neglected), carrying the droppers that hang from it.
+#[derive(Clone, Debug)]
+pub struct StitchSite {
+    /// Index into [`Layout::supports`].
+    pub support: usize,
+    pub x0_m: f64,
+    pub x1_m: f64,
+    pub tension_n: f64,
+    pub mass_per_length_kg_per_m: f64,
+    pub clamp_mass_kg: f64,
+}
+
+impl StitchSite {
+    pub fn length_m(&self) -> f64 {
+        self.x1_m - self.x0_m
+    }
+
+    /// Fraction of the way from the first clamp to the second.
+    pub fn xi(&self, x_m: f64) -> f64 {
+        (x_m - self.x0_m) / self.length_m()
+    }
+
+    /// Flexibility of the string relative to its (fixed) clamps between points a and b: the
+    /// deflection at b per unit force at a, a′(l − b′)/(T l) for a′ ≤ b′, m/N.
+    pub fn flexibility(&self, a_m: f64, b_m: f64) -> f64 {
+        let l = self.length_m();
+        let (p, q) = if a_m <= b_m { (a_m - self.x0_m, b_m - self.x0_m) } else { (b_m - self.x0_m, a_m - self.x0_m) };
+        p * (l - q) / (self.tension_n * l)
+    }
+
+    /// Sag of the string at x under its own weight, relative to its clamps (down positive), m.
+    pub fn weight_sag_m(&self, x_m: f64) -> f64 {
+        let p = x_m - self.x0_m;
+        self.mass_per_length_kg_per_m * GRAVITY_M_PER_S2 * p * (self.length_m() - p) / (2.0 * self.tension_n)
+    }
+}
+
 /// One span: 1-based number, start (its first support) and length, m.
 #[derive(Clone, Debug)]
 pub struct SpanSite {
@@ -136,6 +174,25 @@ impl Layout {
 
     pub fn interior_supports(&self) -> impl Iterator<Item = &SupportSite> {
         self.supports.iter().filter(|s| s.interior)
+    }
+
+    /// The stitch wires, in support order.
+    pub fn stitch_wires(&self) -> Vec<StitchSite> {
+        self.supports
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| {
+                let w = s.stitch_wire.as_ref()?;
+                Some(StitchSite {
+                    support: i,
+                    x0_m: s.x_m - 0.5 * w.length_m,
+                    x1_m: s.x_m + 0.5 * w.length_m,
+                    tension_n: w.tension_n,
+                    mass_per_length_kg_per_m: w.mass_per_length_kg_per_m,
+                    clamp_mass_kg: w.clamp_mass_kg,
+                })
+            })
+            .collect()
     }
 
     /// Number of spans.
@@ -222,7 +279,9 @@ impl Layout {
     }
 
     /// Eq. (28)/(29) gravity part: generalized load of the wire's weight and of the point masses
-    /// on it (droppers and interior supports), N.
+    /// on it (droppers and interior supports), N. The messenger-side masses of droppers that hang
+    /// from a stitch wire are not on the messenger (the statics carry them through the stitch
+    /// wire's clamps).
     pub fn weight_load(&self, w: WireId) -> Vec<f64> {
         let series = self.wire(w);
         let g = GRAVITY_M_PER_S2;
@@ -238,6 +297,9 @@ impl Layout {
             }
         };
         for d in &self.droppers {
+            if w == WireId::Messenger && d.stitch_support.is_some() {
+                continue;
+            }
             add_point(d.x_m, self.dropper_point_mass_kg(w, d), &mut q);
         }
         for sup in self.interior_supports() {

@@ -29,30 +29,56 @@ impl Network {
         let nd = pts.len();
         pts.extend(layout.interior_supports().map(|s| s.x_m));
         let ns = pts.len() - nd;
-        let cm = flexibility(layout, WireId::Messenger, &pts, &pts);
+        // The messenger is also loaded at the stitch wires' clamps (after the other points).
+        let stitches = layout.stitch_wires();
+        let mut mpts = pts.clone();
+        for s in &stitches {
+            mpts.push(s.x0_m);
+            mpts.push(s.x1_m);
+        }
+        let cm = flexibility(layout, WireId::Messenger, &mpts, &mpts);
         let cc = flexibility(layout, WireId::Contact, &pts, &pts);
         let nu = nd + 2 * ns;
-        // Unknown a acts on (contact point, sign) and (messenger point, sign).
-        let on = |a: usize| -> (Option<(usize, f64)>, Option<(usize, f64)>) {
+        // Unknown a acts on contact points and messenger points with weights (a dropper hung
+        // from a stitch wire acts on its two clamps with their lever shares), and on its stitch
+        // wire (index, position, sign).
+        let stitch_of = |a: usize| -> Option<usize> { layout.droppers[a].stitch_support.and_then(|i| stitches.iter().position(|s| s.support == i)) };
+        let on = |a: usize| -> (Vec<(usize, f64)>, Vec<(usize, f64)>, Option<(usize, f64, f64)>) {
             if a < nd {
-                (Some((a, 1.0)), Some((a, -1.0)))
+                match stitch_of(a) {
+                    None => (vec![(a, 1.0)], vec![(a, -1.0)], None),
+                    Some(k) => {
+                        let xi = stitches[k].xi(pts[a]);
+                        (vec![(a, 1.0)], vec![(nd + ns + 2 * k, -(1.0 - xi)), (nd + ns + 2 * k + 1, -xi)], Some((k, pts[a], -1.0)))
+                    }
+                }
             } else if a < nd + ns {
-                (Some((a, 1.0)), None)
+                (vec![(a, 1.0)], Vec::new(), None)
             } else {
-                (None, Some((a - ns, 1.0)))
+                (Vec::new(), vec![(a - ns, 1.0)], None)
             }
         };
+        let acts: Vec<_> = (0..nu).map(on).collect();
         let mut g = DMatrix::zeros(nu, nu);
         for a in 0..nu {
-            let (ca, ma) = on(a);
+            let (ca, ma, sa) = &acts[a];
             for b in 0..nu {
-                let (cb, mb) = on(b);
+                let (cb, mb, sb) = &acts[b];
                 let mut v = 0.0;
-                if let (Some((i, si)), Some((j, sj))) = (ca, cb) {
-                    v += si * sj * cc[(i, j)];
+                for &(i, si) in ca {
+                    for &(j, sj) in cb {
+                        v += si * sj * cc[(i, j)];
+                    }
                 }
-                if let (Some((i, si)), Some((j, sj))) = (ma, mb) {
-                    v += si * sj * cm[(i, j)];
+                for &(i, si) in ma {
+                    for &(j, sj) in mb {
+                        v += si * sj * cm[(i, j)];
+                    }
+                }
+                if let (Some((k, xa, s1)), Some((l, xb, s2))) = (sa, sb) {
+                    if k == l {
+                        v += s1 * s2 * stitches[*k].flexibility(*xa, *xb);
+                    }
                 }
                 g[(a, b)] = v;
             }

@@ -127,8 +127,27 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     let tension: Vec<f64> = f_c.iter().take(nd).copied().collect();
     let steady: Vec<f64> = f_c.iter().skip(nd).copied().collect();
 
-    // Messenger: dropper tensions pull it down; unknown support forces hold it at height 0.
-    let dropper_loads: Vec<(f64, f64)> = dx.iter().zip(&tension).map(|(&x, &t)| (x, -t)).collect();
+    // Messenger: dropper tensions pull it down, directly or through the clamps of the stitch
+    // wire they hang from (a taut string: each clamp takes its lever share of the hung
+    // droppers' tensions and masses, half the stitch wire's weight and its own mass);
+    // unknown support forces hold it at height 0.
+    let g = super::spec::GRAVITY_M_PER_S2;
+    let stitches = layout.stitch_wires();
+    // Downward load of each dropper on what it hangs from: its tension and its messenger-side mass.
+    let hung_load = |d: &super::layout::DropperSite, t: f64| t + layout.dropper_point_mass_kg(WireId::Messenger, d) * g;
+    let mut dropper_loads: Vec<(f64, f64)> =
+        layout.droppers.iter().zip(dx.iter().zip(&tension)).filter(|(d, _)| d.stitch_support.is_none()).map(|(_, (&x, &t))| (x, -t)).collect();
+    for s in &stitches {
+        let half = 0.5 * s.mass_per_length_kg_per_m * g * s.length_m() + s.clamp_mass_kg * g;
+        let (mut r0, mut r1) = (half, half);
+        for (d, &t) in layout.droppers.iter().zip(&tension).filter(|(d, _)| d.stitch_support == Some(s.support)) {
+            let (p, xi) = (hung_load(d, t), s.xi(d.x_m));
+            r0 += p * (1.0 - xi);
+            r1 += p * xi;
+        }
+        dropper_loads.push((s.x0_m, -r0));
+        dropper_loads.push((s.x1_m, -r1));
+    }
     let a_m0 = wire_coefficients(layout, WireId::Messenger, &dropper_loads);
     let series_m = layout.wire(WireId::Messenger);
     let messenger_support: Vec<f64> = if sx.is_empty() {
@@ -147,11 +166,14 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     let a_m = wire_coefficients(layout, WireId::Messenger, &m_loads);
     let a_c = wire_coefficients(layout, WireId::Contact, &c_loads);
 
-    // End reactions carry what the interior does not: point weights enter as loads too.
-    let g = super::spec::GRAVITY_M_PER_S2;
+    // End reactions carry what the interior does not: point weights enter as loads too (on the
+    // messenger, those of stitched droppers are already in the stitch clamps' loads).
     let with_weights = |w: WireId, loads: &[(f64, f64)]| {
         let mut all = loads.to_vec();
         for d in &layout.droppers {
+            if w == WireId::Messenger && d.stitch_support.is_some() {
+                continue;
+            }
             all.push((d.x_m, -layout.dropper_point_mass_kg(w, d) * g));
         }
         for s in layout.interior_supports() {
@@ -183,7 +205,24 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     let mut length = Vec::with_capacity(nd);
     let mut stiffness = Vec::with_capacity(nd);
     for (d, &t) in layout.droppers.iter().zip(&tension) {
-        let l = h + series_m.eval(&a_m, d.x_m) - series_c.eval(&a_c, d.x_m);
+        let top = match d.stitch_support.and_then(|i| stitches.iter().find(|s| s.support == i)) {
+            None => series_m.eval(&a_m, d.x_m),
+            Some(s) => {
+                // the stitch wire between its clamps, sagging under its weight and hung droppers
+                let xi = s.xi(d.x_m);
+                let clamps = (1.0 - xi) * series_m.eval(&a_m, s.x0_m) + xi * series_m.eval(&a_m, s.x1_m);
+                let sag: f64 = layout
+                    .droppers
+                    .iter()
+                    .zip(&tension)
+                    .filter(|(e, _)| e.stitch_support == Some(s.support))
+                    .map(|(e, &te)| hung_load(e, te) * s.flexibility(e.x_m, d.x_m))
+                    .sum::<f64>()
+                    + s.weight_sag_m(d.x_m);
+                clamps - sag
+            }
+        };
+        let l = h + top - series_c.eval(&a_c, d.x_m);
         let ea = d.axial_stiffness_ea_n;
         let l0 = l / (1.0 + t / ea);
         length.push(l);

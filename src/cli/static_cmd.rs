@@ -13,6 +13,50 @@ pub struct Args {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Write elasticity.csv and elasticity.png (the central span; a stitched line also without
+    /// its stitch wires) into this directory.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+}
+
+/// The same line without stitch wires.
+fn without_stitch(spec: &CatenarySpec) -> CatenarySpec {
+    let mut s = spec.clone();
+    s.stitch_wire = None;
+    if let contactline::catenary::spec::Spans::List(l) = &mut s.spans {
+        for sp in l {
+            for o in [&mut sp.support, &mut sp.end_support].into_iter().flatten() {
+                o.stitch_wire = None;
+                o.no_stitch_wire = false;
+            }
+        }
+    }
+    s
+}
+
+fn write_elasticity(dir: &std::path::Path, spec: &CatenarySpec, layout: &Layout, central: usize, xs: &[f64], up: &[f64]) -> anyhow::Result<()> {
+    use contactline::plot::{LinePlot, Series};
+    let mut out = contactline::csv_out::OutDir::create(dir)?;
+    let x0 = layout.span_start_m(central);
+    let rel: Vec<f64> = xs.iter().map(|x| x - x0).collect();
+    let mm: Vec<f64> = up.iter().map(|u| u * 1e3).collect();
+    let stitched = !layout.stitch_wires().is_empty();
+    let mut cols: Vec<(String, Vec<f64>)> = vec![("x_in_span_m".into(), rel.clone()), ("uplift_mm".into(), mm.clone())];
+    let mut p = LinePlot::new(format!("Elasticity under {ELASTICITY_FORCE_N} N, span {central} (tension-only droppers)"), "x from the span's first support (m)", "uplift (mm)");
+    p.series.push(Series::new(if stitched { "with stitch wires" } else { "line" }, rel.iter().copied().zip(mm.iter().copied()).collect()));
+    if stitched {
+        let bare = without_stitch(spec);
+        let lb = Layout::new(&bare);
+        let sb = solve_static(&lb);
+        let ub: Vec<f64> = elasticity::elasticity_m(&lb, &sb, xs, ELASTICITY_FORCE_N).iter().map(|u| u * 1e3).collect();
+        p.series.push(Series::new("without stitch wires", rel.iter().copied().zip(ub.iter().copied()).collect()));
+        cols.push(("uplift_without_stitch_mm".into(), ub));
+    }
+    p.vlines = layout.droppers.iter().filter(|d| d.span == central).map(|d| d.x_m - x0).collect();
+    let named: Vec<(&str, &[f64])> = cols.iter().map(|(n, c)| (n.as_str(), c.as_slice())).collect();
+    out.write_csv("elasticity.csv", &named)?;
+    p.save_png(out.claim("elasticity.png")?, (1200, 600))?;
+    Ok(())
 }
 
 #[derive(Serialize)]
@@ -79,6 +123,9 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let xs = elasticity::span_points(&layout, central, 0.5);
     let up = elasticity::elasticity_m(&layout, &s, &xs, ELASTICITY_FORCE_N);
     let el: Vec<Elasticity> = xs.iter().zip(&up).map(|(&x, &u)| Elasticity { x_m: x, uplift_mm: u * 1e3 }).collect();
+    if let Some(dir) = &a.out {
+        write_elasticity(dir, &spec, &layout, central, &xs, &up)?;
+    }
     let report = Report { droppers, supports, elasticity: el };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
