@@ -169,7 +169,7 @@ fn the_sine_series_refuses_a_stitch_wire_naming_the_field() {
     spec.validate().unwrap(); // a valid description…
     let e = ModalModel::new(&spec).err().unwrap(); // …that the modal model cannot carry
     assert_eq!(e.field, "stitch_wire");
-    assert!(e.message.contains("third") && e.message.contains("fe"), "{e}");
+    assert!(e.message.contains("third") && e.message.contains("contactline static"), "{e}");
     let layout = Layout::new(&spec);
     // the first and last dropper of every span hang from the stitch wires of the interior supports
     let hung: Vec<(usize, usize)> = layout.droppers.iter().filter(|d| d.stitch_support.is_some()).map(|d| (d.span, d.index)).collect();

@@ -772,7 +772,7 @@ impl CatenarySpec {
                 return Err(err(
                     at,
                     format!(
-                        "stitch wire at support {}: the sine-series (modal) catenary has exactly two wires over the whole length and cannot carry a third, short wire; this line needs the finite-element formulation (--catenary-model fe)",
+                        "stitch wire at support {}: the sine-series (modal) catenary has exactly two wires over the whole length and cannot carry a third, short wire (the finite-element formulation does not carry it yet either); `contactline static` gives this line's static state and elasticity, stitch wires included",
                         sup.number + 1
                     ),
                 ));
@@ -793,7 +793,7 @@ impl CatenarySpec {
                         return Err(err(
                             &format!("wire_changes[{i}].{k}"),
                             format!(
-                                "{v} differs from the wire's {base}: the sine-series (modal) catenary has one {k} per wire over the whole length and cannot represent a change at {} m exactly (a different density or bending stiffness on a section would couple the sine terms); this line needs the finite-element formulation (--catenary-model fe)",
+                                "{v} differs from the wire's {base}: the sine-series (modal) catenary has one {k} per wire over the whole length and cannot represent a change at {} m exactly (a different density or bending stiffness on a section would couple the sine terms; the finite-element formulation does not carry wire changes yet either)",
                                 c.x_m
                             ),
                         ));
