@@ -90,7 +90,7 @@ fn errors_name_the_span_and_the_field() {
 
 #[test]
 fn design_heights_give_the_same_line_as_presags() {
-    let mut a = CatenarySpec::benchmark().to_span_list();
+    let a = CatenarySpec::benchmark().to_span_list();
     let mut b = a.clone();
     b.contact_wire_height_m = Some(5.3);
     if let Spans::List(l) = &mut b.spans {

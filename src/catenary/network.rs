@@ -10,6 +10,10 @@ use super::layout::{Layout, WireId};
 use super::statics::{flexibility, StaticState};
 use nalgebra::{DMatrix, DVector};
 
+/// What one unknown acts on: (contact point, weight)s, (messenger point, weight)s, and
+/// (stitch wire, position, sign).
+type Action = (Vec<(usize, f64)>, Vec<(usize, f64)>, Option<(usize, f64, f64)>);
+
 pub struct Network {
     /// Loaded points (droppers, then interior supports), the same x on both wires.
     pub points_m: Vec<f64>,
@@ -43,7 +47,7 @@ impl Network {
         // from a stitch wire acts on its two clamps with their lever shares), and on its stitch
         // wire (index, position, sign).
         let stitch_of = |a: usize| -> Option<usize> { layout.droppers[a].stitch_support.and_then(|i| stitches.iter().position(|s| s.support == i)) };
-        let on = |a: usize| -> (Vec<(usize, f64)>, Vec<(usize, f64)>, Option<(usize, f64, f64)>) {
+        let on = |a: usize| -> Action {
             if a < nd {
                 match stitch_of(a) {
                     None => (vec![(a, 1.0)], vec![(a, -1.0)], None),
