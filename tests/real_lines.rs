@@ -292,3 +292,24 @@ fn a_soft_stitch_wire_is_a_line_without_its_droppers() {
         assert!((ua - ub).abs() <= 1e-4 * ub.abs(), "x = {x}: {ua} vs {ub}");
     }
 }
+
+#[test]
+fn the_finite_element_model_reads_per_span_data_and_refuses_a_stitch_wire() {
+    use contactline::catenary::FeModel;
+    // per-span supports and dropper stiffnesses reach the FE statics (the uniform accessors
+    // would refuse these supports); the same line in both forms gives the same FE statics
+    let mut spec = CatenarySpec::benchmark().to_span_list();
+    let uniform = FeModel::new(&spec).unwrap();
+    let base = FeModel::new(&CatenarySpec::benchmark()).unwrap();
+    assert_eq!(uniform.statics.dropper_tension_n, base.statics.dropper_tension_n);
+    if let Spans::List(l) = &mut spec.spans {
+        l[5].support.as_mut().unwrap().steady_arm_stiffness_n_per_m = Some(2.0e4);
+        l[2].droppers.as_mut().unwrap()[4].axial_stiffness_ea_n = Some(5.0e4);
+    }
+    let m = FeModel::new(&spec).unwrap();
+    assert_ne!(m.statics.dropper_stiffness_n_per_m, base.statics.dropper_stiffness_n_per_m);
+    let mut stitched = CatenarySpec::benchmark();
+    stitched.stitch_wire = Some(StitchWire { length_m: 18.0, tension_n: 3500.0, mass_per_length_kg_per_m: 0.31, clamp_mass_kg: 0.2 });
+    let e = FeModel::new(&stitched).err().unwrap();
+    assert_eq!(e.field, "stitch_wire", "{e}");
+}

@@ -295,6 +295,21 @@ pub struct Discretization {
     /// Modes of the assembled catenary kept in the time stepping; higher modes enter only
     /// through their static flexibility at the loaded points, Hz.
     pub modal_cutoff_hz: f64,
+    /// Finite-element formulation (`--catenary-model fe`) only: the longest beam element, m.
+    /// Nodes sit at every dropper and support; each interval between them is cut into equal
+    /// elements no longer than this. Absent: [`DEFAULT_FE_ELEMENT_LENGTH_M`].
+    #[serde(default = "default_fe_element_length_m")]
+    pub fe_element_length_m: f64,
+}
+
+/// Most unknowns a finite-element catenary may have (about 1.5 kB of memory each).
+pub const MAX_FE_UNKNOWNS: usize = 250_000;
+
+/// Default longest finite element, m (σ changes by well under 1 % when it is halved).
+pub const DEFAULT_FE_ELEMENT_LENGTH_M: f64 = 0.25;
+
+fn default_fe_element_length_m() -> f64 {
+    DEFAULT_FE_ELEMENT_LENGTH_M
 }
 
 /// A bad catenary description: names the field and the value.
@@ -319,7 +334,7 @@ fn positive(field: &str, v: f64) -> Result<(), SpecError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(err(field, format!("must be a positive finite number, got {v}")))
+        Err(err(field, format!("must be a positive finite number, got {}", crate::limits::short(v))))
     }
 }
 
@@ -327,7 +342,7 @@ fn non_negative(field: &str, v: f64) -> Result<(), SpecError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(err(field, format!("must be zero or positive and finite, got {v}")))
+        Err(err(field, format!("must be zero or positive and finite, got {}", crate::limits::short(v))))
     }
 }
 
@@ -397,7 +412,7 @@ impl CatenarySpec {
             wire_changes: Vec::new(),
             stitch_wire: None,
             damping: Damping { rayleigh_alpha_per_s: 0.0125, rayleigh_beta_s: 1.0e-4 },
-            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0 },
+            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0, fe_element_length_m: DEFAULT_FE_ELEMENT_LENGTH_M },
         }
     }
 
@@ -554,13 +569,22 @@ impl CatenarySpec {
     /// Check every field; the first problem found is returned. The checks run in groups (one
     /// function each), so that further groups (e.g. resource limits) can be added beside them.
     pub fn validate(&self) -> Result<(), SpecError> {
+        if self.spans.count() == 0 {
+            return Err(match self.spans {
+                Spans::Uniform(_) => err("spans.count", "must be at least 1, got 0"),
+                Spans::List(_) => err("spans", "the list of spans is empty: give at least one span"),
+            });
+        }
+        // hard caps on the counts first, before anything is allocated from them
+        super::limits::check_structure(self)?;
         self.validate_spans()?;
         self.validate_wires()?;
         self.validate_droppers()?;
         self.validate_supports()?;
         self.validate_damping()?;
         self.validate_discretization()?;
-        Ok(())
+        // ranges of the physical values, cut-off against the terms, memory budget
+        super::limits::check_budget(self)
     }
 
     /// Span count and lengths, anchors, encumbrance.
@@ -747,6 +771,20 @@ impl CatenarySpec {
     /// Modal cut-off and the number of sine terms against the spacing of the loaded points.
     pub fn validate_discretization(&self) -> Result<(), SpecError> {
         positive("discretization.modal_cutoff_hz", self.discretization.modal_cutoff_hz)?;
+        let h = self.discretization.fe_element_length_m;
+        let shortest_span = (0..self.spans.count()).map(|i| self.spans.length_m(i)).fold(f64::INFINITY, f64::min);
+        if !(h.is_finite() && h > 0.0 && h <= shortest_span) {
+            return Err(err("discretization.fe_element_length_m", format!("must be positive, finite and at most the shortest span length ({shortest_span} m), got {h}")));
+        }
+        let points = (self.dropper_data().len() + self.spans.count()) as f64 + 3.0;
+        let unknowns = 4.0 * ((self.total_length_m() / h).ceil() + points);
+        if unknowns > MAX_FE_UNKNOWNS as f64 {
+            let shortest = 4.0 * self.total_length_m() / (MAX_FE_UNKNOWNS as f64 - 4.0 * points).max(1.0);
+            return Err(err(
+                "discretization.fe_element_length_m",
+                format!("{h} m elements give about {unknowns:.0} finite-element unknowns over {:.1} m, more than {MAX_FE_UNKNOWNS}; use at least {shortest:.4} m", self.total_length_m()),
+            ));
+        }
         // Resolution: the shortest half-wave L/n must be well below the smallest spacing of
         // loaded points (droppers, supports), or the point loads are smeared out.
         let n = self.discretization.sine_terms_per_wire;
@@ -758,7 +796,9 @@ impl CatenarySpec {
                 format!("{n} terms cannot resolve the {spacing:.3} m spacing of droppers and supports over {:.1} m; use at least {needed}", self.total_length_m()),
             ));
         }
-        Ok(())
+        // ranges of the physical values, cut-off against the terms, memory budget
+        super::limits::check_budget(self)
+
     }
 
     /// What the sine-series (modal) model cannot carry exactly: a stitch wire (a third, short

@@ -256,7 +256,7 @@ impl DeviationProfile {
     pub fn from_spec(spec: &DeviationSpec, length_m: f64) -> Result<Self, String> {
         match spec {
             DeviationSpec::Measured { file: Some(f), points: None } => {
-                let text = std::fs::read_to_string(f).map_err(|e| format!("cannot read deviation profile {f}: {e}"))?;
+                let text = crate::limits::read_cli_input(std::path::Path::new(f), "deviation profile")?;
                 Self::from_csv(&text).map_err(|e| format!("deviation profile {f}: {e}"))
             }
             DeviationSpec::Measured { file: None, points: Some(p) } => Self::measured(p),

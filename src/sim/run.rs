@@ -5,7 +5,7 @@
 //! then advances with the strips' new heights and solves the penalty contact implicitly with its
 //! own flexibility ([`crate::catenary::Catenary::step_with_contacts`]); the pantograph redoes its
 //! step under the mean of the old and new forces ([`Coupled::step`]).
-use crate::catenary::{CatenaryModel, CatenaryState, ModalModel, PenaltyContact, PointForce};
+use crate::catenary::{CatenaryModel, CatenaryState, FeModel, ModalModel, PenaltyContact, PointForce};
 use crate::pantograph::{Pantograph, PantographSpec, RoofMotion};
 use crate::stats::{lowpass_20hz, window_by_position, ContactStats};
 use serde::Serialize;
@@ -20,10 +20,7 @@ use crate::catenary::{CatenarySpec, Formulation};
 pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<dyn CatenaryModel>, RunError> {
     match formulation {
         Formulation::Modal => Ok(Arc::new(ModalModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
-        Formulation::Fe => {
-            spec.check_fe().map_err(|e| invalid(e.to_string()))?;
-            Err(invalid("the finite-element catenary is not built yet"))
-        }
+        Formulation::Fe => Ok(Arc::new(FeModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
     }
 }
 
@@ -373,7 +370,7 @@ pub fn run_prepared(
         None => line_end,
         Some(e) => spec.extra_length_m + e,
     };
-    let steps = ((x_end - x0) / (v * s.dt_s)).floor() as usize;
+    let steps = super::limits::check_steps(x_end - x0, v, s.dt_s, panto.strip_count(), model.support_x_m().len(), record == Record::All).map_err(invalid)?;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
     let deviation = profile.as_ref().map(|p| {
         let mut info = p.info.clone();
