@@ -21,6 +21,9 @@ pub struct Args {
     /// build time, size and the process's peak memory, then one coupled run over it.
     #[arg(long)]
     spans: Option<usize>,
+    /// With --spans: the formulation to build (modal, default, or fe at its default element length).
+    #[arg(long = "catenary-model", default_value = "modal")]
+    catenary_model: contactline::catenary::Formulation,
 }
 
 /// Peak resident memory of this process so far (VmHWM), MiB.
@@ -31,22 +34,22 @@ fn peak_rss_mib() -> f64 {
         .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
-fn long_section(spans: usize) -> anyhow::Result<ExitCode> {
+fn long_section(spans: usize, formulation: contactline::catenary::Formulation) -> anyhow::Result<ExitCode> {
     let mut spec = CatenarySpec::benchmark();
     spec.spans = contactline::catenary::spec::Spans::uniform(spans, 55.0);
     spec.discretization.sine_terms_per_wire = (2400.0 * spans as f64 / 10.0).round() as usize;
     let t = Instant::now();
-    let m = Arc::new(ModalModel::new(&spec)?);
+    let m = contactline::sim::run::build_model(&spec, formulation)?;
     let build = t.elapsed().as_secs_f64();
     let rss_build = peak_rss_mib();
     let s = contactline::sim::Scenario { stats_spans: [4, spans - 3], ..Default::default() };
     let r = contactline::sim::run(&s, Some(m.clone()), &mut |_| {})?;
     println!(
-        "{{\"spans\": {spans}, \"length_m\": {}, \"sine_terms_per_wire\": {}, \"modes\": {}, \"basis_size\": {}, \"build_s\": {build:.2}, \"peak_rss_after_build_mib\": {rss_build:.0}, \"peak_rss_mib\": {:.0}, \"run_simulated_s\": {:.2}, \"run_wall_s\": {:.2}, \"real_time_factor\": {:.1}, \"std_n\": {:.3}, \"mean_n\": {:.3}}}",
-        m.layout.length_m,
+        "{{\"model\": \"{}\", \"spans\": {spans}, \"length_m\": {}, \"sine_terms_per_wire\": {}, \"dofs\": {}, \"build_s\": {build:.2}, \"peak_rss_after_build_mib\": {rss_build:.0}, \"peak_rss_mib\": {:.0}, \"run_simulated_s\": {:.2}, \"run_wall_s\": {:.2}, \"real_time_factor\": {:.1}, \"std_n\": {:.3}, \"mean_n\": {:.3}}}",
+        formulation.name(),
+        m.layout().length_m,
         spec.discretization.sine_terms_per_wire,
-        m.modes(),
-        m.basis_size,
+        m.dofs(),
         peak_rss_mib(),
         r.simulated_s,
         r.wall_s,
@@ -60,7 +63,7 @@ fn long_section(spans: usize) -> anyhow::Result<ExitCode> {
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     if let Some(n) = a.spans {
         anyhow::ensure!(n >= 8, "--spans: at least 8 spans (statistics over spans 4..n-3)");
-        return long_section(n);
+        return long_section(n, a.catenary_model);
     }
     println!("catenary step, benchmark catenary (10 spans), one penalty contact at 300 km/h, dt = 1 ms");
     println!("{:>10} {:>7} {:>11} {:>9} {:>10} {:>11}", "cutoff_hz", "modes", "basis_size", "build_s", "us_per_step", "x_real_time");
