@@ -291,7 +291,9 @@ pub fn check_budget(spec: &CatenarySpec) -> Result<(), SpecError> {
     let tail = TAIL_TERMS_PER_POINT * e.points;
     // The cut-off: both wires need their low terms plus the attachment functions' tail terms.
     let worst = e.low_terms[0].max(e.low_terms[1]);
-    if worst + tail as f64 > n0 as f64 {
+    // (without loaded points there are no attachment functions: the low terms are simply
+    // clamped to the series, as a bare wire needs)
+    if e.points > 0 && worst + tail as f64 > n0 as f64 {
         // the largest cut-off these terms allow (the low-term count scales with the cut-off)
         let max_hz = cutoff * (n0 as f64 - tail as f64).max(0.0) / worst;
         let need = worst as u64 + tail as u64;

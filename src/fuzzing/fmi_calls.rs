@@ -8,7 +8,8 @@
 //! - a call that is illegal in every possible state must return fmi2Error;
 //! - calls that cannot fail when legal (fmi2SetupExperiment with valid times,
 //!   fmi2EnterInitializationMode, fmi2Terminate, fmi2Reset, fmi2GetFMUstate, fmi2FreeFMUstate,
-//!   a serialize/deserialize round trip) must return fmi2OK;
+//!   a serialize/deserialize round trip of a state saved outside the error state) must return
+//!   fmi2OK;
 //! - every fmi2Error comes with a message passed to the master's logger;
 //! - every Real read with fmi2OK is finite; a bit-flipped state blob is refused.
 //!
@@ -514,8 +515,11 @@ unsafe fn perform<M: Fmi2Model>(
                     // a flipped bit must be caught by the checksum
                     return (if s == fmi2Status_fmi2OK { fmi2Status_fmi2Fatal } else { s }, false, none);
                 }
+                // a state saved after a failed computation (the model's own state may then hold
+                // non-finite values) may be refused when it comes back from outside
+                let must = !slots[*slot].1.contains(&Error);
                 let s = abi::de_serialize_fmu_state::<M>(c, buf.as_ptr() as *const fmi2Byte, n, &mut slots[*slot].0);
-                (s, true, none)
+                (s, must, none)
             }
             Call::DebugLogging { on, bad_category } => {
                 if *bad_category {
