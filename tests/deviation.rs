@@ -168,3 +168,67 @@ fn monte_carlo_tolerances_rebuild_the_catenary_per_sample() {
     assert!(rows.iter().all(|r| r.tension_factor.iter().all(|f| (f - 1.0).abs() <= 0.05 && *f != 1.0)), "{rows:?}");
     assert_eq!(rows, spec.run(small, Some(1), &|| {}).unwrap());
 }
+
+/// Two benchmark-3mass pantographs 110 m apart on the benchmark line: the trailing one starts
+/// 10 m from the first support, the lead at 120 m; the trailing one's statistics over spans 3–5.
+fn pair() -> Scenario {
+    Scenario { pantograph: "benchmark-3mass".into(), pantographs: 2, spacing_m: 110.0, start_m: 10.0, stats_spans: [3, 5], end_m: Some(390.0), ..Scenario::default() }
+}
+
+fn measured(points: Vec<[f64; 2]>) -> Option<DeviationSpec> {
+    Some(DeviationSpec::Measured { file: None, points: Some(points) })
+}
+
+#[test]
+fn with_two_pantographs_a_zero_deviation_is_the_perfect_line_bit_for_bit() {
+    let perfect = run(&pair(), Some(model()), &mut |_| {}).unwrap();
+    let z = run(&Scenario { contact_wire_deviation: measured(vec![[0.0, 0.0], [550.0, 0.0]]), ..pair() }, Some(model()), &mut |_| {}).unwrap();
+    assert_eq!(perfect.pantographs.len(), 2);
+    for k in 0..2 {
+        let (a, b) = (&perfect.series.pantographs[k], &z.series.pantographs[k]);
+        assert!(a.total_force_n.iter().zip(&b.total_force_n).all(|(x, y)| x.to_bits() == y.to_bits()), "pantograph {}", k + 1);
+        assert_eq!(perfect.pantographs[k].stats, z.pantographs[k].stats);
+    }
+    assert_eq!(z.deviation.unwrap().rms_mm, 0.0);
+}
+
+#[test]
+fn a_deviation_behind_the_lead_moves_only_the_trailing_pantograph() {
+    // A 5 mm bump at 60–80 m, behind the lead's start (120 m): only the trailing pantograph
+    // runs over it. Before it gets there the run is the perfect line's bit for bit; over it the
+    // trailing pantograph's force changes by far more than the lead's (which feels it only
+    // through the catenary's waves).
+    let perfect = run(&pair(), Some(model()), &mut |_| {}).unwrap();
+    let bump = Scenario { contact_wire_deviation: measured(vec![[60.0, 0.0], [70.0, 0.005], [80.0, 0.0]]), ..pair() };
+    let r = run(&bump, Some(model()), &mut |_| {}).unwrap();
+    let x0 = model().layout().spec.extra_length_m;
+    let trail_x = &r.series.pantographs[1].position_m;
+    let before = trail_x.iter().position(|&x| x - x0 > 58.0).unwrap();
+    let over = trail_x.iter().position(|&x| x - x0 > 85.0).unwrap();
+    for k in 0..2 {
+        let (a, b) = (&perfect.series.pantographs[k].total_force_n, &r.series.pantographs[k].total_force_n);
+        assert!(a[..before].iter().zip(&b[..before]).all(|(x, y)| x.to_bits() == y.to_bits()), "pantograph {} differs before the bump", k + 1);
+    }
+    let change = |k: usize| {
+        let (a, b) = (&perfect.series.pantographs[k].total_force_n, &r.series.pantographs[k].total_force_n);
+        a[before..over].iter().zip(&b[before..over]).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    };
+    let (lead, trail) = (change(0), change(1));
+    eprintln!("largest force change over the bump: lead {lead:.3} N, trailing {trail:.3} N");
+    assert!(trail > 20.0 && trail > 10.0 * lead, "lead {lead} N, trailing {trail} N");
+}
+
+#[test]
+fn the_joint_equilibrium_puts_every_pantograph_on_the_deviated_surface() {
+    // The surface 10 mm higher everywhere: settled on it, each pantograph starts pressing as on
+    // the perfect line (a pantograph settled against the undeviated wire would start 10 mm into
+    // the surface: 10 mm × the penalty stiffness, hundreds of newtons).
+    let perfect = run(&pair(), Some(model()), &mut |_| {}).unwrap();
+    let up = run(&Scenario { contact_wire_deviation: measured(vec![[0.0, 0.01]]), ..pair() }, Some(model()), &mut |_| {}).unwrap();
+    for k in 0..2 {
+        let (a, b) = (perfect.series.pantographs[k].total_force_n[0], up.series.pantographs[k].total_force_n[0]);
+        assert!((a - b).abs() < 5.0, "pantograph {}: first force {b} N on the raised surface, {a} N on the perfect line", k + 1);
+        let (a, b) = (perfect.pantographs[k].stats.mean_n, up.pantographs[k].stats.mean_n);
+        assert!((a - b).abs() < 3.0, "pantograph {}: mean {b} N vs {a} N", k + 1);
+    }
+}
