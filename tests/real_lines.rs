@@ -1,6 +1,7 @@
 //! Real lines: the per-span description (same bits as the uniform shorthand when it repeats the
 //! benchmark's span), errors naming the span and field, what the sine series refuses (stitch
-//! wires, wire changes), and per-site data reaching the model.
+//! wires, wire changes), and per-site data reaching the model. (The finite-element model's stitch
+//! wires: `tests/stitch_fe.rs`.)
 use contactline::catenary::spec::{SpanSpec, Spans, StitchWire, SupportSpec, WireChange, WireName};
 use contactline::catenary::{solve_static, CatenaryModel, CatenarySpec, Layout, ModalModel};
 use contactline::sim::{run, Scenario};
@@ -294,7 +295,7 @@ fn a_soft_stitch_wire_is_a_line_without_its_droppers() {
 }
 
 #[test]
-fn the_finite_element_model_reads_per_span_data_and_refuses_a_stitch_wire() {
+fn the_finite_element_model_reads_per_span_data_and_meshes_a_stitch_wire() {
     use contactline::catenary::FeModel;
     // per-span supports and dropper stiffnesses reach the FE statics (the uniform accessors
     // would refuse these supports); the same line in both forms gives the same FE statics
@@ -310,6 +311,12 @@ fn the_finite_element_model_reads_per_span_data_and_refuses_a_stitch_wire() {
     assert_ne!(m.statics.dropper_stiffness_n_per_m, base.statics.dropper_stiffness_n_per_m);
     let mut stitched = CatenarySpec::benchmark();
     stitched.stitch_wire = Some(StitchWire { length_m: 18.0, tension_n: 3500.0, mass_per_length_kg_per_m: 0.31, clamp_mass_kg: 0.2 });
+    let m = FeModel::new(&stitched).unwrap(); // a third wire on its own nodes around each support
+    assert!(m.mesh.dofs > base.mesh.dofs && m.mesh.stitch_nodes.len() == 9);
+    // stitch wires at neighbouring supports that would share nodes are refused, naming the key
+    stitched.stitch_wire.as_mut().unwrap().length_m = 60.0;
+    stitched.validate().unwrap();
     let e = FeModel::new(&stitched).err().unwrap();
     assert_eq!(e.field, "stitch_wire", "{e}");
+    assert!(e.message.contains("overlap"), "{e}");
 }

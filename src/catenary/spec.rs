@@ -812,7 +812,7 @@ impl CatenarySpec {
                 return Err(err(
                     at,
                     format!(
-                        "stitch wire at support {}: the sine-series (modal) catenary has exactly two wires over the whole length and cannot carry a third, short wire (the finite-element formulation does not carry it yet either); `contactline static` gives this line's static state and elasticity, stitch wires included",
+                        "stitch wire at support {}: the sine-series (modal) catenary has exactly two wires over the whole length and cannot carry a third, short wire; run it with the finite-element formulation (`--catenary-model fe`, scenario key `catenary_model`), which meshes stitch wires; `contactline static` gives this line's static state and elasticity",
                         sup.number + 1
                     ),
                 ));
@@ -844,17 +844,9 @@ impl CatenarySpec {
         Ok(())
     }
 
-    /// What the finite-element model does not carry (yet): a stitch wire (its mesh has exactly
-    /// two wires on one node set) and changes of wire data along the line.
+    /// What the finite-element model does not carry (yet): changes of wire data along the line.
+    /// (Stitch wires it meshes, [`super::fe::mesh`].)
     pub fn check_fe(&self) -> Result<(), SpecError> {
-        for sup in self.support_data() {
-            if let (Some(_), Some(at)) = (&sup.stitch_wire, &sup.stitch_field) {
-                return Err(err(
-                    at,
-                    format!("stitch wire at support {}: not implemented in the finite-element catenary yet (it meshes exactly two wires); remove the stitch wire to run this line", sup.number + 1),
-                ));
-            }
-        }
         if let Some(i) = (0..self.wire_changes.len()).next() {
             return Err(err(&format!("wire_changes[{i}]"), "changes of wire data along the line are not implemented in the finite-element catenary yet"));
         }

@@ -14,7 +14,8 @@ pub struct Args {
     #[arg(long)]
     json: bool,
     /// Write elasticity.csv and elasticity.png (the central span; a stitched line also without
-    /// its stitch wires) into this directory.
+    /// its stitch wires; the finite-element model's beside the sine series' network) into this
+    /// directory.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
 }
@@ -34,6 +35,13 @@ fn without_stitch(spec: &CatenarySpec) -> CatenarySpec {
     s
 }
 
+/// The finite-element model's own static elasticity at `xs` (tension-only droppers), mm; None
+/// for a line it does not carry.
+fn fe_elasticity_mm(spec: &CatenarySpec, xs: &[f64]) -> Option<Vec<f64>> {
+    let m = contactline::catenary::FeModel::new(spec).ok()?;
+    Some(xs.iter().map(|&x| m.static_uplift_m(x, ELASTICITY_FORCE_N) * 1e3).collect())
+}
+
 fn write_elasticity(dir: &std::path::Path, spec: &CatenarySpec, layout: &Layout, central: usize, xs: &[f64], up: &[f64]) -> anyhow::Result<()> {
     use contactline::plot::{LinePlot, Series};
     let mut out = contactline::csv_out::OutDir::create(dir)?;
@@ -51,6 +59,17 @@ fn write_elasticity(dir: &std::path::Path, spec: &CatenarySpec, layout: &Layout,
         let ub: Vec<f64> = elasticity::elasticity_m(&lb, &sb, xs, ELASTICITY_FORCE_N).iter().map(|u| u * 1e3).collect();
         p.series.push(Series::new("without stitch wires", rel.iter().copied().zip(ub.iter().copied()).collect()));
         cols.push(("uplift_without_stitch_mm".into(), ub));
+    }
+    // the finite-element model's (its own statics and static solve)
+    let mut lines = vec![(spec.clone(), if stitched { "finite elements, with stitch wires" } else { "finite elements" }, "fe")];
+    if stitched {
+        lines.push((without_stitch(spec), "finite elements, without stitch wires", "fe_without_stitch"));
+    }
+    for (line, name, key) in lines {
+        if let Some(u) = fe_elasticity_mm(&line, xs) {
+            p.series.push(Series::new(name, rel.iter().copied().zip(u.iter().copied()).collect()));
+            cols.push((format!("uplift_{key}_mm"), u));
+        }
     }
     p.vlines = layout.droppers.iter().filter(|d| d.span == central).map(|d| d.x_m - x0).collect();
     let named: Vec<(&str, &[f64])> = cols.iter().map(|(n, c)| (n.as_str(), c.as_slice())).collect();

@@ -10,6 +10,16 @@
 //! - Droppers: EA/l₀ between the messenger's and the contact wire's w at the dropper node,
 //!   k (e_M − e_C)(e_M − e_C)ᵀ (taut; the tension-only law is applied in time by the active set).
 //! - Weight: −ρg consistently distributed over each element, −m g at each point mass.
+//! - Stitch wires: strings of linear elements (T/h [1 −1; −1 1], consistent mass ρh/6 [2 1; 1 2],
+//!   weight ρgh/2 at each node; no bending) on their nodes, tied to the messenger's w at their
+//!   clamps ([`super::mesh`]), each clamp's mass on the messenger there; the droppers hung from
+//!   one join its w (and carry their messenger-side mass there). Its tension stiffens only its deflection from the chord between its clamps:
+//!   the chord's rotation, T_S (w₁ − w₀)²/2L of the string's energy, is taken out again (a
+//!   spring −T_S/L between the clamps' w), which is the statics' and the elasticity network's
+//!   model of a stitch wire (a taut string relative to its clamps on a messenger of tension T_M
+//!   throughout). Neglected in all three: the messenger between the clamps carries T_M − T_S,
+//!   since the stitch wire is tensioned against it (horizontal balance at a clamp, on
+//!   cantilevers that swing along the track).
 use super::beam::{self, Mat4};
 use super::mesh::{Dof, Mesh};
 use crate::catenary::layout::{Layout, WireId};
@@ -193,14 +203,35 @@ impl Assembly {
                 }
             }
         }
+        for (k, st) in layout.stitch_wires().iter().enumerate() {
+            let (a, b) = mesh.stitch_nodes[k];
+            for e in a..b {
+                let h = mesh.x_m[e + 1] - mesh.x_m[e];
+                let [i, j] = mesh.stitch_element_dofs(k, e);
+                let (m, t) = (st.mass_per_length_kg_per_m * h / 6.0, st.tension_n / h);
+                tm.extend([(i, i, 2.0 * m), (j, j, 2.0 * m), (i, j, m), (j, i, m)]);
+                tk.extend([(i, i, t), (j, j, t), (i, j, -t), (j, i, -t)]);
+                weight[i] -= 3.0 * m * g;
+                weight[j] -= 3.0 * m * g;
+            }
+            let [i0, _] = mesh.stitch_element_dofs(k, a);
+            let [_, i1] = mesh.stitch_element_dofs(k, b - 1);
+            let t = st.tension_n / (mesh.x_m[b] - mesh.x_m[a]);
+            tk.extend([(i0, i0, -t), (i1, i1, -t), (i0, i1, t), (i1, i0, t)]);
+            for node in [a, b] {
+                let i = mesh.dof(node, WireId::Messenger, Dof::W).expect("a stitch wire's clamps lie inside the line");
+                tm.push((i, i, st.clamp_mass_kg));
+                weight[i] -= st.clamp_mass_kg * g;
+            }
+        }
         let bare_stiffness = Csr::from_triplets(n, &tk);
         let mut springs = Vec::new();
         let wdof = |node: usize, w: WireId| mesh.dof(node, w, Dof::W).expect("droppers and supports lie inside the line");
-        // Point masses and their weight.
+        // Point masses and their weight (a dropper's messenger side where it hangs from).
         for w in [WireId::Messenger, WireId::Contact] {
-            for (d, &node) in layout.droppers.iter().zip(&mesh.dropper_nodes) {
+            for (d, &(top, bottom)) in layout.droppers.iter().zip(&mesh.dropper_dofs) {
                 let m = layout.dropper_point_mass_kg(w, d);
-                let i = wdof(node, w);
+                let i = if w == WireId::Messenger { top } else { bottom };
                 tm.push((i, i, m));
                 weight[i] -= m * g;
             }
@@ -220,16 +251,9 @@ impl Assembly {
     pub fn stiffness(&self, mesh: &Mesh, dropper_stiffness: &[f64]) -> Csr {
         let mut t = self.bare_stiffness.scaled_triplets(1.0);
         t.extend(self.springs.iter().map(|&(i, k)| (i, i, k)));
-        for (&node, &k) in mesh.dropper_nodes.iter().zip(dropper_stiffness) {
-            let (a, b) = dropper_dofs(mesh, node);
+        for (&(a, b), &k) in mesh.dropper_dofs.iter().zip(dropper_stiffness) {
             t.extend([(a, a, k), (b, b, k), (a, b, -k), (b, a, -k)]);
         }
         Csr::from_triplets(self.mass.n, &t)
     }
-}
-
-/// The messenger's and the contact wire's w unknowns at a node inside the line.
-pub fn dropper_dofs(mesh: &Mesh, node: usize) -> (usize, usize) {
-    let w = |wire| mesh.dof(node, wire, Dof::W).expect("droppers and supports lie inside the line");
-    (w(WireId::Messenger), w(WireId::Contact))
 }

@@ -5,6 +5,12 @@
 //! pinned like the sine series' (w = 0, moment free: θ stays free), so the two end nodes have no
 //! w unknowns. Unknowns are numbered node by node (messenger w, θ, then contact w, θ): the
 //! assembled matrices are banded, a dropper coupling only the two wires' w at one node.
+//!
+//! A stitch wire is a third wire on the nodes from its first clamp to its second (both clamp
+//! positions are nodes), a string of linear elements (no bending stiffness: its shape has a kink
+//! at every dropper, which C¹ beam elements could not follow): its own w at the nodes between,
+//! the messenger's w at the clamps (the clamp ties them); its unknown follows the contact wire's
+//! at each node. The droppers that hang from it join its w to the contact wire's.
 use crate::catenary::layout::{Layout, WireId};
 
 /// Nodal unknown of a wire: displacement or slope.
@@ -26,17 +32,28 @@ pub struct Mesh {
     pub dropper_nodes: Vec<usize>,
     /// Node of each interior support (order of [`Layout::interior_supports`]).
     pub support_nodes: Vec<usize>,
+    /// The w unknown each dropper hangs from (the messenger's, or its stitch wire's) and the
+    /// contact wire's, at its node (order of [`Layout::droppers`]).
+    pub dropper_dofs: Vec<(usize, usize)>,
+    /// First and last node (the clamps) of each stitch wire (order of [`Layout::stitch_wires`]).
+    pub stitch_nodes: Vec<(usize, usize)>,
+    /// Stitch-wire w unknown of each node (None off the stitch wires and at the clamps, where
+    /// it is the messenger's).
+    stitch_index: Vec<Option<usize>>,
 }
 
 impl Mesh {
-    /// The mesh of `layout` with elements no longer than `element_length_m`.
+    /// The mesh of `layout` with elements no longer than `element_length_m`. Stitch wires must
+    /// not share a node ([`Mesh::check_stitch_wires`]).
     pub fn new(layout: &Layout, element_length_m: f64) -> Self {
         assert!(element_length_m > 0.0 && element_length_m.is_finite(), "element length must be positive");
         let l = layout.length_m;
         let tol = 1e-9 * l.max(1.0);
+        let stitches = layout.stitch_wires();
         let mut keys: Vec<f64> = vec![0.0, l];
         keys.extend(layout.supports.iter().map(|s| s.x_m));
         keys.extend(layout.droppers.iter().map(|d| d.x_m));
+        keys.extend(stitches.iter().flat_map(|s| [s.x0_m, s.x1_m]));
         keys.sort_by(f64::total_cmp);
         keys.dedup_by(|a, b| (*a - *b).abs() <= tol);
         let mut x_m = vec![keys[0]];
@@ -49,7 +66,14 @@ impl Mesh {
             x_m.push(w[1]);
         }
         let last = x_m.len() - 1;
+        let find = |x: f64| -> usize {
+            let i = x_m.partition_point(|&v| v < x - tol);
+            assert!(i < x_m.len() && (x_m[i] - x).abs() <= tol, "point {x} m is a mesh node");
+            i
+        };
+        let stitch_nodes: Vec<(usize, usize)> = stitches.iter().map(|s| (find(s.x0_m), find(s.x1_m))).collect();
         let mut index = Vec::with_capacity(x_m.len());
+        let mut stitch_index = vec![None; x_m.len()];
         let mut next = 0usize;
         for i in 0..x_m.len() {
             let mut node = [[None; 2]; 2];
@@ -62,15 +86,58 @@ impl Mesh {
                 next += 1;
             }
             index.push(node);
+            if stitch_nodes.iter().any(|&(a, b)| a < i && i < b) {
+                stitch_index[i] = Some(next);
+                next += 1;
+            }
         }
-        let find = |x: f64| -> usize {
-            let i = x_m.partition_point(|&v| v < x - tol);
-            assert!(i < x_m.len() && (x_m[i] - x).abs() <= tol, "point {x} m is a mesh node");
-            i
-        };
-        let dropper_nodes = layout.droppers.iter().map(|d| find(d.x_m)).collect();
+        let dropper_nodes: Vec<usize> = layout.droppers.iter().map(|d| find(d.x_m)).collect();
         let support_nodes = layout.interior_supports().map(|s| find(s.x_m)).collect();
-        Mesh { x_m, index, dofs: next, dropper_nodes, support_nodes }
+        let mut mesh = Mesh { x_m, index, dofs: next, dropper_nodes, support_nodes, dropper_dofs: Vec::new(), stitch_nodes, stitch_index };
+        mesh.dropper_dofs = layout
+            .droppers
+            .iter()
+            .zip(&mesh.dropper_nodes)
+            .map(|(d, &node)| {
+                let w = |wire| mesh.dof(node, wire, Dof::W).expect("droppers lie inside the line");
+                let top = match d.stitch_support {
+                    Some(_) => mesh.stitch_index[node].expect("a stitched dropper lies strictly between its stitch wire's clamps"),
+                    None => w(WireId::Messenger),
+                };
+                (top, w(WireId::Contact))
+            })
+            .collect();
+        mesh
+    }
+
+    /// Stitch wires at neighbouring supports that would share a node: the index of the second
+    /// of the first such pair (order of [`Layout::stitch_wires`]).
+    pub fn check_stitch_wires(layout: &Layout) -> Option<usize> {
+        let s = layout.stitch_wires();
+        (1..s.len()).find(|&k| s[k].x0_m <= s[k - 1].x1_m + 1e-9 * layout.length_m.max(1.0))
+    }
+
+    /// The two w unknowns of element `e` of stitch wire `k` (its elements are those from its
+    /// first clamp node to its last): at a clamp, the messenger's.
+    pub fn stitch_element_dofs(&self, k: usize, e: usize) -> [usize; 2] {
+        let (a, b) = self.stitch_nodes[k];
+        debug_assert!(a <= e && e < b, "element {e} is not on stitch wire {k}");
+        let w = |node: usize| {
+            let own = if node == a || node == b { self.dof(node, WireId::Messenger, Dof::W) } else { self.stitch_index[node] };
+            own.expect("a stitch wire lies inside the line")
+        };
+        [w(e), w(e + 1)]
+    }
+
+    /// Height of stitch wire `k` at x (between its clamps; linear between nodes) in the nodal
+    /// field `u`.
+    pub fn eval_stitch(&self, u: &[f64], k: usize, x_m: f64) -> f64 {
+        let (a, b) = self.stitch_nodes[k];
+        let x = x_m.clamp(self.x_m[a], self.x_m[b]);
+        let e = (self.x_m.partition_point(|&v| v <= x) - 1).clamp(a, b - 1);
+        let xi = ((x - self.x_m[e]) / (self.x_m[e + 1] - self.x_m[e])).clamp(0.0, 1.0);
+        let [i, j] = self.stitch_element_dofs(k, e);
+        (1.0 - xi) * u[i] + xi * u[j]
     }
 
     pub fn nodes(&self) -> usize {

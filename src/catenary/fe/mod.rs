@@ -12,6 +12,10 @@
 //! with the same penalty contact and tension-only active set as the modal model
 //! ([`active_set`]). It shares with the modal model only the description, the layout of the
 //! loaded points and the laws; nothing of the sine series.
+//!
+//! Stitch wires, which the sine series cannot carry, are a third wire of string elements on the
+//! nodes between their clamps, tied to the messenger there, the droppers they carry hung from
+//! them ([`mesh`], [`assembly`]); the statics and the time stepping need nothing else.
 pub mod active_set;
 pub mod assembly;
 pub mod beam;

@@ -1,8 +1,8 @@
 //! The built FE catenary: mesh, static state, assembled matrices, and the factorized steps.
 use super::active_set::{self, DropperLaw, Solution};
-use super::assembly::{dropper_dofs, Assembly, Csr, CsrPair};
+use super::assembly::{Assembly, Csr, CsrPair};
 use super::catenary::FeCatenary;
-use super::mesh::Mesh;
+use super::mesh::{Dof, Mesh};
 use super::newmark::Stepper;
 use super::statics::FeStatics;
 use crate::catenary::layout::{Layout, WireId};
@@ -44,13 +44,24 @@ impl FeModel {
         spec.validate()?;
         spec.check_fe()?;
         let layout = Layout::new(spec);
+        if let Some(k) = Mesh::check_stitch_wires(&layout) {
+            let s = &layout.stitch_wires()[k];
+            return Err(SpecError {
+                field: "stitch_wire".into(),
+                message: format!(
+                    "the stitch wires at supports {} and {} overlap or touch (the finite-element catenary meshes each on its own nodes): shorten them",
+                    layout.supports[layout.stitch_wires()[k - 1].support].number,
+                    layout.supports[s.support].number
+                ),
+            });
+        }
         let mesh = Mesh::new(&layout, spec.discretization.fe_element_length_m);
         let asm = Assembly::new(&layout, &mesh);
         let fail = |m: String| SpecError { field: "<finite elements>".into(), message: m };
         let statics = FeStatics::solve(&layout, &mesh, &asm).map_err(fail)?;
         let stiffness = asm.stiffness(&mesh, &statics.dropper_stiffness_n_per_m);
-        let support_dofs: Vec<usize> = mesh.support_nodes.iter().map(|&n| dropper_dofs(&mesh, n).1).collect();
-        let dropper_dofs: Vec<(usize, usize)> = mesh.dropper_nodes.iter().map(|&n| dropper_dofs(&mesh, n)).collect();
+        let support_dofs: Vec<usize> = mesh.support_nodes.iter().map(|&n| mesh.dof(n, WireId::Contact, Dof::W).expect("supports lie inside the line")).collect();
+        let dropper_dofs = mesh.dropper_dofs.clone();
         let support_x = layout.interior_supports().map(|s| s.x_m).collect();
         Ok(FeModel {
             alpha_per_s: spec.damping.rayleigh_alpha_per_s,

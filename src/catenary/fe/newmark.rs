@@ -13,7 +13,7 @@
 //! dropper (b = e_C − e_M at its node) and per contact-wire node (b = e_w, e_θ), each solved once
 //! per step size when first needed and shared by every line of the model, so a contact at any x
 //! is the Hermite combination of its element's node columns.
-use super::assembly::{dropper_dofs, Csr};
+use super::assembly::Csr;
 use super::mesh::{Dof, Mesh};
 use super::solver::Factor;
 use crate::catenary::layout::WireId;
@@ -108,7 +108,7 @@ impl Stepper {
             t.extend(m.scaled_triplets(cm));
         }
         let factor = Factor::new(n, &t)?;
-        let dropper_dofs: Vec<(usize, usize)> = mesh.dropper_nodes.iter().map(|&node| dropper_dofs(mesh, node)).collect();
+        let dropper_dofs = mesh.dropper_dofs.clone();
         let dropper_columns = dropper_dofs.iter().map(|_| OnceLock::new()).collect();
         let node_columns = (0..mesh.nodes()).map(|_| OnceLock::new()).collect();
         Ok(Stepper { dt, factor, dropper_columns, dropper_dofs, node_columns })

@@ -6,14 +6,16 @@
 //!    hangs at its pre-sag at each dropper and at the support height at each steady arm:
 //!    K_C w = f_g + Σ_p F_p e_p with w(x_p) = target_p, i.e. (e_pᵀ K_C⁻¹ e_q) F = target − e_pᵀ K_C⁻¹ f_g.
 //!    The forces at the droppers are the dropper tensions, at the supports the steady-arm forces.
-//! 2. Messenger alone under its weight, the point weights and the dropper tensions pulling it
+//! 2. Messenger (with its stitch wires, tied to it at their clamps) under its weight, the point
+//!    weights and the dropper tensions pulling it (or the stitch wire a dropper hangs from)
 //!    down, plus unknown support forces holding it at the support height at every interior
 //!    support (the same small dense problem).
-//! 3. Dropper length l = encumbrance + w_M − w_C at each dropper, unstretched length
-//!    l₀ = l/(1 + T/EA), stiffness EA/l₀.
+//! 3. Dropper length l = encumbrance + w_top − w_C at each dropper (w_top the messenger's or
+//!    the stitch wire's), unstretched length l₀ = l/(1 + T/EA), stiffness EA/l₀.
 //!
-//! The two wires are uncoupled in the bare stiffness, so one factorization serves both.
-use super::assembly::{dropper_dofs, Assembly};
+//! The contact wire and the messenger (with the stitch wires) are uncoupled in the bare
+//! stiffness, so one factorization serves both.
+use super::assembly::Assembly;
 use super::mesh::{Dof, Mesh};
 use super::solver::Factor;
 use crate::catenary::layout::{Layout, WireId};
@@ -56,8 +58,8 @@ impl FeStatics {
         let steady: Vec<f64> = forces_c[nd..].to_vec();
 
         // 2. Messenger.
-        for (&node, &t) in mesh.dropper_nodes.iter().zip(&tension) {
-            f[wdof(node, WireId::Messenger)] -= t;
+        for (&(top, _), &t) in mesh.dropper_dofs.iter().zip(&tension) {
+            f[top] -= t;
         }
         let mp: Vec<usize> = mesh.support_nodes.iter().map(|&i| wdof(i, WireId::Messenger)).collect();
         let support = held_at(&bare, &mp, &vec![0.0; ns], &f)?;
@@ -71,9 +73,9 @@ impl FeStatics {
         let enc = layout.spec.encumbrance_m;
         let mut length = Vec::with_capacity(nd);
         let mut stiffness = Vec::with_capacity(nd);
-        for ((&node, &t), d) in mesh.dropper_nodes.iter().zip(&tension).zip(&layout.droppers) {
-            let ea = d.axial_stiffness_ea_n;
-            let (m, c) = dropper_dofs(mesh, node);
+        for (d, ((&node, &t), site)) in mesh.dropper_nodes.iter().zip(&tension).zip(&layout.droppers).enumerate() {
+            let ea = site.axial_stiffness_ea_n;
+            let (m, c) = mesh.dropper_dofs[d];
             let l = enc + shape[m] - shape[c];
             if l.is_nan() || l <= 0.0 {
                 return Err(format!("dropper at {:.2} m has a non-positive length {l} m in the static state", mesh.x_m[node]));
