@@ -232,3 +232,23 @@ fn the_joint_equilibrium_puts_every_pantograph_on_the_deviated_surface() {
         assert!((a - b).abs() < 3.0, "pantograph {}: mean {b} N vs {a} N", k + 1);
     }
 }
+
+#[test]
+fn scenario_keys_of_both_sides_coexist_and_bad_ones_are_named() {
+    let text = r#"{"pantographs": 2, "spacing_m": 110.0, "stats_window_m": [100.0, 300.0], "speed_profile": [[0.0, 250.0], [2.0, 300.0]],
+                  "train_body": {}, "contact_wire_deviation": {"kind": "psd", "psd": {"form": "power-law", "rms_m": 0.002, "wavelength_min_m": 2.0, "wavelength_max_m": 60.0, "exponent": 3.0}, "seed": 4, "stream": 1}}"#;
+    let s = Scenario::from_json_str(text).unwrap();
+    assert_eq!((s.pantographs, s.stats_window_m, s.train_body.is_some()), (2, Some([100.0, 300.0]), true));
+    assert!(matches!(s.contact_wire_deviation, Some(DeviationSpec::Psd { seed: 4, stream: 1, .. })));
+    for (text, names) in [
+        (r#"{"pantographs": "two"}"#, "`pantographs`"),
+        (r#"{"stats_window_m": [1.0]}"#, "`stats_window_m`"),
+        (r#"{"contact_wire_deviation": {"kind": "psd", "seed": 1}}"#, "psd"),
+        (r#"{"contact_wire_deviation": {"kind": "measured", "points": [[0.0, "a"]]}}"#, "contact_wire_deviation"),
+        (r#"{"speed_profile": [[0.0, 250.0], [1.0]]}"#, "speed_profile"),
+        (r#"{"stats_windows_m": [1.0, 2.0]}"#, "stats_windows_m"),
+    ] {
+        let e = Scenario::from_json_str(text).unwrap_err();
+        assert!(e.contains(names), "{text}: {e}");
+    }
+}

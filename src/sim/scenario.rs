@@ -165,7 +165,17 @@ impl Default for Scenario {
 
 impl Scenario {
     pub fn from_json_str(text: &str) -> Result<Self, String> {
-        serde_json::from_str(text).map_err(|e| format!("scenario: {e}"))
+        // errors name the key with its path (`train_body.car.mass_kg`, `speed_profile[2]`)
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if path.is_empty() || path == "." {
+                format!("scenario: {inner}")
+            } else {
+                format!("scenario field `{path}`: {inner}")
+            }
+        })
     }
 
     /// Mean uplift force: as given, or EN 50367 at the scenario's (starting) speed, N.
