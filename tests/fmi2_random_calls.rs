@@ -4,7 +4,7 @@
 //! logged message, nothing crashes (see `contactline::fuzzing::fmi_calls`).
 use contactline::fmi2::test_model::Oscillator;
 use contactline::fmi2::Fmi2Model;
-use contactline::fmu::{catenary::Catenary, pantograph::Pantograph};
+use contactline::fmu::{catenary::Catenary, pantograph::Pantograph, train_body::TrainBody};
 use contactline::fuzzing::fmi_calls::{decode, install_log_capture, run, Stats};
 use proptest::prelude::*;
 use std::sync::Mutex;
@@ -57,6 +57,15 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(300), failure_persistence: None, ..ProptestConfig::default() })]
+    #[test]
+    fn train_body_random_sequences(bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
+        prop_assert!(install_log_capture());
+        check::<TrainBody>(&bytes)?;
+    }
+}
+
 /// A sequence that reaches stepping: the checker's own sanity (it must see fmi2OK steps).
 #[test]
 fn a_plain_co_simulation_passes_the_checker() {
@@ -67,7 +76,7 @@ fn a_plain_co_simulation_passes_the_checker() {
         b.extend([7, 0, 1]);
     }
     b.extend([19, 0, 0, 7, 0, 1, 20, 0, 0, 21, 0, 1, 5, 0, 0]);
-    for run_it in [check::<Oscillator>, check::<Pantograph>, check::<Catenary>] {
+    for run_it in [check::<Oscillator>, check::<Pantograph>, check::<Catenary>, check::<TrainBody>] {
         let s = run_it(&b).unwrap();
         assert_eq!(s.errors, 0, "{s:?}");
         assert!(s.ok >= 12, "{s:?}");
@@ -92,7 +101,7 @@ fn seeded_batch_statistics() {
             })
             .collect::<Vec<u8>>()
     };
-    for (name, f, n) in [("Oscillator", check::<Oscillator> as fn(&[u8]) -> _, 200), ("Pantograph", check::<Pantograph>, 100), ("Catenary", check::<Catenary>, 50)] {
+    for (name, f, n) in [("Oscillator", check::<Oscillator> as fn(&[u8]) -> _, 200), ("Pantograph", check::<Pantograph>, 100), ("Catenary", check::<Catenary>, 50), ("TrainBody", check::<TrainBody>, 100)] {
         let mut sum = Stats::default();
         let mut stepped = 0;
         for _ in 0..n {

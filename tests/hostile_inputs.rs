@@ -8,7 +8,7 @@ use contactline::fmi2::state;
 use contactline::fmi2::sys::*;
 use contactline::fmi2::test_model::Oscillator;
 use contactline::fmi2::{abi, Causality, Fmi2Model, Table, Type, Value};
-use contactline::fmu::{catenary::Catenary, pantograph::Pantograph};
+use contactline::fmu::{catenary::Catenary, pantograph::Pantograph, train_body::TrainBody};
 use contactline::fuzzing::fmi_calls::{master_callbacks, take_last_error};
 use std::ffi::{c_char, CString};
 use std::path::PathBuf;
@@ -201,6 +201,7 @@ fn hostile_values_for_every_parameter_and_input() {
     hostile_values::<Oscillator>();
     hostile_values::<Pantograph>();
     hostile_values::<Catenary>();
+    hostile_values::<TrainBody>();
     write_cases();
 }
 
@@ -291,6 +292,39 @@ fn hostile_strings_and_files() {
         assert_eq!(f.init().0, OK, "{label}: after reset");
         assert_eq!(f.steps(2).0, OK);
     }
+    // The TrainBody FMU's `irregularity_file` (a track CSV) follows the same file policy.
+    std::fs::write(d.join("track-not-csv.csv"), "x_m,z_m\n0,0\n0,1\n").unwrap();
+    let tracks: Vec<(String, String, Option<String>)> = vec![
+        ("missing file".into(), p("none.csv"), None),
+        ("a directory".into(), d.display().to_string(), None),
+        ("a 17 MiB file".into(), p("big.json"), None),
+        ("not UTF-8".into(), p("binary.json"), None),
+        ("positions that do not increase".into(), p("track-not-csv.csv"), None),
+        ("/dev/zero".into(), "/dev/zero".into(), None),
+        ("relative `../../etc/passwd`".into(), "../../etc/passwd".into(), None),
+        ("relative symlink leading out of resources".into(), "link-out.json".into(), Some(res_uri.clone())),
+        ("relative, no fmuResourceLocation".into(), "track.csv".into(), Some(String::new())),
+        ("4097-byte path".into(), "a".repeat(4097), None),
+    ];
+    let fifo_case = fifo_ok.then(|| ("a FIFO (nobody writing: must not block)".to_string(), fifo.display().to_string(), None));
+    for (label, value, resources) in tracks.into_iter().chain(fifo_case) {
+        let f = match &resources {
+            Some(r) if r.is_empty() => Fmu::<TrainBody>::with_resources(None),
+            Some(r) => Fmu::<TrainBody>::with_resources(Some(r)),
+            None => Fmu::<TrainBody>::new(),
+        };
+        let t0 = std::time::Instant::now();
+        let set = f.set_string(contactline::fmu::train_body::vr::IRREGULARITY_FILE, &value);
+        let r = if set.0 == OK { f.init() } else { set };
+        assert!(t0.elapsed().as_secs() < 60, "{label}: took {:?}", t0.elapsed());
+        assert_eq!(r.0, ERR, "{label}: {} must be refused", value);
+        assert!(r.1.contains("irregularity_file"), "{label}: the message must name the variable: {}", r.1);
+        record(g, format!("TrainBody `irregularity_file`: {label}"), outcome(&r));
+        unsafe { assert_eq!(abi::reset::<TrainBody>(f.c), OK) };
+        assert_eq!(f.set_string(contactline::fmu::train_body::vr::IRREGULARITY_FILE, "").0, OK);
+        assert_eq!(f.init().0, OK, "{label}: after reset");
+        assert_eq!(f.steps(2).0, OK);
+    }
     {
         use std::os::unix::fs::PermissionsExt;
         let _ = std::fs::set_permissions(&unreadable, std::fs::Permissions::from_mode(0o600));
@@ -365,6 +399,7 @@ fn hostile_state_blobs() {
     blobs::<Oscillator>(g);
     blobs::<Pantograph>(g);
     blobs::<Catenary>(g);
+    blobs::<TrainBody>(g);
     write_cases();
 }
 

@@ -6,6 +6,7 @@ use common_driver::*;
 use contactline::fmi2::test_model::{vr as o, Oscillator};
 use contactline::fmu::catenary::{vr as c, Catenary};
 use contactline::fmu::pantograph::{vr as p, Pantograph};
+use contactline::fmu::train_body::{vr as t, TrainBody};
 
 const N: usize = 8;
 
@@ -47,6 +48,21 @@ fn pantograph(i: usize) -> Vec<u64> {
         .collect()
 }
 
+fn train_body(i: usize) -> Vec<u64> {
+    let mut f = Fmu::<TrainBody>::new();
+    f.set_real(t::IRREGULARITY_STD_M, 1e-3 * (1.0 + i as f64));
+    f.set_real(t::START_POSITION_M, 10.0 * i as f64);
+    f.init();
+    (0..2000)
+        .flat_map(|k| {
+            f.set_real(t::SPEED_KMH, 250.0 + 5.0 * i as f64);
+            f.set_real(t::ROOF_FORCE_N, 600.0 + 50.0 * (k as f64 * 0.01 * (1.0 + i as f64)).sin());
+            f.step(1e-3);
+            [f.real(t::ROOF_DISPLACEMENT_M).to_bits(), f.real(t::PITCH_RAD).to_bits()]
+        })
+        .collect()
+}
+
 /// A Pantograph–Catenary pair on the built-in benchmark catenary (one shared modal model).
 fn coupled(i: usize) -> Vec<u64> {
     let mut pan = Fmu::<Pantograph>::new();
@@ -81,5 +97,12 @@ fn eight_coupled_catenaries_in_threads_match_serial_runs_bit_for_bit() {
     let (s, p) = serial_and_parallel(coupled);
     assert_eq!(s, p);
     assert!(s.iter().all(|r| r.iter().all(|b| f64::from_bits(*b).is_finite())));
+    assert_ne!(s[0], s[1]);
+}
+
+#[test]
+fn eight_train_bodies_in_threads_match_serial_runs_bit_for_bit() {
+    let (s, p) = serial_and_parallel(train_body);
+    assert_eq!(s, p);
     assert_ne!(s[0], s[1]);
 }

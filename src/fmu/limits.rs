@@ -1,8 +1,8 @@
 //! What the FMUs accept from a master beyond the layer's own checks (finite, min/max): the range
 //! of each Real parameter and input the physics is built for, the length of strings, and which
-//! files a `catenary_file` parameter may name.
+//! files a `catenary_file` (Catenary) or `irregularity_file` (TrainBody) parameter may name.
 //!
-//! File policy (`catenary_file`), see SECURITY.md:
+//! File policy (`catenary_file`, `irregularity_file`), see SECURITY.md:
 //! - empty: the built-in benchmark catenary;
 //! - a relative path: looked up in the FMU's resources folder, and it must stay inside it — no
 //!   `..` component, and after resolving symbolic links the file must still lie in the
@@ -33,7 +33,7 @@ pub fn check_range(ranges: &[Range], var: &Variable, value: &Value) -> Result<()
     Ok(())
 }
 
-/// Resolves `catenary_file` by the policy of the module doc: `None` for the built-in catenary.
+/// Resolves a file parameter by the policy of the module doc: `None` (empty name) for the built-in data.
 pub fn resolve_resource_file(name: &str, resource_dir: Option<&Path>, what: &str) -> Result<Option<PathBuf>, String> {
     if name.is_empty() {
         return Ok(None);
@@ -64,7 +64,7 @@ pub fn resolve_resource_file(name: &str, resource_dir: Option<&Path>, what: &str
     Ok(Some(full))
 }
 
-/// Reads a resolved `catenary_file`: a regular UTF-8 file of bounded size, never a FIFO.
+/// Reads a resolved file parameter: a regular UTF-8 file of bounded size, never a FIFO.
 pub fn read_resource_text(path: &Path, what: &str) -> Result<String, String> {
     read_text_file(path, what, FileKind::RegularOnly, MAX_INPUT_FILE_BYTES)
 }

@@ -205,11 +205,11 @@ impl Physics {
             wheelbase_m: header[5],
         };
         let n = header[7] as usize;
-        let track = match resolve(irregularity_file, resource_dir)? {
+        let track = match super::limits::resolve_resource_file(irregularity_file, resource_dir, "irregularity_file")? {
             None => TrackProfile::builtin(header[6])?,
             Some(p) => {
-                let text = std::fs::read_to_string(&p).map_err(|e| format!("irregularity_file {}: {e}", p.display()))?;
-                TrackProfile::from_csv_str(&text).map_err(|e| format!("irregularity_file {}: {e}", p.display()))?
+                let text = super::limits::read_resource_text(&p, "irregularity_file")?;
+                TrackProfile::from_csv_str(&text).map_err(|e| format!("irregularity_file {:?}: {e}", p.display().to_string()))?
             }
         };
         let body = CarBody::new(spec, Arc::new(track), position_m, &header[8..8 + n], static_roof_n)?;
@@ -247,26 +247,6 @@ impl Physics {
         p.body.restore(&body_state)?;
         Ok(p)
     }
-}
-
-/// `irregularity_file`: absolute, or relative to the FMU's resources directory.
-fn resolve(name: &str, resource_dir: Option<&Path>) -> Result<Option<PathBuf>, String> {
-    if name.is_empty() {
-        return Ok(None);
-    }
-    let p = Path::new(name);
-    let full = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        match resource_dir {
-            Some(r) => r.join(p),
-            None => return Err(format!("irregularity_file {name:?} is relative but the FMU has no resource location")),
-        }
-    };
-    if !full.is_file() {
-        return Err(format!("irregularity_file {:?} not found", full.display().to_string()));
-    }
-    Ok(Some(full))
 }
 
 /// Parameters (and initial inputs) → physics, at initialization.

@@ -46,8 +46,10 @@ impl TrainBodySpec {
     pub fn track(&self) -> Result<TrackProfile, String> {
         match &self.irregularity_file {
             Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read irregularity file {p}: {e}"))?;
-                TrackProfile::from_csv_str(&text).map_err(|e| format!("{p}: {e}"))
+                use crate::limits::{read_text_file, FileKind, MAX_INPUT_FILE_BYTES};
+                let what = "train_body.irregularity_file";
+                let text = read_text_file(std::path::Path::new(p), what, FileKind::RegularOrPipe, MAX_INPUT_FILE_BYTES)?;
+                TrackProfile::from_csv_str(&text).map_err(|e| format!("{what} {p:?}: {e}"))
             }
             None => TrackProfile::builtin(self.irregularity_std_m),
         }
