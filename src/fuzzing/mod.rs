@@ -79,17 +79,19 @@ pub fn fmu_state_bytes(data: &[u8]) {
     fmi_calls::state_blob::<crate::fmi2::test_model::Oscillator>(data);
     fmi_calls::state_blob::<crate::fmu::pantograph::Pantograph>(data);
     fmi_calls::state_blob::<crate::fmu::catenary::Catenary>(data);
+    fmi_calls::state_blob::<crate::fmu::train_body::TrainBody>(data);
 }
 
 /// A sequence of FMI calls decoded from the bytes, run against each FMU through the C ABI and
 /// checked against the FMI 2.0 state machine ([`fmi_calls::run`]). Panics on a violation.
 pub fn fmi_calls_bytes(data: &[u8]) {
     let calls = fmi_calls::decode(data);
-    let which = data.first().copied().unwrap_or(0) % 3;
+    let which = data.first().copied().unwrap_or(0) % 4;
     let r = match which {
         0 => fmi_calls::run::<crate::fmi2::test_model::Oscillator>(&calls),
         1 => fmi_calls::run::<crate::fmu::pantograph::Pantograph>(&calls),
-        _ => fmi_calls::run::<crate::fmu::catenary::Catenary>(&calls),
+        2 => fmi_calls::run::<crate::fmu::catenary::Catenary>(&calls),
+        _ => fmi_calls::run::<crate::fmu::train_body::TrainBody>(&calls),
     };
     if let Err(v) = r {
         panic!("FMI 2.0 violation: {v}");
