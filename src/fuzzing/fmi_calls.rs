@@ -301,13 +301,7 @@ pub fn run<M: Fmi2Model>(calls: &[Call]) -> Result<Stats, String> {
     if c.is_null() {
         return Err("fmi2Instantiate returned NULL for a valid GUID".into());
     }
-    if cfg!(fuzzing) && M::MODEL_IDENTIFIER == "Catenary" {
-        // the default (empty) catenary_file is the benchmark: too slow instrumented, see strings()
-        let small = CString::new(pool[0].clone()).unwrap();
-        let p = small.as_ptr();
-        let vr = 0u32;
-        unsafe { abi::set_string::<M>(c, &vr, 1, &p) };
-    }
+    keep_small_catenary::<M>(c, &pool);
     let mut modes: BTreeSet<Mode> = [Instantiated].into();
     let mut slots: Vec<(fmi2FMUstate, BTreeSet<Mode>)> = vec![(std::ptr::null_mut(), BTreeSet::new()); SLOTS];
     let mut stats = Stats::default();
@@ -393,6 +387,19 @@ pub fn run<M: Fmi2Model>(calls: &[Call]) -> Result<Stats, String> {
     result.map(|()| stats)
 }
 
+/// The default (empty) catenary_file is the benchmark: too slow instrumented (see [`strings`]),
+/// so built for fuzzing the Catenary gets the small one after instantiation and after every
+/// fmi2Reset (which restores the default; a second fmi_calls run found that as a timeout).
+fn keep_small_catenary<M: Fmi2Model>(c: fmi2Component, pool: &[String]) {
+    if cfg!(fuzzing) && M::MODEL_IDENTIFIER == "Catenary" {
+        let small = CString::new(pool[0].clone()).unwrap();
+        let p = small.as_ptr();
+        let vr = 0u32;
+        // SAFETY: a live instance and a valid C string for the whole call.
+        unsafe { abi::set_string::<M>(c, &vr, 1, &p) };
+    }
+}
+
 fn resource_uri(model: &str) -> CString {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/fmu-build/resources/");
     CString::new(format!("file://{dir}{model}")).unwrap()
@@ -419,7 +426,13 @@ unsafe fn perform<M: Fmi2Model>(
             Call::EnterInit => (abi::enter_initialization_mode::<M>(c), true, none),
             Call::ExitInit => (abi::exit_initialization_mode::<M>(c), false, none),
             Call::Terminate => (abi::terminate::<M>(c), true, none),
-            Call::Reset => (abi::reset::<M>(c), true, none),
+            Call::Reset => {
+                let r = abi::reset::<M>(c);
+                if r == fmi2Status_fmi2OK {
+                    keep_small_catenary::<M>(c, pool);
+                }
+                (r, true, none)
+            }
             Call::Step { h, wrong_time } => {
                 let mut t = 0.0;
                 let _ = abi::get_real_status::<M>(c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t);
