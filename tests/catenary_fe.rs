@@ -6,7 +6,7 @@ use contactline::catenary::network::Network;
 use contactline::catenary::{
     solve_static, CatenaryModel, CatenarySpec, CatenaryState, FeCatenary, FeModel, Formulation, Layout, ModalModel, PenaltyContact, PointForce, WireId,
 };
-use contactline::sim::{compare, run, RunResult, Scenario};
+use contactline::sim::{compare, run, ModelCache, RunResult, Scenario};
 use std::sync::{Arc, OnceLock};
 
 fn fe() -> Arc<FeModel> {
@@ -56,7 +56,7 @@ fn fe_statics_match_with_anchors_beyond_the_end_supports() {
     // Every support interior (springs at both end supports), the wires pinned 12 m beyond.
     let mut spec = CatenarySpec::benchmark();
     spec.extra_length_m = 12.0;
-    spec.spans.count = 4;
+    spec.spans = contactline::catenary::spec::Spans::uniform(4, 55.0);
     let sine = solve_static(&Layout::new(&spec));
     let m = FeModel::new(&spec).unwrap();
     assert_eq!(m.support_x.len(), 5);
@@ -156,8 +156,7 @@ fn without_damping_the_fe_wire_conserves_energy() {
     // One 200 m span, no droppers, no damping: Newmark's average acceleration conserves the
     // energy of the linear system exactly (to round-off).
     let mut s = CatenarySpec::benchmark();
-    s.spans.count = 1;
-    s.spans.length_m = 200.0;
+    s.spans = contactline::catenary::spec::Spans::uniform(1, 200.0);
     s.droppers.positions_m.clear();
     s.droppers.presag_m.clear();
     s.damping.rayleigh_alpha_per_s = 0.0;
@@ -291,7 +290,7 @@ fn with_linear_droppers_modal_and_fe_agree_within_two_percent() {
 fn compare_runs_both_formulations_side_by_side() {
     // A short, slow run: the comparison's rows are the two runs' statistics.
     let s = Scenario { speed_kmh: 150.0, pantograph: "en50318-2002".into(), end_m: Some(END_M), ..Scenario::default() };
-    let c = compare(&s).unwrap();
+    let c = compare(&s, &ModelCache::disabled()).unwrap();
     assert_eq!(c.modal.catenary_model, Formulation::Modal);
     assert_eq!(c.fe.catenary_model, Formulation::Fe);
     let std = c.rows.iter().find(|r| r.key == "std_n").unwrap();

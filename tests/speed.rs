@@ -206,3 +206,29 @@ fn recording_only_the_statistics_series_gives_the_same_result() {
         assert_eq!(lean, all, "train body: {}", s.train_body.is_some());
     }
 }
+
+#[test]
+fn the_screened_check_and_the_cache_keep_their_bits_on_a_per_span_line_with_a_deviation() {
+    // per-site dropper and support data (spans of 48–62 m, one stiffer steady arm) and a random
+    // contact-wire deviation: the screen's rows and bounds come from the per-site model
+    use contactline::sim::deviation::DeviationSpec;
+    use contactline::sim::scenario::CatenarySource;
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/data/benchmark-uneven-spans.json");
+    let s = Scenario {
+        catenary: Some(CatenarySource::File(file.into())),
+        contact_wire_deviation: Some(DeviationSpec::Psd { psd: contactline::sim::montecarlo::default_psd(), seed: 3, stream: 1 }),
+        ..Scenario::default()
+    };
+    let spec = s.catenary_spec().unwrap();
+    let dir = temp_dir("per-span");
+    let cache = ModelCache::at(&dir);
+    let (built, _) = cache.modal(&spec).unwrap();
+    let (loaded, outcome) = cache.modal(&spec).unwrap();
+    assert!(outcome.loaded(), "{outcome:?}");
+    assert_eq!(loaded.to_bytes(), built.to_bytes());
+    let full = go(&Scenario { dropper_check: CheckMode::Full, ..s.clone() }, built);
+    let screened = go(&Scenario { dropper_check: CheckMode::Screened, ..s }, loaded);
+    assert_same_run(&screened, &full, "uneven spans with a deviation, cached model");
+    assert!(full.slack_dropper_steps > 1000, "only {} slack-dropper steps", full.slack_dropper_steps);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -21,7 +21,7 @@ fn the_system_is_the_in_process_two_pantograph_run() {
     let s = Scenario { pantographs: 2, spacing_m: sys.spacing_m, stats_spans: LONG_LINE_STATS_SPANS, ..Scenario::default() };
     assert_eq!((s.speed_kmh, s.start_m, s.dt_s, s.pantograph.as_str()), (sys.speed_kmh, sys.start_m, sys.step_s, sys.preset.as_str()));
     let spec = s.catenary_spec().unwrap();
-    assert_eq!(spec.spans.count as f64 * spec.spans.length_m, sys.line_m);
+    assert_eq!(spec.spans.total_m(), sys.line_m);
     assert_eq!(sys.stats_spans, s.stats_spans);
     let xml = committed_vehicle_ssd();
     // the catenary places the strips' working position for the same uplift, to the last bit

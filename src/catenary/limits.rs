@@ -14,7 +14,46 @@
 //! Every refusal is a [`SpecError`] naming the field, its value and the limit.
 use super::modes::{GRID_SPACING_M, LOW_TERMS_PER_CUTOFF_TERM};
 use super::residual::{DROPPER_REACH_M, PAIR_REACH_M};
-use super::spec::{CatenarySpec, SpecError};
+use super::spec::{CatenarySpec, SpecError, Spans};
+
+/// The per-span values of a list-form description, each with its field and the [`RANGES`] key
+/// whose range applies to it.
+fn site_values(spec: &CatenarySpec) -> Vec<(String, &'static str, f64)> {
+    let mut out = Vec::new();
+    let Spans::List(list) = &spec.spans else { return out };
+    for (i, sp) in list.iter().enumerate() {
+        out.push((format!("spans[{i}].length_m"), "spans.length_m", sp.length_m));
+        for (j, d) in sp.droppers.iter().flatten().enumerate() {
+            for (k, key, v) in [
+                ("axial_stiffness_ea_n", "droppers.axial_stiffness_ea_n", d.axial_stiffness_ea_n),
+                ("mass_per_length_kg_per_m", "droppers.mass_per_length_kg_per_m", d.mass_per_length_kg_per_m),
+                ("messenger_clamp_mass_kg", "droppers.messenger_clamp_mass_kg", d.messenger_clamp_mass_kg),
+                ("contact_clamp_mass_kg", "droppers.contact_clamp_mass_kg", d.contact_clamp_mass_kg),
+            ] {
+                if let Some(v) = v {
+                    out.push((format!("spans[{i}].droppers[{j}].{k}"), key, v));
+                }
+            }
+        }
+        for (name, o) in [("support", &sp.support), ("end_support", &sp.end_support)] {
+            let Some(o) = o else { continue };
+            for (k, key, v) in [
+                ("messenger_stiffness_n_per_m", "supports.messenger_stiffness_n_per_m", o.messenger_stiffness_n_per_m),
+                ("steady_arm_stiffness_n_per_m", "supports.steady_arm_stiffness_n_per_m", o.steady_arm_stiffness_n_per_m),
+                ("steady_arm_mass_kg", "supports.steady_arm_mass_kg", o.steady_arm_mass_kg),
+            ] {
+                if let Some(v) = v {
+                    out.push((format!("spans[{i}].{name}.{k}"), key, v));
+                }
+            }
+        }
+    }
+    out
+}
+
+fn range_of(key: &str) -> (f64, f64) {
+    RANGES.iter().find(|r| r.0 == key).map_or((f64::NEG_INFINITY, f64::INFINITY), |r| (r.1, r.2))
+}
 
 /// Most spans in one line.
 pub const MAX_SPANS: usize = 2_000;
@@ -57,7 +96,11 @@ fn err(field: &str, message: String) -> SpecError {
 fn value_of(spec: &CatenarySpec, field: &str) -> f64 {
     let s = spec;
     match field {
-        "spans.length_m" => s.spans.length_m,
+        // the list form's span lengths are checked one by one ([`site_values`])
+        "spans.length_m" => match &s.spans {
+            Spans::Uniform(u) => u.length_m,
+            Spans::List(_) => f64::NAN,
+        },
         "extra_length_m" => s.extra_length_m,
         "encumbrance_m" => s.encumbrance_m,
         "messenger.tension_n" => s.messenger.tension_n,
@@ -82,13 +125,22 @@ fn value_of(spec: &CatenarySpec, field: &str) -> f64 {
 
 /// Hard caps on the counts that size the work; run before anything else.
 pub fn check_structure(spec: &CatenarySpec) -> Result<(), SpecError> {
-    let n = spec.spans.count;
+    let n = spec.spans.count();
     if n > MAX_SPANS {
-        return Err(err("spans.count", format!("{n} spans is more than the limit of {MAX_SPANS}")));
+        let field = if matches!(spec.spans, Spans::List(_)) { "spans" } else { "spans.count" };
+        return Err(err(field, format!("{n} spans is more than the limit of {MAX_SPANS}")));
     }
     let d = spec.droppers.positions_m.len();
     if d > MAX_DROPPERS_PER_SPAN {
         return Err(err("droppers.positions_m", format!("{d} droppers per span is more than the limit of {MAX_DROPPERS_PER_SPAN}")));
+    }
+    if let Spans::List(list) = &spec.spans {
+        for (i, sp) in list.iter().enumerate() {
+            let d = sp.droppers.as_ref().map_or(0, Vec::len);
+            if d > MAX_DROPPERS_PER_SPAN {
+                return Err(err(&format!("spans[{i}].droppers"), format!("{d} droppers in one span is more than the limit of {MAX_DROPPERS_PER_SPAN}")));
+            }
+        }
     }
     let t = spec.discretization.sine_terms_per_wire;
     if t == 0 {
@@ -105,21 +157,38 @@ pub fn check_structure(spec: &CatenarySpec) -> Result<(), SpecError> {
             return Err(err(field, format!("{} is above the largest value the model is built for, {hi}", crate::limits::short(v))));
         }
     }
+    for (field, key, v) in site_values(spec) {
+        let (_, hi) = range_of(key);
+        if v.is_finite() && v > hi {
+            return Err(err(&field, format!("{} is above the largest value the model is built for, {hi}", crate::limits::short(v))));
+        }
+    }
     Ok(())
 }
 
 /// The range of every physical value, and the line's length.
 pub fn check_ranges(spec: &CatenarySpec) -> Result<(), SpecError> {
-    let n = spec.spans.count;
+    let n = spec.spans.count();
+    let list = matches!(spec.spans, Spans::List(_));
     for &(field, lo, hi) in RANGES {
+        if list && field == "spans.length_m" {
+            continue;
+        }
         let v = value_of(spec, field);
         if !(v.is_finite() && v >= lo && v <= hi) {
             return Err(err(field, format!("{} is outside the range the model is built for, [{lo}, {hi}]", crate::limits::short(v))));
         }
     }
+    for (field, key, v) in site_values(spec) {
+        let (lo, hi) = range_of(key);
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(err(&field, format!("{} is outside the range the model is built for, [{lo}, {hi}]", crate::limits::short(v))));
+        }
+    }
     let l = spec.total_length_m();
     if !(l.is_finite() && l <= MAX_LINE_LENGTH_M) {
-        return Err(err("spans.count", format!("{n} spans of {} m make a {l} m line, longer than the limit of {MAX_LINE_LENGTH_M} m", spec.spans.length_m)));
+        let field = if list { "spans" } else { "spans.count" };
+        return Err(err(field, format!("{n} spans make a {l} m line, longer than the limit of {MAX_LINE_LENGTH_M} m")));
     }
     Ok(())
 }
@@ -166,8 +235,9 @@ pub fn low_terms(spec: &CatenarySpec) -> [f64; 2] {
 /// the safe side. Call only after [`check_structure`].
 pub fn estimate(spec: &CatenarySpec) -> Estimate {
     let n0 = spec.discretization.sine_terms_per_wire as f64;
-    let nd = (spec.spans.count * spec.droppers.positions_m.len()) as f64;
-    let interior = if spec.extra_length_m > 0.0 { spec.spans.count + 1 } else { spec.spans.count.saturating_sub(1) };
+    let nd = spec.dropper_data().len() as f64;
+    let n = spec.spans.count();
+    let interior = if spec.extra_length_m > 0.0 { n + 1 } else { n.saturating_sub(1) };
     let ns = interior as f64;
     let p = nd + ns;
     let nu = nd + 2.0 * ns;
@@ -241,7 +311,7 @@ pub fn check_budget(spec: &CatenarySpec) -> Result<(), SpecError> {
         let parts = [
             ("discretization.sine_terms_per_wire", e.sine_bytes, format!("{n0} terms: sine tables of {} points × {n0} terms, {}", e.points, gib(e.sine_bytes))),
             ("discretization.modal_cutoff_hz", e.eigen_bytes, format!("{cutoff} Hz: a Ritz basis of {} functions, its eigenproblem {}", e.basis, gib(e.eigen_bytes))),
-            ("spans.count", e.grid_bytes, format!("{} spans: a {} m line, grid tables {}", spec.spans.count, spec.total_length_m(), gib(e.grid_bytes))),
+            (if matches!(spec.spans, Spans::List(_)) { "spans" } else { "spans.count" }, e.grid_bytes, format!("{} spans: a {} m line, grid tables {}", spec.spans.count(), spec.total_length_m(), gib(e.grid_bytes))),
         ];
         let (field, _, _) = parts.iter().max_by(|a, b| a.1.total_cmp(&b.1)).expect("three parts");
         let detail: Vec<&str> = parts.iter().map(|p| p.2.as_str()).collect();

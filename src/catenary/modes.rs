@@ -93,6 +93,7 @@ pub struct ModalModel {
 impl ModalModel {
     pub fn new(spec: &CatenarySpec) -> Result<Self, SpecError> {
         spec.validate()?;
+        spec.check_modal()?;
         let layout = Layout::new(spec);
         let statics = solve_static(&layout);
         let cutoff = spec.discretization.modal_cutoff_hz;
@@ -207,6 +208,7 @@ impl ModalModel {
     /// that are truncated or do not fit the description's layout.
     pub fn from_bytes(spec: &CatenarySpec, bytes: &[u8]) -> Result<Self, String> {
         spec.validate().map_err(|e| e.to_string())?;
+        spec.check_modal().map_err(|e| e.to_string())?;
         let layout = Layout::new(spec);
         let nd = layout.droppers.len();
         let mut r = Reader { b: bytes, pos: 0 };
@@ -383,8 +385,8 @@ impl ModalModel {
             return *h;
         }
         let net = Network::new(&self.layout, &self.statics);
-        let span = self.layout.spec.spans.length_m;
-        let mid = self.layout.spec.extra_length_m + span * (self.layout.spec.spans.count / 2) as f64;
+        let central = &self.layout.spans[self.layout.span_count() / 2];
+        let (span, mid) = (central.length_m, central.x_start_m);
         let samples = 12;
         let mean = (0..samples)
             .map(|i| {
@@ -405,8 +407,9 @@ impl ModalModel {
 }
 
 /// Version of the layout of [`ModalModel::to_bytes`] and of the numerics that fill it: bump it
-/// whenever either changes (a cached model of another version is rebuilt).
-pub const MODEL_FORMAT_VERSION: u32 = 1;
+/// whenever either changes (a cached model of another version is rebuilt). 2: per-site support
+/// and dropper data, stitch wires in the statics (the real-lines merge).
+pub const MODEL_FORMAT_VERSION: u32 = 2;
 
 #[derive(Default)]
 struct Writer {

@@ -8,7 +8,9 @@
 //! commit), recording (wire height under the head, uplift at every steady arm). The modal model
 //! runs with the screened dropper check and with the plain full check, which must give the same
 //! contact forces (checked: the bench fails otherwise). `--cutoffs-hz` adds the cost of a bare
-//! catenary step (one contact at 300 km/h) against the modal cut-off.
+//! catenary step (one contact at 300 km/h) against the modal cut-off, `--fe-element-lengths-m`
+//! against the element length. `--spans N` instead builds the benchmark line over N spans (build
+//! time, size, peak memory) and runs the default scenario over it.
 use contactline::catenary::{Catenary, CatenaryModel, CatenarySpec, CatenaryState, CheckMode, FeModel, Formulation, ModalModel, PenaltyContact, StepProfile};
 use contactline::pantograph::PantographSpec;
 use contactline::sim::run::{build_model, Coupled};
@@ -36,6 +38,14 @@ pub struct Args {
     json: bool,
     #[command(flatten)]
     cache: super::CacheArgs,
+    /// Long tension sections instead: build the benchmark line with this many spans at the
+    /// benchmark's converged resolution (2400 sine terms per 550 m, the default cut-off), report
+    /// build time, size and the process's peak memory, then one coupled run over it.
+    #[arg(long)]
+    spans: Option<usize>,
+    /// With --spans: the formulation to build (modal, default, or fe at its default element length).
+    #[arg(long = "catenary-model", default_value = "modal")]
+    catenary_model: contactline::catenary::Formulation,
 }
 
 /// CPU time of the calling thread, s (wall time where the platform does not say).
@@ -100,10 +110,10 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
     let s = Scenario { dropper_check: check, ..Scenario::default() };
     let uplift = s.mean_uplift_n();
     let panto = PantographSpec::from_arg(&s.pantograph)?.build(uplift)?;
-    let spec = &model.layout().spec;
+    let layout = model.layout();
     let v = s.speed_kmh / 3.6;
-    let x0 = spec.extra_length_m + s.start_m;
-    let line_end = spec.extra_length_m + spec.spans.count as f64 * spec.spans.length_m - 2.0;
+    let x0 = layout.spec.extra_length_m + s.start_m;
+    let line_end = layout.span_end_m(layout.span_count()) - 2.0;
     let steps = ((line_end - x0) / (v * s.dt_s)).floor() as usize;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
     c.catenary.set_check_mode(check);
@@ -230,7 +240,45 @@ fn us(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.2}")).unwrap_or_else(|| "—".into())
 }
 
+/// Peak resident memory of this process so far (VmHWM), MiB.
+fn peak_rss_mib() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn long_section(spans: usize, formulation: contactline::catenary::Formulation) -> anyhow::Result<ExitCode> {
+    let mut spec = CatenarySpec::benchmark();
+    spec.spans = contactline::catenary::spec::Spans::uniform(spans, 55.0);
+    spec.discretization.sine_terms_per_wire = (2400.0 * spans as f64 / 10.0).round() as usize;
+    let t = Instant::now();
+    let m = contactline::sim::run::build_model(&spec, formulation)?;
+    let build = t.elapsed().as_secs_f64();
+    let rss_build = peak_rss_mib();
+    let s = contactline::sim::Scenario { stats_spans: [4, spans - 3], ..Default::default() };
+    let r = contactline::sim::run(&s, Some(m.clone()), &mut |_| {})?;
+    println!(
+        "{{\"model\": \"{}\", \"spans\": {spans}, \"length_m\": {}, \"sine_terms_per_wire\": {}, \"dofs\": {}, \"build_s\": {build:.2}, \"peak_rss_after_build_mib\": {rss_build:.0}, \"peak_rss_mib\": {:.0}, \"run_simulated_s\": {:.2}, \"run_wall_s\": {:.2}, \"real_time_factor\": {:.1}, \"std_n\": {:.3}, \"mean_n\": {:.3}}}",
+        formulation.name(),
+        m.layout().length_m,
+        spec.discretization.sine_terms_per_wire,
+        m.dofs(),
+        peak_rss_mib(),
+        r.simulated_s,
+        r.wall_s,
+        r.real_time_factor,
+        r.stats.std_n,
+        r.stats.mean_n
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
+    if let Some(n) = a.spans {
+        anyhow::ensure!(n >= 8, "--spans: at least 8 spans (statistics over spans 4..n-3)");
+        return long_section(n, a.catenary_model);
+    }
     let benches: Vec<FormulationBench> = [Formulation::Modal, Formulation::Fe].into_iter().map(|f| bench_formulation(f, &a)).collect::<Result<_, _>>()?;
     let mut cutoffs = Vec::new();
     for &fc in &a.cutoffs_hz {

@@ -29,13 +29,13 @@ struct Report<'a> {
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(a.tolerance.is_finite() && a.tolerance >= 0.0, "--tolerance must be zero or positive, got {}", a.tolerance);
-    let s = scenario_from(&a.run)?;
+    let s = scenario_from(&a.run.scenario)?;
     // the output directories first: an unwritable folder is an error before the runs
     let mut outs = match &a.run.out {
         Some(dir) => Some([OutDir::create_with(dir.join("modal"), a.run.force)?, OutDir::create_with(dir.join("fe"), a.run.force)?]),
         None => None,
     };
-    let c = sim::compare(&s)?;
+    let c = sim::compare(&s, &a.run.cache.cache())?;
     if let Some([modal, fe]) = outs.as_mut() {
         write_outputs(modal, &c.modal)?;
         write_outputs(fe, &c.fe)?;

@@ -11,6 +11,24 @@ use std::process::ExitCode;
 
 #[derive(clap::Args)]
 pub struct Args {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Print one JSON object instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Write a CSV of the time series and PNG plots into this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Let --out replace files that contactline did not write.
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub cache: super::CacheArgs,
+}
+
+/// The flags that set up a scenario (shared by `run` and `montecarlo`).
+#[derive(clap::Args, Clone)]
+pub struct ScenarioArgs {
     /// Scenario file (JSON); the built-in default scenario when absent.
     #[arg(long)]
     scenario: Option<PathBuf>,
@@ -56,25 +74,53 @@ pub struct Args {
     /// Statistics spans FIRST,LAST (1-based; with several pantographs, the last one's).
     #[arg(long = "stats-spans", value_parser = parse_spans)]
     stats_spans: Option<[usize; 2]>,
-    /// Print one JSON object instead of the summary.
-    #[arg(long)]
-    pub json: bool,
-    /// Write a CSV of the time series and PNG plots into this directory.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Let --out replace files that contactline did not write.
-    #[arg(long)]
-    pub force: bool,
+    /// Statistics over [A, B) metres from the first support, A,B (instead of spans; with
+    /// several pantographs, the last one's window).
+    #[arg(long = "stats-window-m", value_parser = parse_pair_m)]
+    stats_window_m: Option<[f64; 2]>,
+    /// Contact-wire height deviation measured along the line: CSV of x_m, deviation_m.
+    #[arg(long = "deviation-csv")]
+    deviation_csv: Option<PathBuf>,
+    /// Random contact-wire deviation of this RMS, mm (band-limited power-law PSD, see
+    /// --deviation-wavelengths-m and --deviation-exponent), drawn with --deviation-seed.
+    #[arg(long = "deviation-rms-mm")]
+    deviation_rms_mm: Option<f64>,
+    /// Seed of the random deviation.
+    #[arg(long = "deviation-seed", default_value_t = 0)]
+    deviation_seed: u64,
+    /// Wavelength band of the random deviation MIN,MAX, m.
+    #[arg(long = "deviation-wavelengths-m", value_parser = parse_pair_m)]
+    deviation_wavelengths_m: Option<[f64; 2]>,
+    /// Exponent n of the random deviation's PSD S ∝ k^−n.
+    #[arg(long = "deviation-exponent")]
+    deviation_exponent: Option<f64>,
     /// How the droppers' tension is checked: screened (default) or full (f64 every check, the
     /// reference; the results are the same).
     #[arg(long = "dropper-check")]
-    pub dropper_check: Option<contactline::catenary::CheckMode>,
-    #[command(flatten)]
-    pub cache: super::CacheArgs,
+    dropper_check: Option<contactline::catenary::CheckMode>,
+}
+
+impl ScenarioArgs {
+    /// The power-law PSD the deviation flags describe (defaults: those of `montecarlo`).
+    pub fn psd(&self, rms_mm: Option<f64>) -> contactline::sim::deviation::Psd {
+        use contactline::sim::deviation::Psd;
+        let Psd::PowerLaw { rms_m, wavelength_min_m, wavelength_max_m, exponent } = contactline::sim::montecarlo::default_psd() else { unreachable!() };
+        let w = self.deviation_wavelengths_m.unwrap_or([wavelength_min_m, wavelength_max_m]);
+        Psd::PowerLaw {
+            rms_m: rms_mm.map_or(rms_m, |r| r * 1e-3),
+            wavelength_min_m: w[0],
+            wavelength_max_m: w[1],
+            exponent: self.deviation_exponent.unwrap_or(exponent),
+        }
+    }
+
+    pub fn deviation_rms_mm(&self) -> Option<f64> {
+        self.deviation_rms_mm
+    }
 }
 
 /// The scenario with command-line overrides applied.
-pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
+pub fn scenario_from(a: &ScenarioArgs) -> anyhow::Result<Scenario> {
     let mut s = match &a.scenario {
         None => Scenario::default(),
         Some(p) => {
@@ -126,6 +172,17 @@ pub fn scenario_from(a: &Args) -> anyhow::Result<Scenario> {
     }
     if let Some(sp) = a.stats_spans {
         s.stats_spans = sp;
+        s.stats_window_m = None;
+    }
+    if let Some(w) = a.stats_window_m {
+        s.stats_window_m = Some(w);
+    }
+    use contactline::sim::deviation::DeviationSpec;
+    match (&a.deviation_csv, a.deviation_rms_mm) {
+        (Some(_), Some(_)) => anyhow::bail!("--deviation-csv and --deviation-rms-mm: give one of the two"),
+        (Some(p), None) => s.contact_wire_deviation = Some(DeviationSpec::Measured { file: Some(p.display().to_string()), points: None }),
+        (None, Some(r)) => s.contact_wire_deviation = Some(DeviationSpec::Psd { psd: a.psd(Some(r)), seed: a.deviation_seed, stream: 0 }),
+        (None, None) => {}
     }
     Ok(s)
 }
@@ -135,6 +192,15 @@ fn parse_spans(text: &str) -> Result<[usize; 2], String> {
     match parts[..] {
         [a, b] => Ok([a.parse().map_err(|_| format!("`{a}` is not a span number"))?, b.parse().map_err(|_| format!("`{b}` is not a span number"))?]),
         _ => Err(format!("expected FIRST,LAST, got `{text}`")),
+    }
+}
+
+fn parse_pair_m(text: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let num = |t: &str| t.parse::<f64>().map_err(|_| format!("`{t}` is not a length in metres"));
+    match parts[..] {
+        [a, b] => Ok([num(a)?, num(b)?]),
+        _ => Err(format!("expected A,B (metres), got `{text}`")),
     }
 }
 
@@ -172,9 +238,10 @@ pub fn print_stats(st: &contactline::stats::ContactStats) {
 }
 
 pub fn print_summary(r: &RunResult) {
+    let window = format!("{:.1}–{:.1} m", r.stats_window_m[0], r.stats_window_m[1]);
     if r.pantographs.len() > 1 {
         println!(
-            "{} × {} pantograph {} m apart at {} km/h{}, mean uplift {:.1} N, statistics over the same time for each (the last over spans {}–{}; 20 Hz low-pass)",
+            "{} × {} pantograph {} m apart at {} km/h{}, mean uplift {:.1} N, statistics over the same time for each (the last over spans {}–{} unless a window in metres was given; 20 Hz low-pass)",
             r.pantographs.len(),
             r.pantograph,
             r.spacing_m.unwrap_or(0.0),
@@ -182,17 +249,29 @@ pub fn print_summary(r: &RunResult) {
             if r.train_body { " on car bodies" } else { "" },
             r.applied_mean_force_n,
             r.stats_spans[0],
-            r.stats_spans[1]
+            r.stats_spans[1],
         );
         for p in &r.pantographs {
             println!(" pantograph {} ({} m behind the lead, window {:.0}–{:.0} m):", p.pantograph, p.behind_m, p.window_m[0], p.window_m[1]);
             print_stats(&p.stats);
         }
     } else {
-        println!("{} pantograph at {} km/h{}, mean uplift {:.1} N, statistics over spans {}–{} (20 Hz low-pass)", r.pantograph, r.speed_kmh, if r.train_body { " on a car body" } else { "" }, r.applied_mean_force_n, r.stats_spans[0], r.stats_spans[1]);
+        println!(
+            "{} pantograph at {} km/h{}, mean uplift {:.1} N, statistics over {window} (spans {}–{} unless a window in metres was given; 20 Hz low-pass)",
+            r.pantograph,
+            r.speed_kmh,
+            if r.train_body { " on a car body" } else { "" },
+            r.applied_mean_force_n,
+            r.stats_spans[0],
+            r.stats_spans[1],
+        );
         print_stats(&r.stats);
     }
     println!("  max uplift at supports  {:8.1} mm", r.uplift_max_mm);
+    if let Some(d) = &r.deviation {
+        let seed = d.seed.map_or(String::new(), |s| format!(", seed {s}, stream {}", d.stream.unwrap_or(0)));
+        println!("  contact-wire deviation  {:8.2} mm RMS over the window ({}{seed})", d.rms_mm, d.kind);
+    }
     println!("  {:.1} s simulated in {:.2} s of stepping: {:.0}× real time ({} catenary, {} degrees of freedom, dt {} s)", r.simulated_s, r.wall_s, r.real_time_factor, r.catenary_model.name(), r.dofs, r.dt_s);
 }
 
@@ -258,7 +337,7 @@ pub fn write_outputs(out: &mut OutDir, r: &RunResult) -> anyhow::Result<()> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
-    let s = scenario_from(&a)?;
+    let s = scenario_from(&a.scenario)?;
     // the output directory first: an unwritable folder or a foreign file in the way is an error
     // before the run, not after it
     let mut out = a.out.as_ref().map(|d| OutDir::create_with(d, a.force)).transpose()?;

@@ -13,6 +13,69 @@ pub struct Args {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Write elasticity.csv and elasticity.png (the central span; a stitched line also without
+    /// its stitch wires; the finite-element model's beside the sine series' network) into this
+    /// directory.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+}
+
+/// The same line without stitch wires.
+fn without_stitch(spec: &CatenarySpec) -> CatenarySpec {
+    let mut s = spec.clone();
+    s.stitch_wire = None;
+    if let contactline::catenary::spec::Spans::List(l) = &mut s.spans {
+        for sp in l {
+            for o in [&mut sp.support, &mut sp.end_support].into_iter().flatten() {
+                o.stitch_wire = None;
+                o.no_stitch_wire = false;
+            }
+        }
+    }
+    s
+}
+
+/// The finite-element model's own static elasticity at `xs` (tension-only droppers), mm; None
+/// for a line it does not carry.
+fn fe_elasticity_mm(spec: &CatenarySpec, xs: &[f64]) -> Option<Vec<f64>> {
+    let m = contactline::catenary::FeModel::new(spec).ok()?;
+    Some(xs.iter().map(|&x| m.static_uplift_m(x, ELASTICITY_FORCE_N) * 1e3).collect())
+}
+
+fn write_elasticity(dir: &std::path::Path, spec: &CatenarySpec, layout: &Layout, central: usize, xs: &[f64], up: &[f64]) -> anyhow::Result<()> {
+    use contactline::plot::{LinePlot, Series};
+    let mut out = contactline::csv_out::OutDir::create(dir)?;
+    let x0 = layout.span_start_m(central);
+    let rel: Vec<f64> = xs.iter().map(|x| x - x0).collect();
+    let mm: Vec<f64> = up.iter().map(|u| u * 1e3).collect();
+    let stitched = !layout.stitch_wires().is_empty();
+    let mut cols: Vec<(String, Vec<f64>)> = vec![("x_in_span_m".into(), rel.clone()), ("uplift_mm".into(), mm.clone())];
+    let mut p = LinePlot::new(format!("Elasticity under {ELASTICITY_FORCE_N} N, span {central} (tension-only droppers)"), "x from the span's first support (m)", "uplift (mm)");
+    p.series.push(Series::new(if stitched { "with stitch wires" } else { "line" }, rel.iter().copied().zip(mm.iter().copied()).collect()));
+    if stitched {
+        let bare = without_stitch(spec);
+        let lb = Layout::new(&bare);
+        let sb = solve_static(&lb);
+        let ub: Vec<f64> = elasticity::elasticity_m(&lb, &sb, xs, ELASTICITY_FORCE_N).iter().map(|u| u * 1e3).collect();
+        p.series.push(Series::new("without stitch wires", rel.iter().copied().zip(ub.iter().copied()).collect()));
+        cols.push(("uplift_without_stitch_mm".into(), ub));
+    }
+    // the finite-element model's (its own statics and static solve)
+    let mut lines = vec![(spec.clone(), if stitched { "finite elements, with stitch wires" } else { "finite elements" }, "fe")];
+    if stitched {
+        lines.push((without_stitch(spec), "finite elements, without stitch wires", "fe_without_stitch"));
+    }
+    for (line, name, key) in lines {
+        if let Some(u) = fe_elasticity_mm(&line, xs) {
+            p.series.push(Series::new(name, rel.iter().copied().zip(u.iter().copied()).collect()));
+            cols.push((format!("uplift_{key}_mm"), u));
+        }
+    }
+    p.vlines = layout.droppers.iter().filter(|d| d.span == central).map(|d| d.x_m - x0).collect();
+    let named: Vec<(&str, &[f64])> = cols.iter().map(|(n, c)| (n.as_str(), c.as_slice())).collect();
+    out.write_csv("elasticity.csv", &named)?;
+    p.save_png(out.claim("elasticity.png")?, (1200, 600))?;
+    Ok(())
 }
 
 #[derive(Serialize)]
@@ -75,16 +138,25 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|f| Support { span: f.number, x_m: f.x_m, messenger_force_n: f.messenger_n, steady_arm_force_n: f.steady_arm_n })
         .collect();
-    let central = spec.spans.count.div_ceil(2);
+    let central = layout.span_count().div_ceil(2);
     let xs = elasticity::span_points(&layout, central, 0.5);
     let up = elasticity::elasticity_m(&layout, &s, &xs, ELASTICITY_FORCE_N);
     let el: Vec<Elasticity> = xs.iter().zip(&up).map(|(&x, &u)| Elasticity { x_m: x, uplift_mm: u * 1e3 }).collect();
+    if let Some(dir) = &a.out {
+        write_elasticity(dir, &spec, &layout, central, &xs, &up)?;
+    }
     let report = Report { droppers, supports, elasticity: el };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("Static state: {} spans of {} m, {} sine terms per wire", spec.spans.count, spec.spans.length_m, spec.discretization.sine_terms_per_wire);
+    let lengths: Vec<f64> = layout.spans.iter().map(|s| s.length_m).collect();
+    let span_text = if lengths.iter().all(|&l| l == lengths[0]) {
+        format!("{} spans of {} m", lengths.len(), lengths[0])
+    } else {
+        format!("{} spans of {:.1}–{:.1} m", lengths.len(), lengths.iter().copied().fold(f64::INFINITY, f64::min), lengths.iter().copied().fold(0.0, f64::max))
+    };
+    println!("Static state: {span_text} ({:.1} m), {} sine terms per wire", layout.length_m, spec.discretization.sine_terms_per_wire);
     println!("\nDroppers (central span {central})\n span idx      x (m)   force (N)  length (m)");
     for d in report.droppers.iter().filter(|d| d.span == central) {
         println!("{:5} {:4} {:10.2} {:11.2} {:11.4}", d.span, d.index, d.x_m, d.force_n, d.length_m);

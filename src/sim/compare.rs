@@ -1,6 +1,7 @@
 //! EN 50318:2018's "comparison between simulation methods", built in: the same scenario run with
 //! the modal and the finite-element catenary, every statistic side by side.
-use super::run::{build_model, run_recording, Record, RunError, RunResult};
+use super::cache::ModelCache;
+use super::run::{run_recording, Record, RunError, RunResult};
 use super::scenario::Scenario;
 use crate::catenary::Formulation;
 use crate::pantograph::PantographSpec;
@@ -58,13 +59,14 @@ impl Comparison {
 }
 
 /// Run `s` with both formulations (whatever its `catenary_model`), the two runs side by side on
-/// two threads. Each run is deterministic, so the result does not depend on the threads.
-pub fn compare(s: &Scenario) -> Result<Comparison, RunError> {
+/// two threads, the modal model from `cache`. Each run is deterministic, so the result does not
+/// depend on the threads.
+pub fn compare(s: &Scenario, cache: &ModelCache) -> Result<Comparison, RunError> {
     let pspec = PantographSpec::from_arg(&s.pantograph)?;
     let spec = s.catenary_spec().map_err(RunError::Invalid)?;
     let one = |f: Formulation| -> Result<RunResult, RunError> {
         let sc = Scenario { catenary_model: f, ..s.clone() };
-        let model = build_model(&spec, f)?;
+        let (model, _) = cache.build_model(&spec, f)?;
         run_recording(&sc, &pspec, Some(model), Record::All, &mut |_| {})
     };
     let (modal, fe) = rayon::join(|| one(Formulation::Modal), || one(Formulation::Fe));

@@ -3,6 +3,8 @@
 pub mod cache;
 pub mod compare;
 pub mod limits;
+pub mod deviation;
+pub mod montecarlo;
 pub mod run;
 pub mod scenario;
 

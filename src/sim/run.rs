@@ -13,6 +13,7 @@ use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
 
+use super::deviation::DeviationProfile;
 use super::scenario::{Scenario, StartState, EN50367_AERO_N_PER_KMH2, EN50367_STATIC_N, MAX_PANTOGRAPHS};
 use crate::catenary::{CatenarySpec, Formulation};
 use crate::vehicle::{CarBody, TrackProfile, TrainBodySpec};
@@ -64,6 +65,12 @@ pub struct RunResult {
     pub stats_spans: [usize; 2],
     /// Slack droppers summed over the steps (a dropper slack at the end of n steps counts n).
     pub slack_dropper_steps: u64,
+    /// The window of the top-level (the lead's) statistics, m from the first support; each
+    /// pantograph's own is in [`PantographResult::window_m`].
+    pub stats_window_m: [f64; 2],
+    /// The contact-wire deviation, if any: kind, seed and stream, RMS over `stats_window_m`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub deviation: Option<super::deviation::DeviationInfo>,
     /// Distance between consecutive pantographs (runs with more than one), m.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spacing_m: Option<f64>,
@@ -158,6 +165,10 @@ pub struct Coupled {
     /// Uplift following the speed: (static part N, aerodynamic coefficient N/(km/h)²), applied
     /// by [`Coupled::set_speed_kmh`]; `None`: the uplift the pantographs were built with.
     pub aerodynamic_uplift: Option<(f64, f64)>,
+    /// Deviation of the contact surface from the wire (a geometric offset, up positive, as a
+    /// function of x from the line's start, the sine series' x = 0): every pantograph's strips
+    /// meet the wire at its height plus this at their own positions. None: the perfect line.
+    pub surface: Option<(Arc<DeviationProfile>, f64)>,
     forces: Vec<Vec<f64>>,
     roof_forces: Vec<f64>,
 }
@@ -197,6 +208,7 @@ impl Coupled {
             speed_m_per_s,
             contact_stiffness_n_per_m: k_c,
             aerodynamic_uplift: None,
+            surface: None,
             forces,
             roof_forces,
         }
@@ -228,6 +240,20 @@ impl Coupled {
         }
     }
 
+    /// Set the contact surface's deviation `profile` (x measured from `x0_m`, the first support).
+    pub fn set_surface(&mut self, profile: Arc<DeviationProfile>, x0_m: f64) {
+        self.surface = Some((profile, x0_m));
+    }
+
+    /// Deviation of the contact surface at x, m (0 on the perfect line).
+    #[inline]
+    pub fn surface_offset_m(&self, x_m: f64) -> f64 {
+        match &self.surface {
+            Some((p, x0)) => p.at(x_m - x0),
+            None => 0.0,
+        }
+    }
+
     /// Position of pantograph k's reference point, m.
     pub fn pantograph_position_m(&self, k: usize) -> f64 {
         self.position_m - self.behind_m[k]
@@ -238,11 +264,11 @@ impl Coupled {
         for (k, p) in self.pantographs.iter().enumerate() {
             let x = self.position_m - self.behind_m[k];
             for i in 0..p.strip_count() {
-                out.push(PenaltyContact {
-                    x_m: x + p.strip_offset_m(i),
-                    z_m: self.working_height_m + p.strip_displacement_m(i),
-                    stiffness_n_per_m: self.contact_stiffness_n_per_m,
-                });
+                let x_m = x + p.strip_offset_m(i);
+                let z = self.working_height_m + p.strip_displacement_m(i);
+                // the strip meets the surface at wire + d: the same as meeting the wire at z − d
+                let z_m = if self.surface.is_some() { z - self.surface_offset_m(x_m) } else { z };
+                out.push(PenaltyContact { x_m, z_m, stiffness_n_per_m: self.contact_stiffness_n_per_m });
             }
         }
         out
@@ -283,7 +309,12 @@ impl Coupled {
         for iter in 1..=50 {
             let loads = self.loads();
             self.catenary.settle(&loads, self.speed_m_per_s);
-            let wire_all: Vec<f64> = self.catenary.contact_heights_m().to_vec();
+            // the running surface under each strip: the settled wire plus the deviation there
+            let wire_all: Vec<f64> = if self.surface.is_some() {
+                self.catenary.contact_heights_m().iter().zip(&loads).map(|(&h, l)| h + self.surface_offset_m(l.x_m)).collect()
+            } else {
+                self.catenary.contact_heights_m().to_vec()
+            };
             let mut change: f64 = 0.0;
             let mut first = 0;
             for k in 0..self.pantographs.len() {
@@ -416,7 +447,8 @@ pub fn run_recording(
 /// where an earlier one did restores the pantographs' relaxed states and forces bit for bit
 /// instead of relaxing them again, and settles only the catenary under them (which is where the
 /// speed enters: the line's quasi-static velocity). The paper's study runs each frame at four
-/// speeds under the same static uplift. Not used with a speed-dependent uplift or car bodies.
+/// speeds under the same static uplift. Not used with a speed-dependent uplift, car bodies or a
+/// contact-wire deviation.
 #[derive(Default)]
 pub struct StartMemo {
     starts: std::sync::Mutex<std::collections::HashMap<String, Arc<std::sync::OnceLock<Result<SettledStart, String>>>>>,
@@ -456,13 +488,28 @@ pub fn run_memo(
     memo: Option<&StartMemo>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult, RunError> {
+    check_inputs(s)?;
+    let model = match model {
+        Some(m) => m,
+        None => build_model(&s.catenary_spec().map_err(invalid)?, s.catenary_model)?,
+    };
+    check_scenario(s, pspec, model.as_ref())?;
+    let layout = model.layout();
+    let profile = match &s.contact_wire_deviation {
+        None => None,
+        Some(d) => Some(Arc::new(DeviationProfile::from_spec(d, layout.span_end_m(layout.span_count()) - layout.spec.extra_length_m).map_err(invalid)?)),
+    };
+    run_prepared(s, pspec, model, record, memo, progress, profile)
+}
+
+/// The checks of a scenario that need no catenary (errors name the key).
+fn check_inputs(s: &Scenario) -> Result<(), RunError> {
     for (name, v) in [("speed_kmh", s.speed_kmh), ("dt_s", s.dt_s), ("contact_stiffness_n_per_m", s.contact_stiffness_n_per_m), ("start_m", s.start_m)] {
         if !v.is_finite() {
             return Err(invalid(format!("{name} must be a finite number, got {v}")));
         }
     }
-    let profile = s.speed_profile.as_deref().filter(|p| !p.is_empty());
-    if let Some(p) = profile {
+    if let Some(p) = s.speed_profile.as_deref().filter(|p| !p.is_empty()) {
         for (i, pt) in p.iter().enumerate() {
             if !(pt[0].is_finite() && pt[1].is_finite() && pt[1] > 0.0) {
                 return Err(invalid(format!("speed_profile[{i}] = {pt:?}: needs a finite time and a positive speed")));
@@ -491,15 +538,37 @@ pub fn run_memo(
     if !(uplift.is_finite() && uplift > 0.0) {
         return Err(invalid(format!("uplift_n must be a positive finite force, got {uplift}")));
     }
-    let model = match model {
-        Some(m) => m,
-        None => build_model(&s.catenary_spec().map_err(invalid)?, s.catenary_model)?,
-    };
-    let spec = &model.layout().spec;
+    if let Some(super::deviation::DeviationSpec::Psd { psd, .. }) = &s.contact_wire_deviation {
+        psd.validate().map_err(|e| invalid(format!("contact_wire_deviation: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Where a scenario's train runs on its line (absolute positions along the sine series' x, m).
+struct Plan {
+    /// Each pantograph's distance behind the lead, m.
+    behind: Vec<f64>,
+    /// The last pantograph's distance behind the lead, m.
+    tail: f64,
+    /// The lead's start and end.
+    x0: f64,
+    x_end: f64,
+    /// The last pantograph's statistics window (the lead's is `tail` further on).
+    xa: f64,
+    xb: f64,
+    /// Starting speed, km/h.
+    v0_kmh: f64,
+}
+
+/// The scenario laid on the line of `model`, with every check that needs the line (errors name
+/// the key).
+fn plan(s: &Scenario, model: &dyn CatenaryModel) -> Result<Plan, RunError> {
+    let layout = model.layout();
+    let spec = &layout.spec;
     let wave = model.contact_wave_speed_m_per_s();
+    let profile = s.speed_profile.as_deref().filter(|p| !p.is_empty());
     let v0_kmh = s.initial_speed_kmh();
     let v_max_kmh = profile.map_or(s.speed_kmh, |p| p.iter().map(|q| q[1]).fold(0.0, f64::max));
-    let v = v0_kmh / 3.6;
     if v_max_kmh / 3.6 >= wave {
         return Err(invalid(format!(
             "speed {} km/h is at or above the contact wire's wave speed √(T/ρ) = {:.1} km/h: the wire cannot carry the contact (no steady solution)",
@@ -507,14 +576,12 @@ pub fn run_memo(
             wave * 3.6
         )));
     }
-    let [first, last] = s.stats_spans;
-    if !(first >= 1 && first <= last && last <= spec.spans.count) {
-        return Err(invalid(format!("stats_spans = [{first}, {last}] must lie within spans 1..{} and be in order", spec.spans.count)));
-    }
+    let (xa, xb) = s.stats_window_x_m(layout).map_err(invalid)?;
+    let np = s.pantographs;
     let behind: Vec<f64> = (0..np).map(|k| k as f64 * s.spacing_m).collect();
     let tail = behind[np - 1];
     let x0 = spec.extra_length_m + s.start_m + tail;
-    let line_end = spec.extra_length_m + spec.spans.count as f64 * spec.spans.length_m - 2.0;
+    let line_end = layout.span_end_m(layout.span_count()) - 2.0;
     if !(x0 - tail >= spec.extra_length_m && x0 < line_end) {
         return Err(invalid(if np == 1 {
             format!("start_m = {} m lies outside the line", s.start_m)
@@ -522,34 +589,72 @@ pub fn run_memo(
             format!("start_m = {} m with {np} pantographs {} m apart: the train does not fit on the line", s.start_m, s.spacing_m)
         }));
     }
-    let stats_end = spec.extra_length_m + last as f64 * spec.spans.length_m;
     let x_end = match s.end_m {
         None => line_end,
         Some(e) => {
             let x = spec.extra_length_m + e;
-            if !(x.is_finite() && x >= stats_end.min(line_end) && x <= line_end) {
+            if !(x.is_finite() && x >= xb.min(line_end) && x <= line_end) {
                 return Err(invalid(format!(
-                    "end_m = {e} m must lie between the end of the statistics spans ({:.1} m) and 2 m before the end of the line ({:.1} m)",
-                    stats_end - spec.extra_length_m,
+                    "end_m = {e} m must lie between the end of the statistics window ({:.1} m) and 2 m before the end of the line ({:.1} m)",
+                    xb - spec.extra_length_m,
                     line_end - spec.extra_length_m
                 )));
             }
             x
         }
     };
-    let xa = spec.extra_length_m + (first - 1) as f64 * spec.spans.length_m;
-    let xb = spec.extra_length_m + last as f64 * spec.spans.length_m;
     if np > 1 && xb + tail > x_end {
         return Err(invalid(format!(
-            "the lead pantograph stops at {:.1} m, before its statistics window ends at {:.1} m (the last one's spans {first}–{last} plus {tail} m): use a longer line, a smaller spacing or earlier spans",
+            "the lead pantograph stops at {:.1} m, before its statistics window ends at {:.1} m (the last one's window {:.1}–{:.1} m plus {tail} m): use a longer line, a smaller spacing or an earlier window",
             x_end - spec.extra_length_m,
-            xb + tail - spec.extra_length_m
+            xb + tail - spec.extra_length_m,
+            xa - spec.extra_length_m,
+            xb - spec.extra_length_m
         )));
     }
+    Ok(Plan { behind, tail, x0, x_end, xa, xb, v0_kmh })
+}
+
+/// Every check of a scenario against its pantograph and catenary (errors name the key), before
+/// anything runs.
+pub fn check_scenario(s: &Scenario, pspec: &PantographSpec, model: &dyn CatenaryModel) -> Result<(), RunError> {
+    check_inputs(s)?;
+    plan(s, model)?;
+    pspec.build(s.mean_uplift_n())?; // the pantograph can be set up for the uplift
+    Ok(())
+}
+
+/// [`run_memo`] with the deviation profile already drawn (`None`: the perfect line) and
+/// the scenario checked ([`check_scenario`]): the Monte Carlo draws each sample's profile itself
+/// and runs it on the shared model.
+pub fn run_prepared(
+    s: &Scenario,
+    pspec: &PantographSpec,
+    model: Arc<dyn CatenaryModel>,
+    record: Record,
+    memo: Option<&StartMemo>,
+    progress: &mut dyn FnMut(f64),
+    profile: Option<Arc<DeviationProfile>>,
+) -> Result<RunResult, RunError> {
+    let spec = &model.layout().spec;
+    let np = s.pantographs;
+    let uplift = s.mean_uplift_n();
+    let Plan { behind, tail, x0, x_end, xa, xb, v0_kmh } = plan(s, model.as_ref())?;
+    let speed_profile = s.speed_profile.as_deref().filter(|p| !p.is_empty());
+    let v = v0_kmh / 3.6;
     let pantos = (0..np).map(|_| pspec.build(uplift)).collect::<Result<Vec<_>, _>>()?;
     let strips: usize = pantos.iter().map(|p| p.strip_count()).sum();
     let steps = super::limits::check_steps(x_end - x0, v, s.dt_s, strips, model.support_x_m().len(), record == Record::All).map_err(invalid)?;
     let mut c = Coupled::with_pantographs(model.clone(), pantos, behind.clone(), uplift, x0, v, s.contact_stiffness_n_per_m);
+    // the deviation's RMS over the top-level (the lead's) window
+    let deviation = profile.as_ref().map(|p| {
+        let mut info = p.info.clone();
+        info.rms_mm = p.rms_m(xa + tail - spec.extra_length_m, xb + tail - spec.extra_length_m) * 1e3;
+        info
+    });
+    if let Some(p) = profile {
+        c.set_surface(p, spec.extra_length_m);
+    }
     c.catenary.set_tension_only(!s.linear_droppers);
     c.catenary.set_check_mode(s.dropper_check);
     if s.uplift_n.is_none() {
@@ -559,7 +664,7 @@ pub fn run_memo(
     }
     if s.start_state == StartState::Equilibrium {
         match memo {
-            Some(m) if c.aerodynamic_uplift.is_none() && c.cars.is_empty() => {
+            Some(m) if c.aerodynamic_uplift.is_none() && c.cars.is_empty() && c.surface.is_none() => {
                 let key = format!(
                     "{:p} {} {:x} {:x} {:x} {} {:?} {:?}",
                     Arc::as_ptr(&model) as *const (),
@@ -604,7 +709,7 @@ pub fn run_memo(
     let t0 = Instant::now();
     let mut i = 0usize;
     loop {
-        if profile.is_some() {
+        if speed_profile.is_some() {
             let vk = s.speed_at_kmh(i as f64 * s.dt_s);
             if c.position_m + vk / 3.6 * s.dt_s > x_end {
                 break;
@@ -652,7 +757,7 @@ pub fn run_memo(
             }
         }
         if i % 500 == 0 {
-            progress(if profile.is_some() { (c.position_m - x0) / (x_end - x0) } else { i as f64 / steps as f64 });
+            progress(if speed_profile.is_some() { (c.position_m - x0) / (x_end - x0) } else { i as f64 / steps as f64 });
         }
         i += 1;
     }
@@ -694,6 +799,8 @@ pub fn run_memo(
         dt_s: s.dt_s,
         stats_spans: s.stats_spans,
         slack_dropper_steps: slack_steps,
+        stats_window_m: [xa + tail - spec.extra_length_m, xb + tail - spec.extra_length_m],
+        deviation,
         spacing_m: if np > 1 { Some(s.spacing_m) } else { None },
         train_body: s.train_body.is_some(),
         pantographs: per,

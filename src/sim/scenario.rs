@@ -27,8 +27,8 @@ pub const LONG_LINE_SPANS: usize = 20;
 /// need room for the spacing (`data/benchmark-20-spans.json` holds the same data).
 pub fn benchmark_long() -> CatenarySpec {
     let mut s = CatenarySpec::benchmark();
-    let base = s.spans.count;
-    s.spans.count = LONG_LINE_SPANS;
+    let base = s.spans.count();
+    s.spans = crate::catenary::spec::Spans::uniform(LONG_LINE_SPANS, s.spans.length_m(0));
     s.discretization.sine_terms_per_wire = s.discretization.sine_terms_per_wire * LONG_LINE_SPANS / base;
     s
 }
@@ -73,6 +73,10 @@ pub struct Scenario {
     /// pantographs these are the last pantograph's spans; each other one is measured over the
     /// same time, i.e. over as many spans shifted by its distance ahead of the last.
     pub stats_spans: [usize; 2],
+    /// Statistics window in metres from the first support, [start, end); when given it takes
+    /// the place of `stats_spans` (for long or uneven lines).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stats_window_m: Option<[f64; 2]>,
     /// Where the pantograph starts, measured from the first support, m; with several, where
     /// the last one starts (the lead starts `(pantographs − 1)·spacing_m` ahead).
     pub start_m: f64,
@@ -88,9 +92,13 @@ pub struct Scenario {
     /// Droppers as linear springs that also carry compression (a check of the linear part);
     /// false (default): tension only.
     pub linear_droppers: bool,
-    /// How the droppers' tension is checked: "screened" (default: f32 with a proven bound,
-    /// f64 where it cannot decide) or "full" (f64 every check); the results are the same.
+    /// How the droppers' tension is checked: "screened" (default: half precision with a proven
+    /// bound, f64 where it cannot decide) or "full" (f64 every check); the results are the same.
     pub dropper_check: CheckMode,
+    /// Geometry deviation of the contact wire's running surface (measured or from a PSD);
+    /// absent: the perfect line. See [`super::deviation`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_wire_deviation: Option<super::deviation::DeviationSpec>,
     /// Number of pantographs of the train, 1 (default) to 4, all of the scenario's `pantograph`
     /// type, one behind the other under the same catenary. Absent catenary and two or more
     /// pantographs: the benchmark over 20 spans ([`benchmark_long`]).
@@ -143,12 +151,14 @@ impl Default for Scenario {
             dt_s: 1.0e-3,
             contact_stiffness_n_per_m: 50_000.0,
             stats_spans: [4, 7],
+            stats_window_m: None,
             start_m: 5.0,
             end_m: None,
             catenary_model: Formulation::Modal,
             start_state: StartState::Equilibrium,
             linear_droppers: false,
             dropper_check: CheckMode::Screened,
+            contact_wire_deviation: None,
             pantographs: 1,
             spacing_m: 200.0,
             train_body: None,
@@ -159,7 +169,17 @@ impl Default for Scenario {
 
 impl Scenario {
     pub fn from_json_str(text: &str) -> Result<Self, String> {
-        serde_json::from_str(text).map_err(|e| format!("scenario: {e}"))
+        // errors name the key with its path (`train_body.car.mass_kg`, `speed_profile[2]`)
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            if path.is_empty() || path == "." {
+                format!("scenario: {inner}")
+            } else {
+                format!("scenario field `{path}`: {inner}")
+            }
+        })
     }
 
     /// Mean uplift force: as given, or EN 50367 at the scenario's (starting) speed, N.
@@ -189,6 +209,32 @@ impl Scenario {
     /// The speed at the start, km/h.
     pub fn initial_speed_kmh(&self) -> f64 {
         self.speed_at_kmh(0.0)
+    }
+
+    /// The statistics window along the line (absolute positions, from `stats_window_m` or
+    /// `stats_spans`), m; an error names the key when it does not fit the line.
+    pub fn stats_window_x_m(&self, layout: &crate::catenary::Layout) -> Result<(f64, f64), String> {
+        let x_first = layout.spec.extra_length_m;
+        let x_last = layout.span_end_m(layout.span_count());
+        match self.stats_window_m {
+            Some([a, b]) => {
+                if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b && x_first + b <= x_last) {
+                    return Err(format!(
+                        "stats_window_m = [{a}, {b}] must be an increasing pair within the line (0 … {} m from the first support)",
+                        x_last - x_first
+                    ));
+                }
+                Ok((x_first + a, x_first + b))
+            }
+            None => {
+                let [first, last] = self.stats_spans;
+                let n = layout.span_count();
+                if !(first >= 1 && first <= last && last <= n) {
+                    return Err(format!("stats_spans = [{first}, {last}] must lie within spans 1..{n} and be in order"));
+                }
+                Ok((layout.span_start_m(first), layout.span_end_m(last)))
+            }
+        }
     }
 
     /// The catenary description (reads the file if there is one).
