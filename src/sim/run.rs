@@ -61,6 +61,10 @@ pub struct RunResult {
     /// The catenary's formulation and its degrees of freedom stepped in time.
     pub catenary_model: Formulation,
     pub dofs: usize,
+    /// The same number under its first name (the JSON key of the coupled run before the FE
+    /// formulation: kept modes of the modal model; the FE's free nodal unknowns), kept for
+    /// scripts that read it.
+    pub modes: usize,
     pub dt_s: f64,
     pub stats_spans: [usize; 2],
     /// Slack droppers summed over the steps (a dropper slack at the end of n steps counts n).
@@ -796,6 +800,7 @@ pub fn run_prepared(
         real_time_factor: simulated_s / wall_s.max(1e-12),
         catenary_model: model.formulation(),
         dofs: model.dofs(),
+        modes: model.dofs(),
         dt_s: s.dt_s,
         stats_spans: s.stats_spans,
         slack_dropper_steps: slack_steps,
