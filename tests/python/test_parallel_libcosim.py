@@ -1,4 +1,4 @@
-"""Parallel instances under libcosim: several Pantograph–Catenary pairs in one libcosim execution
+"""Parallel instances under libcosim: eight Pantograph–Catenary pairs in one libcosim execution
 (its fixed-step algorithm steps the slaves on a thread pool, so instances of the same FMU run
 concurrently in one process) give each pair the same bits as that pair alone in its own execution.
 
@@ -17,7 +17,7 @@ from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: E402
 
 STEP_NS = 1_000_000
 STEPS = 300
-SPEEDS_KMH = [250.0, 270.0, 290.0, 310.0]
+SPEEDS_KMH = [250.0, 260.0, 270.0, 280.0, 290.0, 300.0, 310.0, 320.0]
 
 
 def run(speeds):
