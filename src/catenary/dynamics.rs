@@ -167,6 +167,17 @@ enum Verdict {
     Undecided,
 }
 
+impl Verdict {
+    /// Slack (`Some(true)`), taut (`Some(false)`), or left to the f64 check (`None`).
+    fn slack(self) -> Option<bool> {
+        match self {
+            Verdict::Slack => Some(true),
+            Verdict::Taut => Some(false),
+            Verdict::Undecided => None,
+        }
+    }
+}
+
 /// Decide `t₀ − k·m < 0` for every m in [lo, hi] (after the same residual additions as the
 /// plain check, applied to both ends: floating-point addition, multiplication by k > 0 and
 /// subtraction from t₀ are monotone, so the plain check's value lies between the two results).
@@ -517,11 +528,7 @@ impl Catenary {
                         };
                         let (mut lo, mut hi) = interval(c, r);
                         residual_sum(&mut lo, &mut hi);
-                        slack = match verdict(lo, hi, kd, t0) {
-                            Verdict::Slack => Some(true),
-                            Verdict::Taut => Some(false),
-                            Verdict::Undecided => None,
-                        };
+                        slack = verdict(lo, hi, kd, t0).slack();
                         if slack.is_none() && !sc.refined[d] && sc.exact0[d].is_none() {
                             // the sharper bound of this dropper's row
                             sc.refined[d] = true;
@@ -532,11 +539,7 @@ impl Catenary {
                             let r = if iter == 0 { r1 + screen.g64 * cn * eta_f_norm } else { r1 + cn * delta + screen.g64 * cn * (eta_f_norm + delta) };
                             let (mut lo, mut hi) = interval(c1, r);
                             residual_sum(&mut lo, &mut hi);
-                            slack = match verdict(lo, hi, kd, t0) {
-                                Verdict::Slack => Some(true),
-                                Verdict::Taut => Some(false),
-                                Verdict::Undecided => None,
-                            };
+                            slack = verdict(lo, hi, kd, t0).slack();
                         }
                     }
                     let mut free = None;
