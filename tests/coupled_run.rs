@@ -154,22 +154,44 @@ fn sigma_converges_at_second_order_in_the_time_step() {
 
 #[test]
 fn the_equilibrium_start_has_no_start_up_impulse() {
-    // Worst relative departure of the raw contact force from the uplift in the first 10 ms.
-    let departure = |r: &RunResult, f: f64| r.series.total_force_n[..10].iter().map(|&x| (x - f).abs() / f).fold(0.0, f64::max);
+    // Worst relative departure of the raw contact force from the uplift over the 10 samples
+    // (10 ms) from sample i.
+    let departure = |f: &[f64], i: usize, u: f64| f[i..i + 10].iter().map(|&x| (x - u).abs() / u).fold(0.0, f64::max);
+    let offset = CatenarySpec::benchmark().extra_length_m;
     for p in ["multibody", "en50318-2002"] {
         for v in [250.0, 300.0] {
             let s = Scenario { pantograph: p.into(), speed_kmh: v, ..Scenario::default() };
-            let f = s.mean_uplift_n();
-            let eq = departure(&go(&s), f);
+            let u = s.mean_uplift_n();
+            let r = go(&s);
+            let f = &r.series.total_force_n;
+            let start = departure(f, 0, u);
             // At rest, the strips meet the undeflected wire: the old start's impulse.
-            let rest = departure(&go(&Scenario { start_state: StartState::AtRest, ..s }), f);
-            eprintln!("{p} at {v} km/h: first 10 ms depart by {:.1} % (equilibrium) and {:.0} % (at rest)", eq * 100.0, rest * 100.0);
+            let rest = departure(&go(&Scenario { start_state: StartState::AtRest, ..s }).series.total_force_n, 0, u);
+            // The line's own: the same measure on every 10 ms of the statistics spans, where
+            // the start has long passed.
+            let [a, b] = r.stats_window_m;
+            let x = &r.series.position_m;
+            let mut steady: Vec<f64> = (0..f.len() - 10).filter(|&i| x[i] >= a + offset && x[i] < b + offset).map(|i| departure(f, i, u)).collect();
+            steady.sort_by(f64::total_cmp);
+            let median = steady[steady.len() / 2];
+            let quiet = steady.iter().filter(|&&d| d < 0.1).count() as f64 / steady.len() as f64;
+            eprintln!(
+                "{p} at {v} km/h: first 10 ms depart by {:.1} % (equilibrium), {:.0} % (at rest); 10 ms of the steady spans: median {:.1} %, {:.1} % of them within 10 %",
+                start * 100.0,
+                rest * 100.0,
+                median * 100.0,
+                quiet * 100.0
+            );
             assert!(rest > 2.0, "{p} at {v} km/h: the at-rest start departs by only {:.0} %", rest * 100.0);
-            assert!(eq < 0.05 * rest, "{p} at {v} km/h: equilibrium start {:.1} % against at rest {:.0} %", eq * 100.0, rest * 100.0);
+            assert!(start < 0.05 * rest, "{p} at {v} km/h: equilibrium start {:.1} % against at rest {:.0} %", start * 100.0, rest * 100.0);
+            // No impulse rings: the start is quieter than the line's own steady motion.
+            assert!(start < median, "{p} at {v} km/h: the start departs by {:.1} %, the steady spans' median 10 ms by {:.1} %", start * 100.0, median * 100.0);
             if v <= 250.0 {
-                // At 300 km/h (65 % of the wave speed) the static shape does not travel with the
-                // load: the moving-load transient reaches 20–30 % within 10 ms.
-                assert!(eq < 0.1, "{p} at {v} km/h: the raw force departs from the uplift by {:.1} % in the first 10 ms", eq * 100.0);
+                // At 300 km/h (68 % of the contact wire's wave speed) the static shape is not the
+                // moving-load shape: the force leaves the static value within 10 ms on its way to
+                // the moving state, which itself stays within 10 % of the uplift in under 2 % of
+                // its 10 ms windows (README, "Start from static equilibrium").
+                assert!(start < 0.1, "{p} at {v} km/h: the raw force departs from the uplift by {:.1} % in the first 10 ms", start * 100.0);
             }
         }
     }
