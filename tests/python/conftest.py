@@ -18,13 +18,13 @@ from fmpy.fmi2 import (
 from fmpy import calloc, free
 from fmpy.logging import addLoggerProxy
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-FMU_DIR = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "fmu"
+from project import BIN, FMU_DIR, ROOT
+
 NAMES = ["Pantograph", "Catenary", "TrainBody", "Oscillator"]
 
 
 def fmu_path(name):
-    p = FMU_DIR / f"{name}.fmu"
+    p = pathlib.Path(FMU_DIR) / f"{name}.fmu"
     if not p.exists():
         subprocess.run(["cargo", "run", "--release", "-q", "-p", "fmu-build"], cwd=ROOT, check=True)
     return p
@@ -67,6 +67,14 @@ class Fmu:
             s.freeLibrary()
             raise RuntimeError(f"Failed to instantiate {instance_name}: " + "; ".join(m for _, _, m in messages)) from e
         return s
+
+
+@pytest.fixture(scope="session")
+def binary():
+    """The release binary `contactline`."""
+    if not os.access(BIN, os.X_OK):
+        pytest.fail(f"{BIN} is missing: build it with `cargo build --release` (scripts/test-all does)")
+    return BIN
 
 
 @pytest.fixture(scope="session")

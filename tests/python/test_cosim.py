@@ -1,15 +1,13 @@
 """The fmpy co-simulation of both FMUs against the in-process `contactline run`."""
 import json
-import os
 import subprocess
 import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-BIN = os.path.join(ROOT, "target", "release", "contactline")
+from project import BIN, script
 
 
 def test_fmpy_cosimulation_agrees_with_the_in_process_run():
-    cosim = json.loads(subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "cosim.py"), "--json"],
+    cosim = json.loads(subprocess.run([sys.executable, script("cosim.py"), "--json"],
                                       check=True, capture_output=True, text=True).stdout)
     run = json.loads(subprocess.run([BIN, "run", "--start", "at-rest", "--json"], check=True, capture_output=True, text=True).stdout)
     # Same coupling order and step: the raw forces are the same; only the filter's

@@ -10,27 +10,23 @@ once per configuration (a few seconds each: most of it is the catenary's modal m
 """
 import functools
 import json
-import os
 import subprocess
 import sys
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-TARGET = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
-BIN = os.path.join(TARGET, "release", "contactline")
-FMUS = os.path.join(TARGET, "fmu")
+from project import BIN, FMU_DIR as FMUS, script
 REL = 1e-9
 
 
 @functools.lru_cache(maxsize=None)
 def result(master, *options):
     if master == "fmpy":
-        cmd = [sys.executable, os.path.join(ROOT, "scripts", "cosim.py"), "--fmus", FMUS]
+        cmd = [sys.executable, script("cosim.py"), "--fmus", FMUS]
     elif master == "rust":
         cmd = [BIN, "cosim", "--fmus", FMUS]
     elif master == "libcosim":
-        cmd = [sys.executable, os.path.join(ROOT, "scripts", "cosim_libcosim.py"), "--fmus", FMUS]
+        cmd = [sys.executable, script("cosim_libcosim.py"), "--fmus", FMUS]
     elif master == "run":
         # The FMU co-simulations start at rest (the strips meet the undeflected wire).
         cmd = [BIN, "run", "--start", "at-rest"]

@@ -2,26 +2,18 @@
 `contactline montecarlo --json`, and the same seed gives the same distribution."""
 
 import json
-import os
 import subprocess
 import sys
 
 import pytest
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-BINARY = os.path.join(os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target")), "release", "contactline")
-SCRIPT = os.path.join(ROOT, "scripts", "montecarlo.py")
+from project import ROOT, script
+
+SCRIPT = script("montecarlo.py")
 
 # small and quick: a lumped pantograph, statistics over spans 2-3, 5 samples
 RUN_FLAGS = ["--pantograph", "benchmark-3mass", "--stats-spans", "2,3"]
 SAMPLES, SEED = 5, 11
-
-
-@pytest.fixture(scope="module")
-def binary():
-    if not os.access(BINARY, os.X_OK):
-        pytest.fail(f"{BINARY} is missing: build it with `cargo build --release` (scripts/test-all does)")
-    return BINARY
 
 
 def cli(binary, *extra, seed=SEED):

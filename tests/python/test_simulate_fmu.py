@@ -4,8 +4,7 @@ import os
 import numpy as np
 from fmpy import simulate_fmu
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-FMU = os.path.join(ROOT, "target", "fmu")
+from project import FMU_DIR as FMU
 
 
 def test_pantograph_under_its_own_uplift_stays_at_the_working_height():

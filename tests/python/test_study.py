@@ -1,25 +1,16 @@
 """scripts/study.py (the study on Dask, one `contactline study --serve` process per worker) agrees with `contactline study --json`."""
 
 import json
-import os
 import subprocess
 import sys
 
-import pytest
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-BINARY = os.path.join(os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target")), "release", "contactline")
-SCRIPT = os.path.join(ROOT, "scripts", "study.py")
+from project import BIN, ROOT, script
+
+SCRIPT = script("study.py")
 
 # small: an infeasible case (L1 -15 %), the shared reference, and a varied case of two parameters
 SWEEP = ["--parameters", "L1,La", "--ratios=-0.15,0,0.05", "--speeds", "250"]
-
-
-@pytest.fixture(scope="module")
-def binary():
-    if not os.access(BINARY, os.X_OK):
-        pytest.fail(f"{BINARY} is missing: build it with `cargo build --release` (scripts/test-all does)")
-    return BINARY
 
 
 def cli_rows(binary, args):
@@ -30,7 +21,7 @@ def cli_rows(binary, args):
 def dask_rows(args, tmp_path):
     out = tmp_path / "study.json"
     subprocess.run(
-        [sys.executable, SCRIPT, "--binary", BINARY, "--workers", "2", "--out", str(out), *args],
+        [sys.executable, SCRIPT, "--binary", BIN, "--workers", "2", "--out", str(out), *args],
         check=True,
         cwd=ROOT,
     )

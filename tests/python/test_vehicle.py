@@ -19,12 +19,10 @@ import subprocess
 import sys
 import zipfile
 
-import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-TARGET = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
-BIN = os.path.join(TARGET, "release", "contactline")
-SSP = os.path.join(TARGET, "fmu", "vehicle.ssp")
+from project import BIN, FMU_DIR, ROOT, script
+
+SSP = os.path.join(FMU_DIR, "vehicle.ssp")
 SSD = os.path.join(ROOT, "systems", "vehicle.ssd")
 REL = 1e-6
 
@@ -32,9 +30,9 @@ REL = 1e-6
 @functools.lru_cache(maxsize=None)
 def result(master, *options):
     if master == "fmpy":
-        cmd = [sys.executable, os.path.join(ROOT, "scripts", "vehicle.py"), "--ssp", SSP]
+        cmd = [sys.executable, script("vehicle.py"), "--ssp", SSP]
     elif master == "libcosim":
-        cmd = [sys.executable, os.path.join(ROOT, "scripts", "vehicle_ssp.py"), "--ssp", SSP]
+        cmd = [sys.executable, script("vehicle_ssp.py"), "--ssp", SSP]
     elif master == "run":
         cmd = [BIN, "run", "--pantographs", "2", "--spacing-m", "200", "--train-body", "--start", "at-rest"]
     else:
@@ -101,7 +99,7 @@ def test_the_trailing_pantograph_runs_worse():
 
 def test_vehicle_py_prints_a_summary_and_writes_csv_and_plot(tmp_path):
     out = tmp_path / "out"
-    p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "vehicle.py"), "--ssp", SSP, "--out", str(out)],
+    p = subprocess.run([sys.executable, script("vehicle.py"), "--ssp", SSP, "--out", str(out)],
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     lines = p.stdout.strip().splitlines()
@@ -123,7 +121,7 @@ def test_libcosim_loads_the_committed_ssd_and_fmpy_cannot_set_its_strings():
     ex = CosimExecution.from_ssp_file(SSD)
     assert sorted(s.name.decode() for s in ex.slave_infos()) == ["car1", "car2", "catenary", "pantograph1", "pantograph2"]
     # fmpy 0.3.32's simulate_ssp sets no String variables (the pantograph preset, the catenary file)
-    p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "vehicle_ssp.py"), "--ssp", SSP, "--fmpy"],
+    p = subprocess.run([sys.executable, script("vehicle_ssp.py"), "--ssp", SSP, "--fmpy"],
                        capture_output=True, text=True)
     assert p.returncode != 0 and "Unsupported type: String" in p.stderr, p.stderr
 
