@@ -196,3 +196,19 @@ fn the_equilibrium_start_has_no_start_up_impulse() {
         }
     }
 }
+
+#[test]
+fn from_the_equilibrium_start_sigma_does_not_depend_on_where_the_first_span_is_entered() {
+    // A start impulse rings through the lightly damped line into the statistics spans (4–7); its
+    // size, and so σ, depends on where in the first span the run starts. From the joint static
+    // equilibrium there is no impulse, and σ barely moves with the start position.
+    let spread = |state: StartState| {
+        let sig: Vec<f64> = [5.0, 15.0, 27.5, 40.0].iter().map(|&x| go(&Scenario { start_m: x, start_state: state, ..Scenario::default() }).stats.std_n).collect();
+        let (lo, hi) = sig.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &s| (a.min(s), b.max(s)));
+        eprintln!("{state:?}: σ {sig:?} N for starts at 5, 15, 27.5, 40 m");
+        (hi - lo) / lo
+    };
+    let (eq, rest) = (spread(StartState::Equilibrium), spread(StartState::AtRest));
+    assert!(rest > 0.1, "from rest σ moves by only {:.1} % with the start position: the measure cannot see a start impulse", rest * 100.0);
+    assert!(eq < 0.02, "from equilibrium σ moves by {:.1} % with the start position (from rest {:.1} %)", eq * 100.0, rest * 100.0);
+}
