@@ -5,7 +5,7 @@
 //! and reads them there ([`DropperSite`], [`SupportSite`], [`Layout::support_stiffness_at`],
 //! [`Layout::support_point_mass_at`]).
 use super::series::SineSeries;
-use super::spec::{CatenarySpec, StitchWire, GRAVITY_M_PER_S2};
+use super::spec::{CatenarySpec, StitchWire, Wire, WireName, GRAVITY_M_PER_S2};
 
 /// Messenger (index 0) or contact wire (index 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,6 +91,17 @@ impl StitchSite {
     }
 }
 
+/// A stretch of one wire with one set of data (tension, density, EI), from `x0_m` to `x1_m`
+/// (line coordinates: from the fixed end of the series, like every `x_m` of the layout).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WireSection {
+    pub x0_m: f64,
+    pub x1_m: f64,
+    pub data: Wire,
+    /// The `wire_changes` entry that starts this section (None: the wire's own data).
+    pub change: Option<usize>,
+}
+
 /// One span: 1-based number, start (its first support) and length, m.
 #[derive(Clone, Debug)]
 pub struct SpanSite {
@@ -107,8 +118,12 @@ pub struct Layout {
     pub spans: Vec<SpanSite>,
     pub droppers: Vec<DropperSite>,
     pub supports: Vec<SupportSite>,
-    /// The two wires' sine series, messenger first.
+    /// The two wires' sine series, messenger first (with the wire's own data, that of its
+    /// first section).
     pub wires: [SineSeries; 2],
+    /// Each wire's sections along the line, messenger first: one section covering the whole
+    /// length unless `wire_changes` change the data ([`CatenarySpec::wire_sections`]).
+    pub sections: [Vec<WireSection>; 2],
 }
 
 impl Layout {
@@ -165,11 +180,51 @@ impl Layout {
             SineSeries::new(&spec.messenger, length_m, n),
             SineSeries::new(&spec.contact_wire, length_m, n),
         ];
-        Layout { spec: spec.clone(), length_m, spans, droppers, supports, wires }
+        let sections_of = |name: WireName| {
+            let s = spec.wire_sections(name);
+            let start = |k: usize| if k == 0 { 0.0 } else { spec.extra_length_m + s[k].0 };
+            (0..s.len())
+                .map(|k| WireSection { x0_m: start(k), x1_m: if k + 1 < s.len() { start(k + 1) } else { length_m }, data: s[k].1.clone(), change: s[k].2 })
+                .collect::<Vec<_>>()
+        };
+        let sections = [sections_of(WireName::Messenger), sections_of(WireName::ContactWire)];
+        Layout { spec: spec.clone(), length_m, spans, droppers, supports, wires, sections }
     }
 
     pub fn wire(&self, w: WireId) -> &SineSeries {
         &self.wires[w as usize]
+    }
+
+    /// The sections of wire `w` ([`Layout::sections`]).
+    pub fn wire_sections(&self, w: WireId) -> &[WireSection] {
+        &self.sections[w as usize]
+    }
+
+    /// The data of wire `w` at x (at a change: the section that starts there).
+    pub fn wire_data_at(&self, w: WireId, x_m: f64) -> &Wire {
+        let s = self.wire_sections(w);
+        let k = s.partition_point(|sec| sec.x0_m <= x_m).max(1) - 1;
+        &s[k].data
+    }
+
+    /// The sections of wire `w` whose density differs from the series' (the first section's):
+    /// (x₀, x₁, Δρ = ρ_section − ρ_series), kg/m.
+    pub fn density_steps(&self, w: WireId) -> impl Iterator<Item = (f64, f64, f64)> + '_ {
+        let rho = self.wire(w).rho_kg_per_m;
+        self.wire_sections(w).iter().filter(move |s| s.data.mass_per_length_kg_per_m != rho).map(move |s| (s.x0_m, s.x1_m, s.data.mass_per_length_kg_per_m - rho))
+    }
+
+    /// Weight of wire `w` itself (piecewise density), N, and its moment about x = 0, N·m:
+    /// W = g∫ρ dx, M = g∫ρ x dx. The series' uniform part first, then each section's Δρ.
+    pub fn wire_weight_and_moment(&self, w: WireId) -> (f64, f64) {
+        let (g, l) = (GRAVITY_M_PER_S2, self.length_m);
+        let weight = self.wire(w).rho_kg_per_m * g * l;
+        let (mut total, mut moment) = (weight, weight * l / 2.0);
+        for (a, b, d) in self.density_steps(w) {
+            total += d * g * (b - a);
+            moment += d * g * 0.5 * (b * b - a * a);
+        }
+        (total, moment)
     }
 
     pub fn interior_supports(&self) -> impl Iterator<Item = &SupportSite> {
@@ -286,6 +341,13 @@ impl Layout {
         let series = self.wire(w);
         let g = GRAVITY_M_PER_S2;
         let mut q = series.weight_load(g);
+        // A section of density ρ + Δρ on [a, b] adds −gΔρ ∫ₐᵇ sin(kₙx) dx = −gΔρ (cos kₙa − cos kₙb)/kₙ.
+        for (a, b, d) in self.density_steps(w) {
+            for (i, qn) in q.iter_mut().enumerate() {
+                let k = series.wavenumber(i + 1);
+                *qn -= g * d * ((k * a).cos() - (k * b).cos()) / k;
+            }
+        }
         let mut s = vec![0.0; series.terms];
         let mut add_point = |x: f64, m: f64, q: &mut Vec<f64>| {
             if m == 0.0 {
@@ -313,7 +375,10 @@ impl Layout {
     pub fn total_weight_n(&self) -> f64 {
         let s = &self.spec;
         let g = GRAVITY_M_PER_S2;
-        let wires = (s.messenger.mass_per_length_kg_per_m + s.contact_wire.mass_per_length_kg_per_m) * self.length_m;
+        let mut wires = (s.messenger.mass_per_length_kg_per_m + s.contact_wire.mass_per_length_kg_per_m) * self.length_m;
+        for w in [WireId::Messenger, WireId::Contact] {
+            wires += self.density_steps(w).map(|(a, b, d)| d * (b - a)).sum::<f64>();
+        }
         let droppers: f64 = self
             .droppers
             .iter()

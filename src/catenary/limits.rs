@@ -20,6 +20,19 @@ use super::spec::{CatenarySpec, SpecError, Spans};
 /// whose range applies to it.
 fn site_values(spec: &CatenarySpec) -> Vec<(String, &'static str, f64)> {
     let mut out = Vec::new();
+    for (i, c) in spec.wire_changes.iter().enumerate() {
+        let wire = match c.wire {
+            super::spec::WireName::Messenger => "messenger",
+            super::spec::WireName::ContactWire => "contact_wire",
+        };
+        for (k, v) in [("tension_n", c.tension_n), ("mass_per_length_kg_per_m", c.mass_per_length_kg_per_m), ("bending_stiffness_n_m2", c.bending_stiffness_n_m2)] {
+            if let Some(v) = v {
+                // the same range as the wire's own value
+                let range_key = RANGES.iter().find(|r| r.0.strip_prefix(wire).and_then(|r| r.strip_prefix('.')) == Some(k)).map_or("", |r| r.0);
+                out.push((format!("wire_changes[{i}].{k}"), range_key, v));
+            }
+        }
+    }
     let Spans::List(list) = &spec.spans else { return out };
     for (i, sp) in list.iter().enumerate() {
         out.push((format!("spans[{i}].length_m"), "spans.length_m", sp.length_m));

@@ -641,6 +641,13 @@ impl CatenarySpec {
             if let Some(v) = c.bending_stiffness_n_m2 {
                 non_negative(&format!("{at}.bending_stiffness_n_m2"), v)?;
             }
+            // the changes of one wire come in order along the line (each takes the data of the
+            // section before it)
+            if let Some((j, p)) = self.wire_changes[..i].iter().enumerate().rev().find(|(_, p)| p.wire == c.wire) {
+                if c.x_m <= p.x_m {
+                    return Err(err(&format!("{at}.x_m"), format!("{} m must lie after the previous change of the same wire (wire_changes[{j}] at {} m)", c.x_m, p.x_m)));
+                }
+            }
         }
         Ok(())
     }
@@ -801,11 +808,78 @@ impl CatenarySpec {
 
     }
 
+    /// The data of wire `name` section by section along the line: (start from the first
+    /// support, data, index of the `wire_changes` entry that starts it). The first section has
+    /// the wire's own data and starts at −∞ (it covers the extra length before the first
+    /// support); each change sets the keys it gives and keeps the others from the section before
+    /// it. A change that leaves the data as they were starts no section: a change that repeats
+    /// the data is no change at all (same mesh, same matrices, same bits).
+    pub fn wire_sections(&self, name: WireName) -> Vec<(f64, Wire, Option<usize>)> {
+        let base = match name {
+            WireName::Messenger => &self.messenger,
+            WireName::ContactWire => &self.contact_wire,
+        };
+        let mut out = vec![(f64::NEG_INFINITY, base.clone(), None)];
+        for (i, c) in self.wire_changes.iter().enumerate().filter(|(_, c)| c.wire == name) {
+            let cur = &out.last().expect("the first section").1;
+            let next = Wire {
+                tension_n: c.tension_n.unwrap_or(cur.tension_n),
+                mass_per_length_kg_per_m: c.mass_per_length_kg_per_m.unwrap_or(cur.mass_per_length_kg_per_m),
+                bending_stiffness_n_m2: c.bending_stiffness_n_m2.unwrap_or(cur.bending_stiffness_n_m2),
+            };
+            if &next != cur {
+                out.push((c.x_m, next, Some(i)));
+            }
+        }
+        out
+    }
+
+    /// The first change of `key` along the line that differs from the section before it:
+    /// (index into `wire_changes`, the section's value before, the new value).
+    fn first_change_of(&self, key: &str) -> Option<(usize, f64, f64)> {
+        let value = |w: &Wire| match key {
+            "tension_n" => w.tension_n,
+            "mass_per_length_kg_per_m" => w.mass_per_length_kg_per_m,
+            _ => w.bending_stiffness_n_m2,
+        };
+        let mut found: Option<(usize, f64, f64)> = None;
+        for name in [WireName::Messenger, WireName::ContactWire] {
+            let s = self.wire_sections(name);
+            for pair in s.windows(2) {
+                let (before, after) = (value(&pair[0].1), value(&pair[1].1));
+                let i = pair[1].2.expect("every section after the first starts at a change");
+                if before != after && found.is_none_or(|f| i < f.0) {
+                    found = Some((i, before, after));
+                }
+            }
+        }
+        found
+    }
+
+    /// A wire's tension cannot change at a point: every piece of a wire between two anchors is
+    /// in axial balance (the cantilevers swing along the track and carry no axial force), so
+    /// T(x⁻) = T(x⁺) everywhere between the anchors. A different tension needs an anchor at the
+    /// change, i.e. a new tension section (an overlap of two wires) — not a wire change.
+    /// Both formulations refuse it.
+    pub fn check_wire_tensions(&self) -> Result<(), SpecError> {
+        if let Some((i, before, after)) = self.first_change_of("tension_n") {
+            let c = &self.wire_changes[i];
+            return Err(err(
+                &format!("wire_changes[{i}].tension_n"),
+                format!(
+                    "{after} N differs from the {before} N the wire carries before {} m: a wire's tension cannot change at a point — between two anchors every piece of it is in axial force balance (the supports carry no axial force), so it has one tension; a different tension needs an anchor there, i.e. a new tension section (an overlap), which this description cannot give. Leave tension_n out or repeat {before}",
+                    c.x_m
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// What the sine-series (modal) model cannot carry exactly: a stitch wire (a third, short
     /// wire) and any change of wire data along the line (each wire is one series with one
     /// tension, density and bending stiffness over the whole length; a different density or EI
-    /// on a section would need coupling terms between the sine terms). A change that repeats
-    /// the wire's data is no change and is accepted.
+    /// on a section would need coupling terms between the sine terms, not implemented). A
+    /// change that repeats the wire's data is no change and is accepted.
     pub fn check_modal(&self) -> Result<(), SpecError> {
         for sup in self.support_data() {
             if let (Some(_), Some(at)) = (&sup.stitch_wire, &sup.stitch_field) {
@@ -818,37 +892,49 @@ impl CatenarySpec {
                 ));
             }
         }
-        for (i, c) in self.wire_changes.iter().enumerate() {
-            let w = match c.wire {
-                WireName::Messenger => &self.messenger,
-                WireName::ContactWire => &self.contact_wire,
-            };
-            for (k, v, base) in [
-                ("tension_n", c.tension_n, w.tension_n),
-                ("mass_per_length_kg_per_m", c.mass_per_length_kg_per_m, w.mass_per_length_kg_per_m),
-                ("bending_stiffness_n_m2", c.bending_stiffness_n_m2, w.bending_stiffness_n_m2),
-            ] {
-                if let Some(v) = v {
-                    if v != base {
-                        return Err(err(
-                            &format!("wire_changes[{i}].{k}"),
-                            format!(
-                                "{v} differs from the wire's {base}: the sine-series (modal) catenary has one {k} per wire over the whole length and cannot represent a change at {} m exactly (a different density or bending stiffness on a section would couple the sine terms; the finite-element formulation does not carry wire changes yet either)",
-                                c.x_m
-                            ),
-                        ));
-                    }
-                }
-            }
+        self.check_wire_tensions()?;
+        let density = self.first_change_of("mass_per_length_kg_per_m");
+        let bending = self.first_change_of("bending_stiffness_n_m2");
+        let first = match (density, bending) {
+            (Some(d), Some(b)) if b.0 < d.0 => Some(("bending_stiffness_n_m2", b)),
+            (Some(d), _) => Some(("mass_per_length_kg_per_m", d)),
+            (None, Some(b)) => Some(("bending_stiffness_n_m2", b)),
+            (None, None) => None,
+        };
+        if let Some((k, (i, before, after))) = first {
+            return Err(err(
+                &format!("wire_changes[{i}].{k}"),
+                format!(
+                    "{after} differs from the {before} of the wire before {} m: the sine-series (modal) catenary has one {k} per wire over the whole length (a different density or bending stiffness on a section couples the sine terms, which it does not carry); run this line with the finite-element formulation (`--catenary-model fe`, scenario key `catenary_model`), which gives each element its own data",
+                    self.wire_changes[i].x_m
+                ),
+            ));
         }
         Ok(())
     }
 
-    /// What the finite-element model does not carry (yet): changes of wire data along the line.
-    /// (Stitch wires it meshes, [`super::fe::mesh`].)
+    /// What the finite-element model does not carry: a change of tension along a wire
+    /// ([`CatenarySpec::check_wire_tensions`]). Density and bending stiffness per section it
+    /// carries (a node at each change, each element with its section's data), and stitch wires
+    /// ([`super::fe::mesh`]).
     pub fn check_fe(&self) -> Result<(), SpecError> {
-        if let Some(i) = (0..self.wire_changes.len()).next() {
-            return Err(err(&format!("wire_changes[{i}]"), "changes of wire data along the line are not implemented in the finite-element catenary yet"));
+        self.check_wire_tensions()
+    }
+
+    /// What the sine-series statics and static network (`contactline static`, the elasticity)
+    /// cannot carry: a change of tension (as everywhere) or of bending stiffness along a wire
+    /// (the bare wire's stiffness would no longer be diagonal in the sine terms). A piecewise
+    /// weight they carry exactly (it only changes the load Qₙ = −g∫ρ(x) sin(kₙx) dx).
+    pub fn check_series_statics(&self) -> Result<(), SpecError> {
+        self.check_wire_tensions()?;
+        if let Some((i, before, after)) = self.first_change_of("bending_stiffness_n_m2") {
+            return Err(err(
+                &format!("wire_changes[{i}].bending_stiffness_n_m2"),
+                format!(
+                    "{after} N·m² differs from the {before} N·m² before {} m: the sine-series statics have one bending stiffness per wire (they carry a piecewise weight, not a piecewise EI); the finite-element formulation carries it (`contactline run --catenary-model fe`)",
+                    self.wire_changes[i].x_m
+                ),
+            ));
         }
         Ok(())
     }

@@ -56,12 +56,14 @@ pub fn wire_coefficients(layout: &Layout, w: WireId, point_forces: &[(f64, f64)]
 }
 
 /// Reactions at the two fixed ends of a wire (x = 0 and x = L), from the vertical force and
-/// moment balance of the whole wire under its weight and the given point loads (up positive), N.
+/// moment balance of the whole wire under its weight (W = g∫ρ dx, moment g∫ρx dx: piecewise ρ
+/// where `wire_changes` give a section its own density) and the given point loads (up
+/// positive), N.
 pub fn end_reactions(layout: &Layout, w: WireId, point_loads: &[(f64, f64)]) -> [f64; 2] {
     let l = layout.length_m;
-    let weight = layout.wire(w).rho_kg_per_m * super::spec::GRAVITY_M_PER_S2 * l;
+    let (weight, weight_moment) = layout.wire_weight_and_moment(w);
     let total: f64 = point_loads.iter().map(|p| p.1).sum::<f64>() - weight;
-    let moment0: f64 = point_loads.iter().map(|p| p.0 * p.1).sum::<f64>() - weight * l / 2.0;
+    let moment0: f64 = point_loads.iter().map(|p| p.0 * p.1).sum::<f64>() - weight_moment;
     let r_end = -moment0 / l;
     [-total - r_end, r_end]
 }

@@ -125,6 +125,7 @@ const ELASTICITY_FORCE_N: f64 = 100.0;
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let spec = load_catenary(a.catenary.as_deref())?;
     spec.validate()?;
+    spec.check_series_statics()?;
     let layout = Layout::new(&spec);
     let s = solve_static(&layout);
     let droppers = layout

@@ -1,8 +1,9 @@
 //! The assembled finite-element catenary: mass and stiffness of both wires, the point masses, the
 //! support springs and the taut droppers, and the weight load.
 //!
-//! - Wires: per element the consistent mass and the bending + tension stiffness of
-//!   [`super::beam`].
+//! - Wires: per element the consistent mass ρh/420[…] and the bending EI/h³[…] + tension T/30h[…]
+//!   stiffness of [`super::beam`], with the data of the element's section (ρ and EI may change
+//!   at a node, `wire_changes`).
 //! - Point masses (paper eqs. 19/23 in nodal form): clamp + half dropper on each wire at every
 //!   dropper node, the steady arm on the contact wire at every interior support — added to the
 //!   w diagonal.
@@ -182,12 +183,14 @@ impl Assembly {
             }
         };
         for w in [WireId::Messenger, WireId::Contact] {
-            let s = layout.wire(w);
             for e in 0..mesh.elements() {
                 let h = mesh.x_m[e + 1] - mesh.x_m[e];
+                // the element's own section (a node sits at every change, [`Mesh::new`])
+                let s = layout.wire_data_at(w, 0.5 * (mesh.x_m[e] + mesh.x_m[e + 1]));
+                let (rho, ei, tension) = (s.mass_per_length_kg_per_m, s.bending_stiffness_n_m2, s.tension_n);
                 let d = mesh.element_dofs(e, w);
-                add(&mut tm, &d, &beam::mass(s.rho_kg_per_m, h));
-                let (kb, kg) = (beam::bending(s.ei_n_m2, h), beam::geometric(s.tension_n, h));
+                add(&mut tm, &d, &beam::mass(rho, h));
+                let (kb, kg) = (beam::bending(ei, h), beam::geometric(tension, h));
                 let mut k = kb;
                 for i in 0..4 {
                     for j in 0..4 {
@@ -195,7 +198,7 @@ impl Assembly {
                     }
                 }
                 add(&mut tk, &d, &k);
-                let f = beam::uniform_load(-s.rho_kg_per_m * g, h);
+                let f = beam::uniform_load(-rho * g, h);
                 for i in 0..4 {
                     if let Some(a) = d[i] {
                         weight[a] += f[i];

@@ -1,5 +1,6 @@
-//! The mesh both wires share: nodes at both fixed ends, at every support and every dropper, and
-//! each interval between them cut into equal elements no longer than the target length.
+//! The mesh both wires share: nodes at both fixed ends, at every support and every dropper, at
+//! every change of a wire's data (`wire_changes`: each element then has one density and one
+//! EI), and each interval between them cut into equal elements no longer than the target length.
 //!
 //! Every node carries the displacement w and the slope θ of each wire. The ends of the line are
 //! pinned like the sine series' (w = 0, moment free: θ stays free), so the two end nodes have no
@@ -54,6 +55,8 @@ impl Mesh {
         keys.extend(layout.supports.iter().map(|s| s.x_m));
         keys.extend(layout.droppers.iter().map(|d| d.x_m));
         keys.extend(stitches.iter().flat_map(|s| [s.x0_m, s.x1_m]));
+        // a node where a wire's data change, so that every element lies in one section
+        keys.extend(layout.sections.iter().flat_map(|s| s.iter().skip(1).map(|sec| sec.x0_m)));
         keys.sort_by(f64::total_cmp);
         keys.dedup_by(|a, b| (*a - *b).abs() <= tol);
         let mut x_m = vec![keys[0]];
