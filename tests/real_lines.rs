@@ -1,6 +1,6 @@
 //! Real lines: the per-span description (same bits as the uniform shorthand when it repeats the
 //! benchmark's span), errors naming the span and field, what the sine series refuses (stitch
-//! wires, wire changes), and per-site data reaching the model. (The finite-element model's stitch
+//! wires, a change of bending stiffness; the other wire changes: `tests/wire_changes.rs`), and per-site data reaching the model. (The finite-element model's stitch
 //! wires: `tests/stitch_fe.rs`.)
 use contactline::catenary::spec::{SpanSpec, Spans, StitchWire, SupportSpec, WireChange, WireName};
 use contactline::catenary::{solve_static, CatenaryModel, CatenarySpec, Layout, ModalModel};
@@ -194,23 +194,25 @@ fn the_sine_series_refuses_a_stitch_wire_naming_the_field() {
 }
 
 #[test]
-fn the_sine_series_refuses_a_change_of_wire_data() {
+fn the_sine_series_refuses_a_change_of_bending_stiffness() {
     let mut spec = CatenarySpec::benchmark();
-    let change = |mass: f64| WireChange {
+    let change = |mass: f64, ei: f64| WireChange {
         x_m: 220.0,
         wire: WireName::ContactWire,
         tension_n: Some(22_000.0),
         mass_per_length_kg_per_m: Some(mass),
-        bending_stiffness_n_m2: None,
+        bending_stiffness_n_m2: Some(ei),
         notes: None,
     };
-    spec.wire_changes = vec![change(1.35)]; // the same data: no change, carried exactly
+    spec.wire_changes = vec![change(1.35, 195.0)]; // the same data: no change, carried exactly
     spec.check_modal().unwrap_or_else(|e| panic!("{e}"));
-    spec.wire_changes = vec![change(1.08)];
+    spec.wire_changes = vec![change(1.08, 195.0)]; // a density change it carries (tests/wire_changes.rs)
+    spec.check_modal().unwrap_or_else(|e| panic!("{e}"));
+    spec.wire_changes = vec![change(1.08, 124.8)];
     spec.validate().unwrap();
     let e = ModalModel::new(&spec).err().unwrap();
-    assert_eq!(e.field, "wire_changes[0].mass_per_length_kg_per_m");
-    assert!(e.message.contains("220"), "{e}");
+    assert_eq!(e.field, "wire_changes[0].bending_stiffness_n_m2");
+    assert!(e.message.contains("220") && e.message.contains("--catenary-model fe"), "{e}");
 }
 
 fn stitched_line() -> CatenarySpec {

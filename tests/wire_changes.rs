@@ -2,8 +2,9 @@
 //! own density and bending stiffness. The finite-element catenary carries them (a node at each
 //! change, each element with its section's data), the sine-series statics carry a piecewise
 //! weight exactly; both are checked against each other, against the force balance of the whole
-//! line, and the FE run against a halved element. A tension change and (in the modal model) a
-//! density or EI change are refused, naming the field.
+//! line, and the FE run against a halved element; the modal model carries a density change
+//! (the Galerkin mass of the section in its Ritz basis) and is checked against the FE on it. A
+//! tension change (both) and an EI change (modal) are refused, naming the field.
 use contactline::catenary::fe::beam;
 use contactline::catenary::spec::{WireChange, WireName};
 use contactline::catenary::{solve_static, CatenaryModel, CatenarySpec, FeModel, Formulation, Layout, ModalModel, WireId};
@@ -47,11 +48,15 @@ fn fe(spec: &CatenarySpec) -> Arc<FeModel> {
 /// A short coupled FE run: the two-mass pantograph at 300 km/h, statistics over spans 4–7
 /// (inside the section of the example line), ending 15 m after them.
 fn fe_run(model: Arc<dyn CatenaryModel>, spec: &CatenarySpec) -> RunResult {
+    coupled_run(model, spec, Formulation::Fe)
+}
+
+fn coupled_run(model: Arc<dyn CatenaryModel>, spec: &CatenarySpec, formulation: Formulation) -> RunResult {
     let s = Scenario {
         pantograph: "en50318-2002".into(),
         uplift_n: Some(157.3),
         catenary: Some(contactline::sim::scenario::CatenarySource::Inline(Box::new(spec.clone()))),
-        catenary_model: Formulation::Fe,
+        catenary_model: formulation,
         end_m: Some(400.0),
         ..Scenario::default()
     };
@@ -216,10 +221,10 @@ fn refusals_name_the_field_and_say_why() {
     spec.wire_changes[1].tension_n = Some(spec.contact_wire.tension_n);
     FeModel::new(&spec).unwrap();
 
-    // the modal model refuses a density or EI change and points to the FE
+    // the modal model refuses an EI change (the example's AC-120 section) and points to the FE
     let spec = example_line();
     let e = ModalModel::new(&spec).err().unwrap();
-    assert_eq!(e.field, "wire_changes[0].mass_per_length_kg_per_m", "{e}");
+    assert_eq!(e.field, "wire_changes[0].bending_stiffness_n_m2", "{e}");
     assert!(e.message.contains("--catenary-model fe"), "{e}");
     let mut ei_only = CatenarySpec::benchmark();
     ei_only.wire_changes = vec![change(100.0, None, Some(150.0))];
@@ -236,4 +241,47 @@ fn refusals_name_the_field_and_say_why() {
     let mut spec = example_line();
     spec.wire_changes[0].mass_per_length_kg_per_m = Some(1e9);
     assert_eq!(spec.validate().unwrap_err().field, "wire_changes[0].mass_per_length_kg_per_m");
+}
+
+#[test]
+fn modal_and_fe_agree_on_a_line_with_a_heavier_section() {
+    let (base, heavy) = (light_line(false), light_line(true));
+    let modal = |s: &CatenarySpec| coupled_run(Arc::new(ModalModel::new(s).unwrap()), s, Formulation::Modal);
+    let (mb, mh) = (modal(&base), modal(&heavy));
+    let (fb, fh) = (fe_run(fe(&base), &base), fe_run(fe(&heavy), &heavy));
+    eprintln!(
+        "AC-120 line, two-mass pantograph 300 km/h, spans 4–7: σ modal {:.3} N, FE {:.3} N ({:+.2} %), mean {:.3} / {:.3} N; with an AC-150 section 150–400 m: σ modal {:.3} N, FE {:.3} N ({:+.2} %), mean {:.3} / {:.3} N",
+        mb.stats.std_n,
+        fb.stats.std_n,
+        100.0 * (fb.stats.std_n - mb.stats.std_n) / mb.stats.std_n,
+        mb.stats.mean_n,
+        fb.stats.mean_n,
+        mh.stats.std_n,
+        fh.stats.std_n,
+        100.0 * (fh.stats.std_n - mh.stats.std_n) / mh.stats.std_n,
+        mh.stats.mean_n,
+        fh.stats.mean_n
+    );
+    assert!(rel(fh.stats.std_n, mh.stats.std_n) < 0.03, "σ modal {} N, FE {} N", mh.stats.std_n, fh.stats.std_n);
+    assert!(rel(fh.stats.mean_n, mh.stats.mean_n) < 0.005, "mean modal {} N, FE {} N", mh.stats.mean_n, fh.stats.mean_n);
+    // both see the section
+    assert_ne!(mh.stats.std_n, mb.stats.std_n);
+    assert_ne!(fh.stats.std_n, fb.stats.std_n);
+}
+
+#[test]
+fn the_modal_static_state_has_the_piecewise_weight() {
+    // the modal model's static contact-wire height between droppers (sine-series statics with
+    // the section's weight) against the FE's, and the repeated change gives the same bits
+    let heavy = light_line(true);
+    let m = ModalModel::new(&heavy).unwrap();
+    let f = fe(&heavy);
+    let l = &m.layout;
+    let mut worst: f64 = 0.0;
+    for w in l.droppers.windows(2) {
+        let x = 0.5 * (w[0].x_m + w[1].x_m);
+        worst = worst.max((m.statics.height_m(l, WireId::Contact, x) - f.static_height_m(x)).abs());
+    }
+    eprintln!("heavier section: contact-wire height between droppers, modal statics vs FE: worst {:.3} mm", worst * 1e3);
+    assert!(worst < 0.5e-3, "{worst} m");
 }

@@ -99,7 +99,9 @@ impl ModalModel {
         let cutoff = spec.discretization.modal_cutoff_hz;
         let low_terms = [WireId::Messenger, WireId::Contact].map(|w| {
             let s = layout.wire(w);
-            let c = (s.tension_n / s.rho_kg_per_m).sqrt();
+            // the slowest waves (the heaviest section, `wire_changes`) size the low terms
+            let rho = layout.wire_sections(w).iter().map(|sec| sec.data.mass_per_length_kg_per_m).fold(s.rho_kg_per_m, f64::max);
+            let c = (s.tension_n / rho).sqrt();
             let n = (LOW_TERMS_PER_CUTOFF_TERM * 2.0 * layout.length_m * cutoff / c).ceil() as usize;
             n.clamp(1, s.terms)
         });

@@ -7,10 +7,15 @@
 //! The basis holds the exact n₀-term static response to every point force, so the static state
 //! of the reduced model is the static state of the full series, while its size stays near
 //! 2 n_c + (points). Mass and stiffness follow eqs. (18)–(25) evaluated in this basis, the
-//! point masses by eqs. (19)/(23), the springs and droppers as point springs.
+//! point masses by eqs. (19)/(23), the springs and droppers as point springs; a section of a
+//! wire with its own density (`wire_changes`) adds its Galerkin mass Δρ∫ψᵢψⱼ, which couples the
+//! sine terms ([`WireBasis::bare_matrices`]). (A section with its own EI would make the bare
+//! stiffness, and with it the static flexibility every static solve uses, non-diagonal: not
+//! carried.)
 use super::layout::{Layout, WireId};
 use super::statics::StaticState;
 use nalgebra::DMatrix;
+use rayon::prelude::*;
 
 /// The reduced basis of one wire.
 #[derive(Clone, Debug)]
@@ -141,7 +146,58 @@ impl WireBasis {
             kk.view_mut((nc, nc), (p, p)).copy_from(&kt_block);
             m.view_mut((nc, nc), (p, p)).copy_from(&mt_block);
         }
+        for (a, b, d) in layout.density_steps(self.wire) {
+            m += self.density_section_mass(layout, a, b, d);
+        }
         (m, kk)
+    }
+
+    /// The mass a section [a, b] of density ρ + Δρ adds to the bare wire (`wire_changes`):
+    /// ΔM = Δρ ∫ₐᵇ ψᵢ ψⱼ dx over the basis functions ψ. On the sine terms (1-based n, m)
+    ///   Sₙₘ = Δρ ∫ₐᵇ sin kₙx sin kₘx dx = ½Δρ (C_{|n−m|} − C_{n+m}),
+    ///   C_j = ∫ₐᵇ cos(jπx/L) dx = (sin(jπb/L) − sin(jπa/L))/(jπ/L),  C₀ = b − a;
+    /// the attachment functions are sums of the tail terms, so ΔM = Bᵀ S B with B the basis in
+    /// sine coordinates ([I, 0; 0, Tᵀ], T the tails), formed row by row of S (memory n₀ × basis).
+    /// Exact for the basis: the Ritz (Galerkin) mass of the piecewise density.
+    fn density_section_mass(&self, layout: &Layout, a: f64, b: f64, d_rho: f64) -> DMatrix<f64> {
+        let series = layout.wire(self.wire);
+        let (n0, nc, p) = (series.terms, self.low_terms, self.points_m.len());
+        let ntail = n0 - nc;
+        let c: Vec<f64> = (0..=2 * n0)
+            .map(|j| {
+                if j == 0 {
+                    b - a
+                } else {
+                    let k = j as f64 * std::f64::consts::PI / layout.length_m;
+                    ((k * b).sin() - (k * a).sin()) / k
+                }
+            })
+            .collect();
+        // W = S B, one row per sine term.
+        let rows: Vec<Vec<f64>> = (0..n0)
+            .into_par_iter()
+            .map(|n| {
+                let s_row: Vec<f64> = (0..n0).map(|m| 0.5 * d_rho * (c[n.abs_diff(m)] - c[n + m + 2])).collect();
+                let mut w = vec![0.0; nc + p];
+                w[..nc].copy_from_slice(&s_row[..nc]);
+                for q in 0..p {
+                    w[nc + q] = (0..ntail).map(|t| self.tails[(q, t)] * s_row[nc + t]).sum();
+                }
+                w
+            })
+            .collect();
+        let bsize = nc + p;
+        let w = DMatrix::from_fn(n0, bsize, |r, col| rows[r][col]);
+        // ΔM = Bᵀ W: the low rows as they are, each attachment row through its tail.
+        let mut dm = DMatrix::zeros(bsize, bsize);
+        dm.view_mut((0, 0), (nc, bsize)).copy_from(&w.view((0, 0), (nc, bsize)));
+        if p > 0 {
+            let tail_rows = &self.tails * w.view((nc, 0), (ntail, bsize));
+            dm.view_mut((nc, 0), (p, bsize)).copy_from(&tail_rows);
+        }
+        // symmetric in exact arithmetic; make it so in floating point
+        let t = dm.transpose();
+        (dm + t) * 0.5
     }
 }
 
@@ -226,5 +282,51 @@ impl Assembly {
             stiffness.ger(*kd, &e, &e, 1.0);
         }
         Assembly { bases, mass, stiffness, dropper_values, support_values }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::catenary::spec::CatenarySpec;
+
+    fn small_layout() -> Layout {
+        let mut spec = CatenarySpec::benchmark();
+        spec.spans = crate::catenary::spec::Spans::uniform(2, 55.0);
+        spec.discretization.sine_terms_per_wire = 120;
+        Layout::new(&spec)
+    }
+
+    #[test]
+    fn a_section_over_the_whole_wire_adds_the_uniform_mass() {
+        let layout = small_layout();
+        let basis = WireBasis::new(&layout, WireId::Contact, 30, vec![10.0, 37.5, 61.0]);
+        let (m, _) = basis.bare_matrices(&layout);
+        let dm = basis.density_section_mass(&layout, 0.0, layout.length_m, 0.27);
+        // the bare mass is linear in ρ: ΔM = (0.27/ρ) M
+        let expect = &m * (0.27 / layout.wire(WireId::Contact).rho_kg_per_m);
+        let err = (&dm - &expect).abs().max() / expect.abs().max();
+        assert!(err < 1e-12, "relative error {err}");
+    }
+
+    #[test]
+    fn the_section_mass_is_the_integral_of_the_basis_products() {
+        let layout = small_layout();
+        let basis = WireBasis::new(&layout, WireId::Contact, 30, vec![10.0, 37.5, 61.0]);
+        let (a, b, d) = (23.4, 71.9, 0.27);
+        let dm = basis.density_section_mass(&layout, a, b, d);
+        // composite Simpson on a fine grid (the highest term has 120 half-waves over 110 m)
+        let n = 20_000;
+        let h = (b - a) / n as f64;
+        let xs: Vec<f64> = (0..=n).map(|i| a + i as f64 * h).collect();
+        let v = basis.values(&layout, &xs);
+        let mut q = DMatrix::zeros(basis.len(), basis.len());
+        for (i, _) in xs.iter().enumerate() {
+            let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+            let r = v.row(i).transpose();
+            q.ger(d * w * h / 3.0, &r, &r, 1.0);
+        }
+        let err = (&dm - &q).abs().max() / q.abs().max();
+        assert!(err < 1e-9, "relative error {err}");
     }
 }

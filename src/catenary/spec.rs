@@ -875,11 +875,13 @@ impl CatenarySpec {
         Ok(())
     }
 
-    /// What the sine-series (modal) model cannot carry exactly: a stitch wire (a third, short
-    /// wire) and any change of wire data along the line (each wire is one series with one
-    /// tension, density and bending stiffness over the whole length; a different density or EI
-    /// on a section would need coupling terms between the sine terms, not implemented). A
-    /// change that repeats the wire's data is no change and is accepted.
+    /// What the sine-series (modal) model cannot carry: a stitch wire (a third, short wire), a
+    /// tension change (nobody can, [`CatenarySpec::check_wire_tensions`]) and a change of
+    /// bending stiffness along a wire (the bare wire's stiffness, and with it the static
+    /// flexibility that the statics, the network and the residual flexibility use, would no
+    /// longer be diagonal in the sine terms). A change of density it carries: the weight in the
+    /// statics, the Galerkin mass Δρ∫ψᵢψⱼ in the Ritz basis. A change that repeats the wire's
+    /// data is no change and is accepted.
     pub fn check_modal(&self) -> Result<(), SpecError> {
         for sup in self.support_data() {
             if let (Some(_), Some(at)) = (&sup.stitch_wire, &sup.stitch_field) {
@@ -893,19 +895,11 @@ impl CatenarySpec {
             }
         }
         self.check_wire_tensions()?;
-        let density = self.first_change_of("mass_per_length_kg_per_m");
-        let bending = self.first_change_of("bending_stiffness_n_m2");
-        let first = match (density, bending) {
-            (Some(d), Some(b)) if b.0 < d.0 => Some(("bending_stiffness_n_m2", b)),
-            (Some(d), _) => Some(("mass_per_length_kg_per_m", d)),
-            (None, Some(b)) => Some(("bending_stiffness_n_m2", b)),
-            (None, None) => None,
-        };
-        if let Some((k, (i, before, after))) = first {
+        if let Some((i, before, after)) = self.first_change_of("bending_stiffness_n_m2") {
             return Err(err(
-                &format!("wire_changes[{i}].{k}"),
+                &format!("wire_changes[{i}].bending_stiffness_n_m2"),
                 format!(
-                    "{after} differs from the {before} of the wire before {} m: the sine-series (modal) catenary has one {k} per wire over the whole length (a different density or bending stiffness on a section couples the sine terms, which it does not carry); run this line with the finite-element formulation (`--catenary-model fe`, scenario key `catenary_model`), which gives each element its own data",
+                    "{after} N·m² differs from the {before} N·m² of the wire before {} m: the sine-series (modal) catenary has one bending stiffness per wire over the whole length (a section with its own EI would couple the sine terms of the stiffness and of every static solve; it carries a change of density, not of EI); run this line with the finite-element formulation (`--catenary-model fe`, scenario key `catenary_model`), which gives each element its own data",
                     self.wire_changes[i].x_m
                 ),
             ));
