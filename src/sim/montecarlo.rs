@@ -194,6 +194,13 @@ impl MonteCarloSpec {
             factors = [1.0 + self.tension_tolerance * uniform_pm(&mut rng), 1.0 + self.tension_tolerance * uniform_pm(&mut rng)];
             spec.messenger.tension_n *= factors[0];
             spec.contact_wire.tension_n *= factors[1];
+            // a wire change that repeats the tension keeps repeating it (a wire has one tension)
+            for c in &mut spec.wire_changes {
+                let f = factors[usize::from(c.wire == crate::catenary::spec::WireName::ContactWire)];
+                if let Some(t) = c.tension_n.as_mut() {
+                    *t *= f;
+                }
+            }
         }
         if self.dropper_length_tolerance_m > 0.0 {
             spec = spec.to_span_list();
