@@ -285,3 +285,49 @@ fn the_modal_static_state_has_the_piecewise_weight() {
     eprintln!("heavier section: contact-wire height between droppers, modal statics vs FE: worst {:.3} mm", worst * 1e3);
     assert!(worst < 0.5e-3, "{worst} m");
 }
+
+#[test]
+fn a_change_that_repeats_the_wire_data_gives_the_same_modal_bits() {
+    let plain = CatenarySpec::benchmark();
+    let mut same = plain.clone();
+    same.wire_changes = vec![WireChange { tension_n: Some(22_000.0), ..change(220.0, Some(1.35), Some(195.0)) }];
+    let (a, b) = (ModalModel::new(&plain).unwrap(), ModalModel::new(&same).unwrap());
+    assert_eq!(a.omega, b.omega);
+    assert_eq!(a.statics.coefficients, b.statics.coefficients);
+    let (ra, rb) = (coupled_run(Arc::new(a), &plain, Formulation::Modal), coupled_run(Arc::new(b), &same, Formulation::Modal));
+    assert_eq!(ra.series.total_force_n, rb.series.total_force_n);
+    assert_eq!(ra.stats, rb.stats);
+}
+
+#[test]
+fn a_heavier_messenger_section_in_both_statics() {
+    // the messenger carries the weight of its section down to its supports: dropper lengths
+    // (messenger height above the held contact wire) from the FE and from the series agree,
+    // and the whole weight reaches the supports and the pinned ends
+    let mut spec = CatenarySpec::benchmark();
+    spec.wire_changes = vec![
+        WireChange { wire: WireName::Messenger, ..change(SECTION_M[0], Some(1.35), None) },
+        WireChange { wire: WireName::Messenger, ..change(SECTION_M[1], Some(1.08), None) },
+    ];
+    let l = Layout::new(&spec);
+    let s = solve_static(&l);
+    let m = fe(&spec);
+    let plain = solve_static(&Layout::new(&CatenarySpec::benchmark()));
+    let mut worst: f64 = 0.0;
+    for (i, d) in l.droppers.iter().enumerate() {
+        let (a, b) = (m.statics.dropper_length_m[i], s.dropper_length_m[i]);
+        worst = worst.max((a - b).abs());
+        assert!((a - b).abs() < 0.5e-3, "dropper {i} at {:.2} m: FE {a:.5} m, series {b:.5} m", d.x_m);
+        // the contact wire does not see the messenger's weight: the same dropper forces
+        assert!(rel(s.dropper_tension_n[i], plain.dropper_tension_n[i]) < 1e-9);
+    }
+    // mid-span 5 lies in the section: a shorter dropper there
+    let mid = l.droppers.iter().position(|d| d.span == 5 && d.index == 5).unwrap();
+    assert!(s.dropper_length_m[mid] < plain.dropper_length_m[mid] - 0.01, "{} vs {} m", s.dropper_length_m[mid], plain.dropper_length_m[mid]);
+    let total = l.total_weight_n();
+    let fe_sum: f64 = m.statics.steady_arm_n.iter().chain(&m.statics.messenger_support_n).sum::<f64>()
+        + fe_end_reactions(&m, WireId::Messenger)
+        + fe_end_reactions(&m, WireId::Contact);
+    assert!(rel(fe_sum, total) < 1e-9 && rel(s.total_support_force_n(), total) < 1e-9);
+    eprintln!("heavier messenger section: dropper lengths FE vs series within {:.3} mm; mid-span dropper {:.4} m against {:.4} m", worst * 1e3, s.dropper_length_m[mid], plain.dropper_length_m[mid]);
+}
