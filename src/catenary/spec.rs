@@ -894,17 +894,8 @@ impl CatenarySpec {
                 ));
             }
         }
-        self.check_wire_tensions()?;
-        if let Some((i, before, after)) = self.first_change_of("bending_stiffness_n_m2") {
-            return Err(err(
-                &format!("wire_changes[{i}].bending_stiffness_n_m2"),
-                format!(
-                    "{after} N·m² differs from the {before} N·m² of the wire before {} m: the sine-series (modal) catenary has one bending stiffness per wire over the whole length (a section with its own EI would couple the sine terms of the stiffness and of every static solve; it carries a change of density, not of EI); run this line with the finite-element formulation (`--catenary-model fe`, scenario key `catenary_model`), which gives each element its own data",
-                    self.wire_changes[i].x_m
-                ),
-            ));
-        }
-        Ok(())
+        // the modal model stands on the sine-series statics: what they cannot carry, it cannot
+        self.check_series_statics()
     }
 
     /// What the finite-element model does not carry: a change of tension along a wire
@@ -925,7 +916,7 @@ impl CatenarySpec {
             return Err(err(
                 &format!("wire_changes[{i}].bending_stiffness_n_m2"),
                 format!(
-                    "{after} N·m² differs from the {before} N·m² before {} m: the sine-series statics have one bending stiffness per wire (they carry a piecewise weight, not a piecewise EI); the finite-element formulation carries it (`contactline run --catenary-model fe`)",
+                    "{after} N·m² differs from the {before} N·m² of the wire before {} m: the sine series (the statics, `contactline static` and the modal catenary) have one bending stiffness per wire over the whole length (a section with its own EI would couple the sine terms of the stiffness and of every static solve; they carry a change of density, not of EI); run this line with the finite-element formulation (`--catenary-model fe`, scenario key `catenary_model`), which gives each element its own data",
                     self.wire_changes[i].x_m
                 ),
             ));
