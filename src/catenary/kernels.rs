@@ -1,13 +1,14 @@
-//! The loops over the modes that every step runs, each compiled twice — for any x86-64 and with
-//! AVX2 (chosen at run time) — and portable elsewhere.
+//! The loops over the modes that every step runs, each compiled three times — for any x86-64,
+//! with AVX2 and with AVX-512F (chosen at run time) — and portable elsewhere.
 //!
-//! Every kernel does the same IEEE operations in the same order in both builds (Rust never
+//! Every kernel does the same IEEE operations in the same order in every build (Rust never
 //! contracts a multiply and an add into an FMA, and the vector lanes of a loop without a
 //! reduction are independent elements), so the choice changes the speed, never a bit.
 //! [`dot`] is the reduction that defines the bits of every modal projection: sixteen interleaved
 //! partial sums added pairwise in a fixed order and the tail last, whatever the instruction set.
 
-/// `$name(args)` runs `$body` compiled for AVX2 when the CPU has it, else for the baseline.
+/// `$name(args)` runs `$body` compiled for AVX-512F or AVX2 when the CPU has it, else for the
+/// baseline (the widest first).
 macro_rules! multiversion {
     ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident : $ty:ty),* $(,)?) $(-> $ret:ty)? $body:block) => {
         $(#[$m])*
@@ -17,9 +18,17 @@ macro_rules! multiversion {
             fn body($($arg: $ty),*) $(-> $ret)? $body
             #[cfg(target_arch = "x86_64")]
             {
+                #[target_feature(enable = "avx512f")]
+                unsafe fn avx512($($arg: $ty),*) $(-> $ret)? {
+                    body($($arg),*)
+                }
                 #[target_feature(enable = "avx2")]
                 unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
                     body($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU supports AVX-512F, checked just above.
+                    return unsafe { avx512($($arg),*) };
                 }
                 if std::arch::is_x86_feature_detected!("avx2") {
                     // SAFETY: the CPU supports AVX2, checked just above.
@@ -55,6 +64,25 @@ pub(crate) fn dot_portable(a: &[f64], b: &[f64]) -> f64 {
         }
     }
     reduce(acc) + tail
+}
+
+multiversion! {
+    /// ‖a − b‖₂², with sixteen interleaved partial sums (a bound's input: its rounding, like any
+    /// order's, is within γ_{n+1} of the exact value).
+    pub fn dist2(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len().min(b.len());
+        let (a, b) = (&a[..n], &b[..n]);
+        let mut acc = [0.0f64; LANES];
+        let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
+        let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| (x - y) * (x - y)).sum();
+        for (x, y) in ca.zip(cb) {
+            for l in 0..LANES {
+                let d = x[l] - y[l];
+                acc[l] += d * d;
+            }
+        }
+        reduce(acc) + tail
+    }
 }
 
 /// The lanes of [`dot`], pairwise in its fixed order.
