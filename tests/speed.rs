@@ -232,3 +232,36 @@ fn the_screened_check_and_the_cache_keep_their_bits_on_a_per_span_line_with_a_de
     assert!(full.slack_dropper_steps > 1000, "only {} slack-dropper steps", full.slack_dropper_steps);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_bounded_support_uplift_maximum_is_the_plain_fold() {
+    // support_uplift_max may skip supports it proves cannot raise the running maximum: it must
+    // give the plain fold's bits at every step, for the run's own maximum and for probes just
+    // above and below the largest uplift of the step
+    use contactline::catenary::CatenaryState;
+    let m: Arc<dyn CatenaryModel> = modal();
+    let s = Scenario::default();
+    let uplift = s.mean_uplift_n();
+    let panto = PantographSpec::from_arg(&s.pantograph).unwrap().build(uplift).unwrap();
+    let x0 = m.layout().spec.extra_length_m + s.start_m;
+    let mut c = Coupled::new(m.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
+    c.settle().unwrap();
+    let supports: Vec<usize> = (0..m.support_x_m().len()).collect();
+    let window = &supports[2..6];
+    let (mut fast, mut plain) = (0.0f64, 0.0f64);
+    for i in 0..4000 {
+        c.step(s.dt_s);
+        let cat: &mut dyn CatenaryState = c.catenary.as_mut();
+        let fold = |cat: &dyn CatenaryState, start: f64| window.iter().fold(start, |a, &j| a.max(cat.support_uplift_at_m(j)));
+        let p = fold(cat, plain);
+        fast = cat.support_uplift_max(window, fast);
+        assert_eq!(fast.to_bits(), p.to_bits(), "step {i}");
+        plain = p;
+        if i % 7 == 0 {
+            let top = fold(cat, f64::NEG_INFINITY);
+            for probe in [top, top + 1e-9, top - 1e-9, top + 1e-4, f64::NEG_INFINITY] {
+                assert_eq!(cat.support_uplift_max(window, probe).to_bits(), fold(cat, probe).to_bits(), "step {i}, probe {probe}");
+            }
+        }
+    }
+}

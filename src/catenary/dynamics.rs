@@ -19,7 +19,7 @@ use super::integrator::ModeStep;
 use super::layout::Layout;
 use super::model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
 use super::modes::ModalModel;
-use super::kernels::{add_scaled_product, axpy, commit, contact_unknown, dot, dot_rows, free_step, mul_into};
+use super::kernels::{add_scaled_product, axpy, commit, contact_unknown, dist2, dot, dot_rows, free_step, mul_into};
 use super::screen::round_up;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
@@ -32,6 +32,9 @@ pub struct Catenary {
     vel: Vec<f64>,
     /// Cancelling load of each dropper at the end of the last step (0 when taut), N.
     dropper_loads: Vec<f64>,
+    /// The droppers whose `dropper_loads` entry is not 0, ascending (kept with it by
+    /// [`Catenary::index_loaded`]).
+    loaded: Vec<usize>,
     /// Positions of the last step's contacts, m.
     contact_x: Vec<f64>,
     /// Contact forces found in the last step (one per contact), N.
@@ -51,6 +54,23 @@ pub struct Catenary {
     counts: CheckCounts,
     profile: Option<StepProfile>,
     scratch: Scratch,
+    uplift_ref: UpliftReference,
+}
+
+/// The kept modes' uplift at some supports for a reference state, which bounds it for any
+/// later state ([`CatenaryState::support_uplift_max`]).
+#[derive(Clone, Default)]
+struct UpliftReference {
+    /// The supports, in the caller's order (empty: no reference yet).
+    supports: Vec<usize>,
+    /// η of the reference state.
+    eta: Vec<f64>,
+    /// ‖η‖₂ of the reference state, rounded up.
+    eta_norm: f64,
+    /// dot(ψ_j, η) at the reference state, as [`dot`] computes it (ψ_j: support j's modes).
+    uplift: Vec<f64>,
+    /// ‖ψ_j‖₂, rounded up.
+    psi_norm: Vec<f64>,
 }
 
 /// Buffers reused from step to step (no allocation per step for the vectors over the modes).
@@ -216,6 +236,7 @@ impl Catenary {
             eta: vec![0.0; k],
             vel: vec![0.0; k],
             dropper_loads: vec![0.0; nd],
+            loaded: Vec::new(),
             contact_x: Vec::new(),
             contact_forces: Vec::new(),
             contact_heights: Vec::new(),
@@ -227,6 +248,7 @@ impl Catenary {
             counts: CheckCounts::default(),
             profile: None,
             scratch: Scratch::default(),
+            uplift_ref: UpliftReference::default(),
         }
     }
 
@@ -284,12 +306,52 @@ impl Catenary {
                 r += m.residual_contact_pair(x_m, xc) * f;
             }
         }
-        for (d, &u) in self.dropper_loads.iter().enumerate() {
-            if u != 0.0 {
-                r += m.residual_contact_dropper(x_m, d) * u;
-            }
+        // the non-zero loads in ascending order: the same sum as over all droppers, skipping zeros
+        for &d in &self.loaded {
+            r += m.residual_contact_dropper(x_m, d) * self.dropper_loads[d];
         }
         r
+    }
+
+    /// Rebuilds the list of loaded droppers after `dropper_loads` changed.
+    fn index_loaded(&mut self) {
+        self.loaded.clear();
+        self.loaded.extend(self.dropper_loads.iter().enumerate().filter(|(_, &u)| u != 0.0).map(|(d, _)| d));
+    }
+
+    /// [`CatenaryState::support_uplift_max`] against the reference `r`.
+    fn uplift_max_with(&self, m: &ModalModel, r: &mut UpliftReference, supports: &[usize], max: f64) -> f64 {
+        if !supports.is_empty() && r.supports == supports {
+            let delta = round_up(dist2(&r.eta, &self.eta).sqrt());
+            let gamma = m.screen.g64;
+            let below = delta.is_finite()
+                && supports.iter().enumerate().all(|(i, &j)| {
+                    let e = round_up(r.psi_norm[i] * (delta + gamma * (2.0 * r.eta_norm + delta)));
+                    let d0 = r.uplift[i];
+                    // rounded up past the two roundings of the sum (each ≤ 2⁻⁵³ of |d0| + e)
+                    let b = (d0 + e) + 1e-15 * (d0.abs() + e) + 1e-300;
+                    b + self.residual_deflection_m(m.support_x[j]) <= max
+                });
+            if below {
+                return max;
+            }
+        }
+        // The plain fold, keeping the dots as the new reference.
+        if r.supports != supports {
+            r.supports = supports.to_vec();
+            r.psi_norm = supports.iter().map(|&j| round_up(norm2(m.support_modes(j)))).collect();
+        }
+        r.uplift.clear();
+        let mut out = max;
+        for &j in supports {
+            let d = dot(m.support_modes(j), &self.eta);
+            r.uplift.push(d);
+            out = out.max(d + self.residual_deflection_m(m.support_x[j]));
+        }
+        r.eta.clear();
+        r.eta.extend_from_slice(&self.eta);
+        r.eta_norm = round_up(norm2(&self.eta));
+        out
     }
 
     /// Contact-wire vertical velocity at x (kept modes), m/s.
@@ -676,6 +738,7 @@ impl Catenary {
         commit(&eta_f, &sc.vel_f, resp, resp_v, &added, &mut self.eta, &mut self.vel);
         drop(added);
         self.slack_count = slack;
+        self.index_loaded();
         // This step's contact shapes are the next step's start loads.
         sc.prev_chi.resize_with(contacts.len(), || (0, Vec::new()));
         for (i, c) in contacts.iter().enumerate() {
@@ -720,6 +783,7 @@ impl CatenaryState for Catenary {
             this.contact_x.clear();
             this.contact_forces.clear();
             this.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
+            this.index_loaded();
             let moved: Vec<PointForce> = forces.iter().map(|f| PointForce { x_m: f.x_m + shift, ..*f }).collect();
             this.advance(&mut prop, &moved, &[]);
             this.eta.clone()
@@ -748,6 +812,28 @@ impl CatenaryState for Catenary {
 
     fn support_uplift_at_m(&self, s: usize) -> f64 {
         dot(self.model.support_modes(s), &self.eta) + self.residual_deflection_m(self.model.support_x[s])
+    }
+
+    /// Skips the whole pass over η per support when a bound proves that no support of the list
+    /// can raise `max`. With η₀ the reference state (where every ψ_j·η₀ was computed, as D⁰_j)
+    /// and δ ≥ ‖η − η₀‖₂, Cauchy–Schwarz gives ψ_j·η ≤ ψ_j·η₀ + ‖ψ_j‖δ; the computed dots err
+    /// by at most γ‖ψ_j‖‖η‖ (γ = γ_{K+2}, any summation order, Higham §3.1), and
+    /// ‖η‖ ≤ ‖η₀‖ + δ, so the dot `dot(ψ_j, η)` that [`CatenaryState::support_uplift_at_m`]
+    /// computes is at most
+    ///
+    ///   B_j = D⁰_j + ‖ψ_j‖ (δ + γ (2‖η₀‖ + δ)),
+    ///
+    /// evaluated here rounded up. Floating-point addition is monotone, so that support's uplift,
+    /// fl(dot + R_j) with R_j the residual deflection (computed exactly as there), is at most
+    /// fl(B_j + R_j). When fl(B_j + R_j) ≤ `max` for every j, max(max, uplift_j) = max for every
+    /// j: the result is `max` itself, as the plain fold would give. Otherwise every uplift is
+    /// computed as the plain fold does, in order, and the state becomes the new reference.
+    fn support_uplift_max(&mut self, supports: &[usize], max: f64) -> f64 {
+        let m = Arc::clone(&self.model);
+        let mut r = std::mem::take(&mut self.uplift_ref);
+        let out = self.uplift_max_with(&m, &mut r, supports, max);
+        self.uplift_ref = r;
+        out
     }
 
     /// All at once: one pass over η per two supports ([`dot_rows`], the same bits as [`dot`]).
@@ -835,6 +921,7 @@ impl CatenaryState for Catenary {
         self.eta.copy_from_slice(&s[..k]);
         self.vel.copy_from_slice(&s[k..2 * k]);
         self.dropper_loads.copy_from_slice(&s[2 * k..2 * k + nd]);
+        self.index_loaded();
         self.contact_x = s[c0..c0 + nc].to_vec();
         self.contact_forces = s[c0 + nc..c0 + 2 * nc].to_vec();
         self.contact_heights = s[c0 + 2 * nc..c0 + 3 * nc].to_vec();

@@ -169,6 +169,13 @@ pub trait CatenaryState: Send {
             *o = self.support_uplift_at_m(s);
         }
     }
+    /// `max` raised to the largest [`CatenaryState::support_uplift_at_m`] over `supports`, in
+    /// their order (what `supports.iter().fold(max, |m, &s| m.max(uplift(s)))` gives, bit for
+    /// bit). A formulation may skip supports it can prove lie at or below the running maximum,
+    /// which leaves the result unchanged.
+    fn support_uplift_max(&mut self, supports: &[usize], max: f64) -> f64 {
+        supports.iter().fold(max, |m, &s| m.max(self.support_uplift_at_m(s)))
+    }
     /// Contact forces of the last step, N.
     fn contact_forces_n(&self) -> &[f64];
     /// Wire heights under the contacts at the end of the last step, m.

@@ -756,9 +756,7 @@ pub fn run_prepared(
                 uplift_max = uplift_max.max(uplifts[j]);
             }
         } else {
-            for &j in &window_supports {
-                uplift_max = uplift_max.max(c.catenary.support_uplift_at_m(j));
-            }
+            uplift_max = c.catenary.support_uplift_max(&window_supports, uplift_max);
         }
         if i % 500 == 0 {
             progress(if speed_profile.is_some() { (c.position_m - x0) / (x_end - x0) } else { i as f64 / steps as f64 });
