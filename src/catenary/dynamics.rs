@@ -99,6 +99,15 @@ struct Scratch {
     /// Droppers proven taut by the first screened interval.
     taut0: Vec<bool>,
     is_unknown: Vec<bool>,
+    /// Per unknown of the step: whether its load is active, and its value.
+    active: Vec<bool>,
+    u: Vec<f64>,
+    /// Positions of the loads (contacts, given forces, slack droppers).
+    load_x: Vec<f64>,
+    /// The active unknowns of the last solve.
+    act: Vec<usize>,
+    /// The screening pass's f32 elongations.
+    m32: Vec<f32>,
 }
 
 /// After the first solve of a step, only droppers this close to a contact, a given force or a
@@ -213,6 +222,12 @@ fn verdict(lo: f64, hi: f64, kd: f64, t0: f64) -> Verdict {
     } else {
         Verdict::Undecided
     }
+}
+
+/// `matches!(verdict(lo, hi, kd, t0), Verdict::Taut)`, without branches.
+#[inline]
+fn proven_taut(lo: f64, hi: f64, kd: f64, t0: f64) -> bool {
+    (kd > 0.0) & lo.is_finite() & hi.is_finite() & t0.is_finite() & !(t0 - kd * hi < 0.0)
 }
 
 /// An interval [c − r, c + r] widened past the rounding of its own two ends.
@@ -487,12 +502,19 @@ impl Catenary {
         let nd = model.statics.dropper_tension_n.len();
         sc.is_unknown.clear();
         sc.is_unknown.resize(nd, false);
-        let mut active: Vec<bool> = vec![false; unknowns.len()];
-        let mut u: Vec<f64> = vec![0.0; unknowns.len()];
-        let mut load_x: Vec<f64> = contacts.iter().map(|c| c.x_m).chain(forces.iter().map(|f| f.x_m)).collect();
+        let mut active = std::mem::take(&mut sc.active);
+        active.clear();
+        active.resize(unknowns.len(), false);
+        let mut u = std::mem::take(&mut sc.u);
+        u.clear();
+        u.resize(unknowns.len(), 0.0);
+        let mut load_x = std::mem::take(&mut sc.load_x);
+        load_x.clear();
+        load_x.extend(contacts.iter().map(|c| c.x_m).chain(forces.iter().map(|f| f.x_m)));
         // The end state of the last solve is eta_f plus the loads `act` (materialized only when
         // an f64 check needs it); `delta` bounds its distance from eta_f.
-        let mut act: Vec<usize> = Vec::new();
+        let mut act = std::mem::take(&mut sc.act);
+        act.clear();
         let mut eta_end_valid = false;
         let mut delta = 0.0f64;
         let t_screen = clock.map(|c| c.elapsed().as_secs_f64());
@@ -503,7 +525,7 @@ impl Catenary {
         // holds eta_f in f32 (from the free step).
         let screened = screened && eta_f_norm < 1e30;
         if screened {
-            screen.elongations(&sc.eta32, eta_f_norm, &mut sc.m_screen, &mut sc.r_screen);
+            screen.elongations(&sc.eta32, eta_f_norm, &mut sc.m32, &mut sc.m_screen, &mut sc.r_screen);
         }
         sc.exact0.clear();
         sc.exact0.resize(nd, None);
@@ -540,12 +562,24 @@ impl Catenary {
                     // First the droppers the screened interval alone proves taut (no loads are
                     // solved yet, so no residual terms): one tight loop.
                     sc.taut0.clear();
-                    sc.taut0.extend((0..nd).map(|d| {
-                        let (t0, kd) = (model.statics.dropper_tension_n[d], model.statics.dropper_stiffness_n_per_m[d]);
-                        let (lo, hi) = interval(sc.m_screen[d], sc.r_screen[d] + screen.g64 * screen.chi_norm[d] * eta_f_norm);
-                        let kr = Kind::Dropper { k: kd, t0, d }.known_residual(&model, forces);
-                        matches!(verdict(lo + kr, hi + kr, kd, t0), Verdict::Taut)
-                    }));
+                    if forces.is_empty() {
+                        // No given forces: the residual term is the empty sum, ±0, whose addition
+                        // to an end changes no verdict (t₀ − k·(±0) = t₀): left out, the loop
+                        // runs over the arrays alone.
+                        let (ts, ks) = (&model.statics.dropper_tension_n[..nd], &model.statics.dropper_stiffness_n_per_m[..nd]);
+                        let (ms, rs, cn) = (&sc.m_screen[..nd], &sc.r_screen[..nd], &screen.chi_norm[..nd]);
+                        sc.taut0.extend((0..nd).map(|d| {
+                            let (lo, hi) = interval(ms[d], rs[d] + screen.g64 * cn[d] * eta_f_norm);
+                            proven_taut(lo, hi, ks[d], ts[d])
+                        }));
+                    } else {
+                        sc.taut0.extend((0..nd).map(|d| {
+                            let (t0, kd) = (model.statics.dropper_tension_n[d], model.statics.dropper_stiffness_n_per_m[d]);
+                            let (lo, hi) = interval(sc.m_screen[d], sc.r_screen[d] + screen.g64 * screen.chi_norm[d] * eta_f_norm);
+                            let kr = Kind::Dropper { k: kd, t0, d }.known_residual(&model, forces);
+                            proven_taut(lo + kr, hi + kr, kd, t0)
+                        }));
+                    }
                 }
                 for d in 0..nd {
                     if sc.is_unknown[d] {
@@ -746,6 +780,7 @@ impl Catenary {
             sc.prev_chi[i].0 = c.x_m.to_bits();
         }
         sc.eta_f = eta_f;
+        (sc.active, sc.u, sc.load_x, sc.act) = (active, u, load_x, act);
         self.scratch = sc;
         self.held.clear();
         self.held.extend_from_slice(forces);

@@ -118,11 +118,13 @@ impl Screen {
 
     /// For every dropper, the screened elongation m̃ (into `center`) and a radius r such that
     /// |m̃ − χ_d·η| ≤ r (into `radius`), from η in f32 (`eta32`, padded) and ‖η‖₂ ≤ `eta_norm`;
-    /// the radius by Cauchy–Schwarz, Σ|χ̃ᵢ||η̃ᵢ| ≤ ‖χ̃‖‖η̃‖ ([`Screen::refine`] is sharper).
-    pub fn elongations(&self, eta32: &[f32], eta_norm: f64, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
+    /// the radius by Cauchy–Schwarz, Σ|χ̃ᵢ||η̃ᵢ| ≤ ‖χ̃‖‖η̃‖ ([`Screen::refine`] is sharper);
+    /// `m`: scratch for the f32 sums.
+    pub fn elongations(&self, eta32: &[f32], eta_norm: f64, m: &mut Vec<f32>, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
         let n = self.droppers();
-        let mut m = vec![0.0f32; n];
-        dot16_rows(&self.chi16, self.padded, eta32, &mut m);
+        m.clear();
+        m.resize(n, 0.0);
+        dot16_rows(&self.chi16, self.padded, eta32, m);
         let extra = self.extra(eta_norm);
         center.clear();
         radius.clear();
@@ -391,7 +393,7 @@ mod tests {
             crate::catenary::kernels::to_f32(&eta, &mut e32);
             let norm = round_up(eta.iter().map(|x| x * x).sum::<f64>().sqrt());
             let (mut c, mut r) = (Vec::new(), Vec::new());
-            s.elongations(&e32, norm, &mut c, &mut r);
+            s.elongations(&e32, norm, &mut Vec::new(), &mut c, &mut r);
             // the portable kernel gives values within the same bound, and so does the refinement
             let (mut m2, mut s2) = (vec![0.0f32; s.droppers()], vec![0.0f32; s.droppers()]);
             dot16_rows_abs_portable(&s.chi16, s.padded, &e32, &mut m2, &mut s2);

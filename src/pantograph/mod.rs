@@ -64,6 +64,12 @@ pub trait Pantograph: Send + Sync {
     fn roof_force_n(&self) -> f64;
     /// complete state, flat; restore reproduces the next step bit for bit
     fn state(&self) -> Vec<f64>;
+    /// [`Pantograph::state`] into `out` (replacing its contents; no allocation once it has
+    /// the capacity, where the model overrides this).
+    fn state_into(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.state());
+    }
     fn restore(&mut self, state: &[f64]) -> Result<(), String>;
     fn clone_box(&self) -> Box<dyn Pantograph>;
 }

@@ -175,6 +175,17 @@ pub struct Coupled {
     pub surface: Option<(Arc<DeviationProfile>, f64)>,
     forces: Vec<Vec<f64>>,
     roof_forces: Vec<f64>,
+    scratch: StepScratch,
+}
+
+/// What [`Coupled::step`] fills anew every step, kept to be reused (no allocation per step).
+#[derive(Default)]
+struct StepScratch {
+    roofs: Vec<RoofMotion>,
+    saved: Vec<Vec<f64>>,
+    old: Vec<Vec<f64>>,
+    contacts: Vec<PenaltyContact>,
+    mean: Vec<f64>,
 }
 
 impl Coupled {
@@ -215,6 +226,7 @@ impl Coupled {
             surface: None,
             forces,
             roof_forces,
+            scratch: StepScratch::default(),
         }
     }
 
@@ -263,8 +275,9 @@ impl Coupled {
         self.position_m - self.behind_m[k]
     }
 
-    fn contacts(&self) -> Vec<PenaltyContact> {
-        let mut out = Vec::new();
+    /// The strips as penalty contacts, in contact order, into `out` (replacing its contents).
+    fn contacts_into(&self, out: &mut Vec<PenaltyContact>) {
+        out.clear();
         for (k, p) in self.pantographs.iter().enumerate() {
             let x = self.position_m - self.behind_m[k];
             for i in 0..p.strip_count() {
@@ -275,7 +288,6 @@ impl Coupled {
                 out.push(PenaltyContact { x_m, z_m, stiffness_n_per_m: self.contact_stiffness_n_per_m });
             }
         }
-        out
     }
 
     /// The strips' forces as point loads on the wire, in contact order.
@@ -373,19 +385,28 @@ impl Coupled {
     /// 83.08, 82.21, 81.75 N without it), for one extra pantograph step, which costs ~1 µs.
     pub fn step(&mut self, dt: f64) {
         let np = self.pantographs.len();
-        let mut roofs = vec![RoofMotion::default(); np];
+        let mut sc = std::mem::take(&mut self.scratch);
+        sc.roofs.clear();
+        sc.roofs.resize(np, RoofMotion::default());
+        let roofs = &mut sc.roofs;
         for (k, car) in self.cars.iter_mut().enumerate() {
             car.step(dt, self.speed_m_per_s, &self.roof_forces[k..k + 1]);
             roofs[k] = car.roof(0);
         }
-        let saved: Vec<Vec<f64>> = self.pantographs.iter().map(|p| p.state()).collect();
-        let old = self.forces.clone();
+        sc.saved.resize_with(np, Vec::new);
+        sc.old.resize_with(np, Vec::new);
+        for (k, p) in self.pantographs.iter().enumerate() {
+            p.state_into(&mut sc.saved[k]);
+            sc.old[k].clear();
+            sc.old[k].extend_from_slice(&self.forces[k]);
+        }
+        let (saved, old) = (&sc.saved, &sc.old);
         for (k, p) in self.pantographs.iter_mut().enumerate() {
             p.step(dt, roofs[k], &self.forces[k]);
         }
         self.position_m += self.speed_m_per_s * dt;
-        let contacts = self.contacts();
-        let f = self.catenary.step_with_contacts(dt, &[], &contacts);
+        self.contacts_into(&mut sc.contacts);
+        let f = self.catenary.step_with_contacts(dt, &[], &sc.contacts);
         let mut first = 0;
         for fk in self.forces.iter_mut() {
             let n = fk.len();
@@ -394,9 +415,11 @@ impl Coupled {
         }
         for (k, p) in self.pantographs.iter_mut().enumerate() {
             p.restore(&saved[k]).expect("a state the pantograph itself returned");
-            let mean: Vec<f64> = old[k].iter().zip(&self.forces[k]).map(|(a, b)| 0.5 * (a + b)).collect();
-            p.step(dt, roofs[k], &mean);
+            sc.mean.clear();
+            sc.mean.extend(old[k].iter().zip(&self.forces[k]).map(|(a, b)| 0.5 * (a + b)));
+            p.step(dt, roofs[k], &sc.mean);
         }
+        self.scratch = sc;
         if !self.cars.is_empty() {
             for (k, p) in self.pantographs.iter().enumerate() {
                 self.roof_forces[k] = p.roof_force_n();
