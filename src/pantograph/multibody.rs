@@ -99,6 +99,32 @@ pub struct MultibodyPantograph {
     y3_0: f64,
     x: [f64; NX],
     roof: RoofMotion,
+    /// The force-free part of the last step's first stage and what it was computed from
+    /// ([`frame_key`]): the same inputs give the same bits, so a step from the same state reuses it.
+    first_stage: Option<([u64; NX + 3], Frame)>,
+}
+
+/// The bits of everything [`MultibodyPantograph::frame`] reads that can change after
+/// construction: the state, the roof acceleration, the raising torque and the strip damping.
+fn frame_key(x: &[f64; NX], a_roof: f64, torque_nm: f64, c: f64) -> [u64; NX + 3] {
+    let mut k = [0u64; NX + 3];
+    for (o, v) in k.iter_mut().zip(x.iter().chain([a_roof, torque_nm, c].iter())) {
+        *o = v.to_bits();
+    }
+    k
+}
+
+/// The part of [`MultibodyPantograph::deriv`] that does not depend on the contact forces.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    /// q̈ (None where the mass matrix or the constraint is singular: the derivative is NaN).
+    qdd: Option<[f64; 3]>,
+    /// Strip suspension forces, N.
+    s: [f64; 2],
+    /// Gravity plus the roof acceleration, m/s².
+    g: f64,
+    /// Base reaction, N.
+    base: f64,
 }
 
 /// Unit vectors along (e) and normal to (n) each bar at a configuration.
@@ -182,6 +208,7 @@ impl MultibodyPantograph {
             y3_0: 0.0,
             x: [0.0; NX],
             roof: RoofMotion::default(),
+            first_stage: None,
         };
         m.y3_0 = m.y3(&[0.0; 3]);
         m.torque_offset_nm = m.torque_nm - m.sized_torque_nm(uplift_n);
@@ -311,6 +338,23 @@ impl MultibodyPantograph {
     /// plus the roof acceleration) and the strips' suspension forces on the rack; the raising
     /// torque is a couple between base and lower frame and adds nothing.
     fn deriv(&self, x: &[f64; NX], a_roof: f64, f: [f64; 2]) -> ([f64; NX], f64) {
+        let fr = self.frame(x, a_roof);
+        (self.rates(x, &fr, f), fr.base)
+    }
+
+    /// [`MultibodyPantograph::deriv`]'s state derivative from its force-free part `fr` (at the
+    /// same x): the contact forces enter the strips' accelerations only.
+    fn rates(&self, x: &[f64; NX], fr: &Frame, f: [f64; 2]) -> [f64; NX] {
+        let Some(qdd) = fr.qdd else { return [f64::NAN; NX] };
+        let mut zdd = [0.0; 2];
+        for i in 0..2 {
+            zdd[i] = (fr.s[i] - self.strip_mass[i] * fr.g - f[i]) / self.strip_mass[i];
+        }
+        [x[3], x[4], x[5], qdd[0], qdd[1], qdd[2], x[8], x[9], zdd[0], zdd[1]]
+    }
+
+    /// Everything of [`MultibodyPantograph::deriv`] that does not depend on the contact forces.
+    fn frame(&self, x: &[f64; NX], a_roof: f64) -> Frame {
         let q = &x[0..3];
         let qd = Vector3::new(x[3], x[4], x[5]);
         let k = self.kin(q);
@@ -334,12 +378,10 @@ impl MultibodyPantograph {
         let y3d = (alpha[2].row(1) * qd)[0];
         let dy3 = self.l1 * k.e1[1] + self.l2 * k.e2[1] - self.y3_0;
         let mut s = [0.0; 2];
-        let mut zdd = [0.0; 2];
         for i in 0..2 {
             let e = x[6 + i] - dy3;
             let ed = x[8 + i] - y3d;
             s[i] = self.preload[i] - self.k * e - self.c * ed;
-            zdd[i] = (s[i] - self.strip_mass[i] * g - f[i]) / self.strip_mass[i];
         }
         // eq. (3): B = αᵀ(Fᵍ − m u) + βᵀ(Mᵍ − Jσ − ε) + p Mᵃ; planar bars: σ = ε = 0, Mᵍ = 0;
         // Mᵃ is the raising torque (clockwise, hence −T on θ4) and the optional hinge damping at O4
@@ -360,18 +402,19 @@ impl MultibodyPantograph {
         // A state far from any the frame can reach (a diverged step, a hostile FMU state) may
         // make the mass matrix or the constraint singular: the derivative is then NaN, and the
         // non-finite outputs are reported as an error by whoever steps the model (never a panic).
-        let Some(chol) = a.cholesky() else { return ([f64::NAN; NX], f64::NAN) };
+        let singular = Frame { qdd: None, s, g, base: f64::NAN };
+        let Some(chol) = a.cholesky() else { return singular };
         let a0 = chol.solve(&bvec);
         let y = chol.solve(&pq.transpose());
         let sm: Matrix2<f64> = pq * y;
-        let Some(sm_inv) = sm.try_inverse() else { return ([f64::NAN; NX], f64::NAN) };
+        let Some(sm_inv) = sm.try_inverse() else { return singular };
         let lambda = sm_inv * (gamma - pq * a0);
         let qdd = a0 + y * lambda;
         let mut base = s[0] + s[1];
         for i in 0..4 {
             base += m[i] * (g + (alpha[i].row(1) * qdd)[0] + u[i][1]);
         }
-        ([x[3], x[4], x[5], qdd[0], qdd[1], qdd[2], x[8], x[9], zdd[0], zdd[1]], base)
+        Frame { qdd: Some([qdd[0], qdd[1], qdd[2]]), s, g, base }
     }
 
     /// Projection of q and q̇ onto Φ = 0, Φ_q q̇ = 0 (minimum-norm corrections).
@@ -546,7 +589,15 @@ impl Pantograph for MultibodyPantograph {
         ];
         let a_roof = (roof.velocity_m_s - self.roof.velocity_m_s) / dt_s;
         let x0 = self.x;
-        let k1 = self.deriv(&x0, a_roof, f).0;
+        // The first stage's frame part from the last step if that one started from the same
+        // state (the coupled loop's corrector redoes its predictor's step under other forces).
+        let key = frame_key(&x0, a_roof, self.torque_nm, self.c);
+        let fr0 = match self.first_stage.take() {
+            Some((k, fr)) if k == key => fr,
+            _ => self.frame(&x0, a_roof),
+        };
+        self.first_stage = Some((key, fr0));
+        let k1 = self.rates(&x0, &fr0, f);
         let mut xt = [0.0; NX];
         for i in 0..NX {
             xt[i] = x0[i] + 0.5 * dt_s * k1[i];
@@ -592,10 +643,15 @@ impl Pantograph for MultibodyPantograph {
         self.deriv(&self.x, self.last_a_roof, self.last_force).1 - self.aero_n
     }
     fn state(&self) -> Vec<f64> {
-        let mut s = self.x.to_vec();
+        let mut s = Vec::with_capacity(STATE_LEN);
+        self.state_into(&mut s);
+        s
+    }
+    fn state_into(&self, s: &mut Vec<f64>) {
+        s.clear();
+        s.extend_from_slice(&self.x);
         s.extend([self.roof.displacement_m, self.roof.velocity_m_s, self.last_force[0], self.last_force[1], self.last_a_roof]);
         s.extend([self.torque_nm, self.drive_n, self.aero_n]);
-        s
     }
     fn restore(&mut self, state: &[f64]) -> Result<(), String> {
         if state.len() != STATE_LEN {
