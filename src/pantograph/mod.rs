@@ -62,6 +62,11 @@ pub trait Pantograph: Send + Sync {
     /// it is `weight_n() + uplift_n().0`; its mean over a run is the mean contact force plus the
     /// weight less the aerodynamic part.
     fn roof_force_n(&self) -> f64;
+    /// [`Pantograph::roof_force_n`] (the same value), letting the model keep what its next step
+    /// from this state can reuse.
+    fn roof_force_n_ahead(&mut self) -> f64 {
+        self.roof_force_n()
+    }
     /// complete state, flat; restore reproduces the next step bit for bit
     fn state(&self) -> Vec<f64>;
     /// [`Pantograph::state`] into `out` (replacing its contents; no allocation once it has

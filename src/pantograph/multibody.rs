@@ -642,6 +642,17 @@ impl Pantograph for MultibodyPantograph {
     fn roof_force_n(&self) -> f64 {
         self.deriv(&self.x, self.last_a_roof, self.last_force).1 - self.aero_n
     }
+    /// The base reaction's frame part is the next step's first stage when the roof's
+    /// acceleration stays the same (a rigid roof): kept for it.
+    fn roof_force_n_ahead(&mut self) -> f64 {
+        let key = frame_key(&self.x, self.last_a_roof, self.torque_nm, self.c);
+        let fr = match self.first_stage {
+            Some((k, fr)) if k == key => fr,
+            _ => self.frame(&self.x, self.last_a_roof),
+        };
+        self.first_stage = Some((key, fr));
+        fr.base - self.aero_n
+    }
     fn state(&self) -> Vec<f64> {
         let mut s = Vec::with_capacity(STATE_LEN);
         self.state_into(&mut s);

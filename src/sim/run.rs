@@ -421,8 +421,8 @@ impl Coupled {
         }
         self.scratch = sc;
         if !self.cars.is_empty() {
-            for (k, p) in self.pantographs.iter().enumerate() {
-                self.roof_forces[k] = p.roof_force_n();
+            for (k, p) in self.pantographs.iter_mut().enumerate() {
+                self.roof_forces[k] = p.roof_force_n_ahead();
             }
         }
     }
@@ -762,7 +762,7 @@ pub fn run_prepared(
             }
             ps.total_force_n.push(f.iter().sum());
             // kept either way: the result's mean roof force comes from it
-            ps.roof_force_n.push(if c.cars.is_empty() { c.pantographs[k].roof_force_n() } else { c.roof_force_n(k) });
+            ps.roof_force_n.push(if c.cars.is_empty() { c.pantographs[k].roof_force_n_ahead() } else { c.roof_force_n(k) });
             if all {
                 if let Some(car) = c.cars.get(k) {
                     ps.roof_displacement_m.push(car.roof(0).displacement_m);
