@@ -345,7 +345,7 @@ impl Catenary {
                     let d0 = r.uplift[i];
                     // rounded up past the two roundings of the sum (each ≤ 2⁻⁵³ of |d0| + e)
                     let b = (d0 + e) + 1e-15 * (d0.abs() + e) + 1e-300;
-                    b + self.residual_deflection_m(m.support_x[j]) <= max
+                    b + self.residual_deflection_m(m.support_x[j]) < max
                 });
             if below {
                 return max;
@@ -860,8 +860,9 @@ impl CatenaryState for Catenary {
     ///
     /// evaluated here rounded up. Floating-point addition is monotone, so that support's uplift,
     /// fl(dot + R_j) with R_j the residual deflection (computed exactly as there), is at most
-    /// fl(B_j + R_j). When fl(B_j + R_j) ≤ `max` for every j, max(max, uplift_j) = max for every
-    /// j: the result is `max` itself, as the plain fold would give. Otherwise every uplift is
+    /// fl(B_j + R_j). When fl(B_j + R_j) < `max` for every j, max(max, uplift_j) = max for every
+    /// j (strictly below: not even the sign of a zero is in question): the result is `max`
+    /// itself, as the plain fold would give. Otherwise every uplift is
     /// computed as the plain fold does, in order, and the state becomes the new reference.
     fn support_uplift_max(&mut self, supports: &[usize], max: f64) -> f64 {
         let m = Arc::clone(&self.model);

@@ -171,7 +171,7 @@ pub trait CatenaryState: Send {
     }
     /// `max` raised to the largest [`CatenaryState::support_uplift_at_m`] over `supports`, in
     /// their order (what `supports.iter().fold(max, |m, &s| m.max(uplift(s)))` gives, bit for
-    /// bit). A formulation may skip supports it can prove lie at or below the running maximum,
+    /// bit). A formulation may skip supports it can prove lie strictly below the running maximum,
     /// which leaves the result unchanged.
     fn support_uplift_max(&mut self, supports: &[usize], max: f64) -> f64 {
         supports.iter().fold(max, |m, &s| m.max(self.support_uplift_at_m(s)))
