@@ -17,11 +17,11 @@
 //! the same bits.
 use super::integrator::ModeStep;
 use super::layout::Layout;
+use super::load_law::{solve_active, LoadLaw};
 use super::model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
 use super::modes::ModalModel;
 use super::kernels::{add_scaled_product, axpy, commit, contact_unknown, dist2, dot, dot_rows, free_step, mul_into};
 use super::screen::round_up;
-use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
 /// The modal catenary's state and scratch space.
@@ -165,6 +165,14 @@ enum Kind {
 }
 
 impl Kind {
+    /// Its law ([`super::load_law`]).
+    fn law(&self) -> LoadLaw {
+        match *self {
+            Kind::Contact { k, gap0, .. } => LoadLaw::Contact { k, gap0 },
+            Kind::Dropper { k, t0, .. } => LoadLaw::Dropper { k, t0 },
+        }
+    }
+
     /// Residual deflection of this unknown's pattern by given point forces on the contact wire, m.
     fn known_residual(&self, model: &ModalModel, forces: &[PointForce]) -> f64 {
         forces
@@ -542,10 +550,7 @@ impl Catenary {
             for a in 0..unknowns.len() {
                 let m = unknowns[a].free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(&unknowns, a, b) * u[b]).sum::<f64>();
                 let ua = if active[a] { u[a] } else { 0.0 };
-                let unloaded = match unknowns[a].kind {
-                    Kind::Contact { gap0, .. } => gap0 - m > 0.0,
-                    Kind::Dropper { k: kd, t0, .. } => t0 - kd * m < 0.0,
-                };
+                let unloaded = unknowns[a].kind.law().unloaded(m);
                 if active[a] && ua < 0.0 {
                     active[a] = false;
                     changed = true;
@@ -698,31 +703,7 @@ impl Catenary {
             act.clear();
             act.extend((0..unknowns.len()).filter(|&a| active[a]));
             let n = act.len();
-            let mut a_mat = DMatrix::zeros(n, n);
-            let mut rhs = DVector::zeros(n);
-            for (i, &ai) in act.iter().enumerate() {
-                for (j, &aj) in act.iter().enumerate().skip(i) {
-                    let g = Unknown::flex(&unknowns, ai, aj);
-                    a_mat[(i, j)] = g;
-                    a_mat[(j, i)] = g;
-                }
-                let mfree = unknowns[ai].free;
-                match unknowns[ai].kind {
-                    Kind::Contact { k: kc, gap0, .. } => {
-                        a_mat[(i, i)] += 1.0 / kc;
-                        rhs[i] = gap0 - mfree;
-                    }
-                    Kind::Dropper { k: kd, t0, .. } => {
-                        a_mat[(i, i)] -= 1.0 / kd;
-                        rhs[i] = t0 / kd - mfree;
-                    }
-                }
-            }
-            let sol = a_mat.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(n));
-            u.iter_mut().for_each(|v| *v = 0.0);
-            for (i, &ai) in act.iter().enumerate() {
-                u[ai] = sol[i];
-            }
+            solve_active(&act, |a, b| Unknown::flex(&unknowns, a, b), |a| (unknowns[a].kind.law(), unknowns[a].free), &mut u);
             eta_end_valid = false;
             if !screened && self.tension_only {
                 // The plain check reads the end state after every solve.

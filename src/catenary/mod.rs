@@ -15,6 +15,7 @@ pub mod elasticity;
 pub mod fe;
 pub mod integrator;
 pub mod kernels;
+pub mod load_law;
 pub mod modes;
 pub mod network;
 pub mod model;

@@ -10,11 +10,12 @@
 //! With q = q_free + Σ u_b g_b (g_b = K_eff⁻¹ b_b), each unknown's displacement is
 //! m_a = b_aᵀ q_free + Σ_b (b_aᵀ g_b) u_b, and the active ones satisfy
 //!   contact: m_a + u_a/k_c = z − y_static,   dropper: m_a − u_a/k = T₀/k
-//! — a small dense system, with an active-set iteration (contacts that would pull, droppers that
-//! slacken or tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
+//! — a small dense system ([`crate::catenary::load_law::solve_active`], shared with the modal
+//! model), with an active-set iteration (contacts that would pull, droppers that slacken or
+//! tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
 use super::newmark::{Column, Stepper};
 use crate::catenary::model::PenaltyContact;
-use nalgebra::{DMatrix, DVector};
+use crate::catenary::load_law::{solve_active, LoadLaw};
 use std::borrow::Cow;
 
 #[derive(Clone, Copy, Debug)]
@@ -23,6 +24,16 @@ pub enum Kind {
     Contact { k: f64, gap0: f64, index: usize },
     /// Dropper d: stiffness, static tension.
     Dropper { k: f64, t0: f64, d: usize },
+}
+
+impl Kind {
+    /// Its law ([`crate::catenary::load_law`]).
+    fn law(&self) -> LoadLaw {
+        match *self {
+            Kind::Contact { k, gap0, .. } => LoadLaw::Contact { k, gap0 },
+            Kind::Dropper { k, t0, .. } => LoadLaw::Dropper { k, t0 },
+        }
+    }
 }
 
 struct Unknown<'a> {
@@ -106,10 +117,7 @@ pub fn solve(
         let mut changed = false;
         for a in 0..unknowns.len() {
             let m = unknowns[a].free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(&unknowns, a, b) * u[b]).sum::<f64>();
-            let unloaded = match unknowns[a].kind {
-                Kind::Contact { gap0, .. } => gap0 - m > 0.0,
-                Kind::Dropper { k, t0, .. } => t0 - k * m < 0.0,
-            };
+            let unloaded = unknowns[a].kind.law().unloaded(m);
             if active[a] && u[a] < 0.0 {
                 active[a] = false;
                 changed = true;
@@ -146,32 +154,7 @@ pub fn solve(
             break;
         }
         let act: Vec<usize> = (0..unknowns.len()).filter(|&a| active[a]).collect();
-        let n = act.len();
-        let mut a_mat = DMatrix::zeros(n, n);
-        let mut rhs = DVector::zeros(n);
-        for (i, &ai) in act.iter().enumerate() {
-            for (j, &aj) in act.iter().enumerate().skip(i) {
-                let g = Unknown::flex(&unknowns, ai, aj);
-                a_mat[(i, j)] = g;
-                a_mat[(j, i)] = g;
-            }
-            let mfree = unknowns[ai].free;
-            match unknowns[ai].kind {
-                Kind::Contact { k, gap0, .. } => {
-                    a_mat[(i, i)] += 1.0 / k;
-                    rhs[i] = gap0 - mfree;
-                }
-                Kind::Dropper { k, t0, .. } => {
-                    a_mat[(i, i)] -= 1.0 / k;
-                    rhs[i] = t0 / k - mfree;
-                }
-            }
-        }
-        let sol = a_mat.lu().solve(&rhs).unwrap_or_else(|| DVector::zeros(n));
-        u.iter_mut().for_each(|v| *v = 0.0);
-        for (i, &ai) in act.iter().enumerate() {
-            u[ai] = sol[i];
-        }
+        solve_active(&act, |a, b| Unknown::flex(&unknowns, a, b), |a| (unknowns[a].kind.law(), unknowns[a].free), &mut u);
     }
 
     // The end state.
