@@ -64,15 +64,23 @@ fn the_screened_check_gives_the_full_checks_run_with_many_slack_droppers() {
     assert!(a.stats.loss_pct > 0.0);
 }
 
-#[test]
-fn the_screening_decides_almost_every_check_without_the_f64_dot() {
+/// The default scenario's pantograph and the benchmark's modal catenary, coupled at `start_m`
+/// from the first support and settled in their joint static equilibrium.
+fn settled_default(start_m: f64) -> Coupled {
     let m: Arc<dyn CatenaryModel> = modal();
     let s = Scenario::default();
     let uplift = s.mean_uplift_n();
     let panto = PantographSpec::from_arg(&s.pantograph).unwrap().build(uplift).unwrap();
-    let x0 = m.layout().spec.extra_length_m + 100.0;
-    let mut c = Coupled::new(m.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
+    let x0 = m.layout().spec.extra_length_m + start_m;
+    let mut c = Coupled::new(m, panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
     c.settle().unwrap();
+    c
+}
+
+#[test]
+fn the_screening_decides_almost_every_check_without_the_f64_dot() {
+    let s = Scenario::default();
+    let mut c = settled_default(100.0);
     for _ in 0..2000 {
         c.step(s.dt_s);
     }
@@ -241,11 +249,7 @@ fn the_bounded_support_uplift_maximum_is_the_plain_fold() {
     use contactline::catenary::CatenaryState;
     let m: Arc<dyn CatenaryModel> = modal();
     let s = Scenario::default();
-    let uplift = s.mean_uplift_n();
-    let panto = PantographSpec::from_arg(&s.pantograph).unwrap().build(uplift).unwrap();
-    let x0 = m.layout().spec.extra_length_m + s.start_m;
-    let mut c = Coupled::new(m.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
-    c.settle().unwrap();
+    let mut c = settled_default(s.start_m);
     let supports: Vec<usize> = (0..m.support_x_m().len()).collect();
     let window = &supports[2..6];
     let (mut fast, mut plain) = (0.0f64, 0.0f64);
