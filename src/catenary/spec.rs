@@ -834,14 +834,9 @@ impl CatenarySpec {
         out
     }
 
-    /// The first change of `key` along the line that differs from the section before it:
-    /// (index into `wire_changes`, the section's value before, the new value).
-    fn first_change_of(&self, key: &str) -> Option<(usize, f64, f64)> {
-        let value = |w: &Wire| match key {
-            "tension_n" => w.tension_n,
-            "mass_per_length_kg_per_m" => w.mass_per_length_kg_per_m,
-            _ => w.bending_stiffness_n_m2,
-        };
+    /// The first change along the line of the datum `value` reads that differs from the section
+    /// before it: (index into `wire_changes`, the section's value before, the new value).
+    fn first_change_of(&self, value: impl Fn(&Wire) -> f64) -> Option<(usize, f64, f64)> {
         let mut found: Option<(usize, f64, f64)> = None;
         for name in [WireName::Messenger, WireName::ContactWire] {
             let s = self.wire_sections(name);
@@ -862,7 +857,7 @@ impl CatenarySpec {
     /// change, i.e. a new tension section (an overlap of two wires) — not a wire change.
     /// Both formulations refuse it.
     pub fn check_wire_tensions(&self) -> Result<(), SpecError> {
-        if let Some((i, before, after)) = self.first_change_of("tension_n") {
+        if let Some((i, before, after)) = self.first_change_of(|w| w.tension_n) {
             let c = &self.wire_changes[i];
             return Err(err(
                 &format!("wire_changes[{i}].tension_n"),
@@ -912,7 +907,7 @@ impl CatenarySpec {
     /// weight they carry exactly (it only changes the load Qₙ = −g∫ρ(x) sin(kₙx) dx).
     pub fn check_series_statics(&self) -> Result<(), SpecError> {
         self.check_wire_tensions()?;
-        if let Some((i, before, after)) = self.first_change_of("bending_stiffness_n_m2") {
+        if let Some((i, before, after)) = self.first_change_of(|w| w.bending_stiffness_n_m2) {
             return Err(err(
                 &format!("wire_changes[{i}].bending_stiffness_n_m2"),
                 format!(
