@@ -88,6 +88,9 @@ fn the_screening_decides_almost_every_check_without_the_f64_dot() {
     assert!(n.checks >= 2000 * 90, "{n:?}");
     assert!(n.slack > 0, "{n:?}");
     assert!((n.exact as f64) < 0.01 * n.checks as f64, "{} of {} checks needed the f64 dot", n.exact, n.checks);
+    // the predicted reference spares most rows: well under half of the 90 droppers per step
+    let rows_per_step = n.rows as f64 / 2000.0;
+    assert!(rows_per_step < 45.0, "{rows_per_step} half-precision rows per step");
 }
 
 /// A fresh directory for one test's cache.

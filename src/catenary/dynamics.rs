@@ -21,7 +21,7 @@ use super::load_law::{solve_active, LoadLaw};
 use super::model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
 use super::modes::ModalModel;
 use super::kernels::{add_scaled_product, axpy, commit, contact_unknown, dist2, dot, dot_rows, free_step, mul_into};
-use super::screen::round_up;
+use super::screen::{round_up, ScreenReference};
 use std::sync::Arc;
 
 /// The modal catenary's state and scratch space.
@@ -106,9 +106,13 @@ struct Scratch {
     load_x: Vec<f64>,
     /// The active unknowns of the last solve.
     act: Vec<usize>,
-    /// The screening pass's f32 elongations.
-    m32: Vec<f32>,
+    /// The screened intervals of the last pass over all rows.
+    screen_ref: ScreenReference,
 }
+
+/// A pass over all rows of the screening replaces the widened reference intervals when more than
+/// one dropper in this many would need its own row.
+const FULL_PASS_SHARE: usize = 4;
 
 /// After the first solve of a step, only droppers this close to a contact, a given force or a
 /// slack dropper are checked again (all are checked against the free motion every step), m.
@@ -243,6 +247,36 @@ fn proven_taut(lo: f64, hi: f64, kd: f64, t0: f64) -> bool {
 fn interval(c: f64, r: f64) -> (f64, f64) {
     let r = r * (1.0 + 1e-9) + 1e-14 * c.abs() + 1e-300;
     (c - r, c + r)
+}
+
+/// Whether the screened interval (c ± r) of dropper d's elongation in the free motion proves it
+/// taut, with the f64 dot's own error (γ‖χ_d‖‖η_f‖) and the given forces' residual terms added as
+/// the plain check adds them.
+#[inline]
+fn screened_taut(model: &ModalModel, forces: &[PointForce], d: usize, c: f64, r: f64, eta_f_norm: f64) -> bool {
+    let (t0, kd) = (model.statics.dropper_tension_n[d], model.statics.dropper_stiffness_n_per_m[d]);
+    let screen = &model.screen;
+    let (lo, hi) = interval(c, r + screen.g64 * screen.chi_norm[d] * eta_f_norm);
+    let kr = Kind::Dropper { k: kd, t0, d }.known_residual(model, forces);
+    proven_taut(lo + kr, hi + kr, kd, t0)
+}
+
+/// [`screened_taut`] for every dropper, into `out`.
+fn taut_mask(model: &ModalModel, forces: &[PointForce], c: &[f64], r: &[f64], eta_f_norm: f64, out: &mut Vec<bool>) {
+    let nd = model.statics.dropper_tension_n.len();
+    out.clear();
+    if forces.is_empty() {
+        // No given forces: the residual term is the empty sum, ±0, whose addition to an end
+        // changes no verdict (t₀ − k·(±0) = t₀): left out, the loop runs over the arrays alone.
+        let (ts, ks) = (&model.statics.dropper_tension_n[..nd], &model.statics.dropper_stiffness_n_per_m[..nd]);
+        let (c, r, cn, g) = (&c[..nd], &r[..nd], &model.screen.chi_norm[..nd], model.screen.g64);
+        out.extend((0..nd).map(|d| {
+            let (lo, hi) = interval(c[d], r[d] + g * cn[d] * eta_f_norm);
+            proven_taut(lo, hi, ks[d], ts[d])
+        }));
+    } else {
+        out.extend((0..nd).map(|d| screened_taut(model, forces, d, c[d], r[d], eta_f_norm)));
+    }
 }
 
 fn norm2(v: &[f64]) -> f64 {
@@ -408,6 +442,41 @@ impl Catenary {
         (t0 - k * e).max(0.0)
     }
 
+    /// The screened intervals of every dropper's elongation in the free motion `eta_f` (into
+    /// `sc.m_screen`, `sc.r_screen`) and which of them prove the dropper taut (`sc.taut0`). The
+    /// intervals come from the reference of the last pass over all rows, widened by the drift
+    /// since ([`ScreenReference`]); a dropper they leave open gets its own row's refined interval
+    /// ([`Screen::refine`]). When too many are open, a new pass over all rows sets a new reference.
+    fn screen_free_motion(&mut self, sc: &mut Scratch, dt: f64, eta_f: &[f64], eta_f_norm: f64, forces: &[PointForce]) {
+        let model = &*self.model;
+        sc.screen_ref.elapse(dt);
+        let (screen, nd) = (&model.screen, model.statics.dropper_tension_n.len());
+        let mut full = !sc.screen_ref.is_set();
+        if !full {
+            sc.screen_ref.widen_to(screen, eta_f, eta_f_norm, &mut sc.m_screen, &mut sc.r_screen);
+            taut_mask(model, forces, &sc.m_screen, &sc.r_screen, eta_f_norm, &mut sc.taut0);
+            let open = sc.taut0.iter().filter(|&&t| !t).count();
+            full = open * FULL_PASS_SHARE > nd;
+            if !full {
+                for d in 0..nd {
+                    if !sc.taut0[d] {
+                        let (c, r) = screen.refine(d, &sc.eta32, eta_f_norm);
+                        (sc.m_screen[d], sc.r_screen[d]) = (c, r);
+                        sc.refined[d] = true;
+                        sc.taut0[d] = screened_taut(model, forces, d, c, r, eta_f_norm);
+                    }
+                }
+                self.counts.refined += open as u64;
+                self.counts.rows += open as u64;
+            }
+        }
+        if full {
+            sc.screen_ref.pass(screen, eta_f, &sc.eta32, eta_f_norm, &sc.vel_f, &mut sc.m_screen, &mut sc.r_screen);
+            self.counts.rows += nd as u64;
+            taut_mask(model, forces, &sc.m_screen, &sc.r_screen, eta_f_norm, &mut sc.taut0);
+        }
+    }
+
     /// The step coefficients for dt: from the cache of the last [`PROPAGATOR_CACHE`] distinct
     /// steps (exact equality of dt, so the result is the same as computing them anew), else computed.
     fn propagator(&mut self, dt: f64) -> Propagator {
@@ -532,14 +601,14 @@ impl Catenary {
         // ‖η‖ < 10³⁰ keeps every element within f32's range (and rules out NaN); eta32 already
         // holds eta_f in f32 (from the free step).
         let screened = screened && eta_f_norm < 1e30;
-        if screened {
-            screen.elongations(&sc.eta32, eta_f_norm, &mut sc.m32, &mut sc.m_screen, &mut sc.r_screen);
-        }
         sc.exact0.clear();
         sc.exact0.resize(nd, None);
         sc.refined.clear();
         sc.refined.resize(nd, false);
-        // The screening pass counts as checking time.
+        if screened {
+            self.screen_free_motion(&mut sc, prop.dt, &eta_f, eta_f_norm, forces);
+        }
+        // The screening counts as checking time.
         let mut t_check = match (clock, t_screen) {
             (Some(c), Some(t)) => c.elapsed().as_secs_f64() - t,
             _ => 0.0,
@@ -563,29 +632,6 @@ impl Catenary {
             if self.tension_only {
                 let t_loop = clock.map(|c| c.elapsed().as_secs_f64());
                 let n_loads = load_x.len();
-                if iter == 0 && screened {
-                    // First the droppers the screened interval alone proves taut (no loads are
-                    // solved yet, so no residual terms): one tight loop.
-                    sc.taut0.clear();
-                    if forces.is_empty() {
-                        // No given forces: the residual term is the empty sum, ±0, whose addition
-                        // to an end changes no verdict (t₀ − k·(±0) = t₀): left out, the loop
-                        // runs over the arrays alone.
-                        let (ts, ks) = (&model.statics.dropper_tension_n[..nd], &model.statics.dropper_stiffness_n_per_m[..nd]);
-                        let (ms, rs, cn) = (&sc.m_screen[..nd], &sc.r_screen[..nd], &screen.chi_norm[..nd]);
-                        sc.taut0.extend((0..nd).map(|d| {
-                            let (lo, hi) = interval(ms[d], rs[d] + screen.g64 * cn[d] * eta_f_norm);
-                            proven_taut(lo, hi, ks[d], ts[d])
-                        }));
-                    } else {
-                        sc.taut0.extend((0..nd).map(|d| {
-                            let (t0, kd) = (model.statics.dropper_tension_n[d], model.statics.dropper_stiffness_n_per_m[d]);
-                            let (lo, hi) = interval(sc.m_screen[d], sc.r_screen[d] + screen.g64 * screen.chi_norm[d] * eta_f_norm);
-                            let kr = Kind::Dropper { k: kd, t0, d }.known_residual(&model, forces);
-                            proven_taut(lo + kr, hi + kr, kd, t0)
-                        }));
-                    }
-                }
                 for d in 0..nd {
                     if sc.is_unknown[d] {
                         continue;
@@ -985,6 +1031,8 @@ const PROPAGATOR_CACHE: usize = 16;
 /// droppers): the same values, computed once.
 #[derive(Clone)]
 struct Propagator {
+    /// The step, s (zero for the static limit, whose free motion is no motion in time).
+    dt: f64,
     e: [Vec<f64>; 4],
     v: [Vec<f64>; 4],
     cache: DropperCache,
@@ -1006,14 +1054,15 @@ impl Propagator {
         let col = |f: &dyn Fn(&ModeStep) -> f64| steps.iter().map(f).collect::<Vec<f64>>();
         Propagator::with(
             model,
+            dt,
             [col(&|s| s.eta[0]), col(&|s| s.eta[1]), col(&|s| s.eta[2]), col(&|s| s.eta[3])],
             [col(&|s| s.vel[0]), col(&|s| s.vel[1]), col(&|s| s.vel[2]), col(&|s| s.vel[3])],
         )
     }
 
-    fn with(model: &ModalModel, e: [Vec<f64>; 4], v: [Vec<f64>; 4]) -> Self {
+    fn with(model: &ModalModel, dt: f64, e: [Vec<f64>; 4], v: [Vec<f64>; 4]) -> Self {
         let nd = model.layout.droppers.len();
-        Propagator { e, v, cache: DropperCache { dropper_w: vec![None; nd], dropper_g: Vec::new() } }
+        Propagator { dt, e, v, cache: DropperCache { dropper_w: vec![None; nd], dropper_g: Vec::new() } }
     }
 
     /// The limit of a very long step: every mode at its static deflection 1/ω² per unit load
@@ -1022,7 +1071,7 @@ impl Propagator {
         let k = model.modes();
         let z = vec![0.0; k];
         let inv_w2: Vec<f64> = model.omega.iter().map(|w| 1.0 / (w * w)).collect();
-        Propagator::with(model, [z.clone(), z.clone(), z.clone(), inv_w2], [z.clone(), z.clone(), z.clone(), z])
+        Propagator::with(model, 0.0, [z.clone(), z.clone(), z.clone(), inv_w2], [z.clone(), z.clone(), z.clone(), z])
     }
 
     /// End of step under the held load `held` (None: zero) and the unknown loads' start values

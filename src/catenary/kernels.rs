@@ -39,6 +39,7 @@ macro_rules! multiversion {
         }
     };
 }
+pub(crate) use multiversion;
 
 /// Lanes of partial sums of [`dot`]: four AVX2 vectors in flight, enough to hide the adder's latency.
 pub const LANES: usize = 16;
@@ -81,6 +82,31 @@ multiversion! {
                 acc[l] += d * d;
             }
         }
+        reduce(acc) + tail
+    }
+}
+
+multiversion! {
+    /// ‖a − b − τv‖₂², each element formed as (a − b) − τv, with sixteen interleaved partial
+    /// sums (a bound's input, like [`dist2`]).
+    pub fn miss2(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
+        let n = a.len().min(b.len()).min(v.len());
+        let (a, b, v) = (&a[..n], &b[..n], &v[..n]);
+        let mut acc = [0.0f64; LANES];
+        let full = n / LANES * LANES;
+        let mut i = 0;
+        while i < full {
+            let (x, y, w) = (at(a, i), at(b, i), at(v, i));
+            for l in 0..LANES {
+                let d = (x[l] - y[l]) - tau * w[l];
+                acc[l] += d * d;
+            }
+            i += LANES;
+        }
+        let tail: f64 = (full..n).map(|i| {
+            let d = (a[i] - b[i]) - tau * v[i];
+            d * d
+        }).sum();
         reduce(acc) + tail
     }
 }

@@ -105,6 +105,9 @@ pub struct CheckCounts {
     pub refined: u64,
     /// Droppers found slack (each becomes an unknown load of its step).
     pub slack: u64,
+    /// Rows of the half-precision screening table dotted with the free motion (a pass over all
+    /// rows counts every dropper).
+    pub rows: u64,
 }
 
 /// Time spent per part of the step, s (only when switched on with

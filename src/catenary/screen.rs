@@ -33,6 +33,14 @@
 //! In the benchmark the bound is ~5·10⁻⁴ of T, while the tension margins are 10⁻³…10⁻¹ of
 //! ‖χ‖‖η‖ for 94 % of the checks: a few checks per step need the refinement, and about one in
 //! a thousand the f64 dot.
+//!
+//! Most steps need no pass over all rows either. A pass also screens χ_d·v, and
+//! [`ScreenReference`] carries both intervals forward along the predicted motion η + τv, widened
+//! by a proven bound on the prediction's miss (Cauchy–Schwarz per band of [`BAND`] modes). Only
+//! the droppers that the widened interval leaves open get their own row ([`Screen::refine`]);
+//! when more than a quarter are open, the next pass sets a new reference. In the benchmark a pass
+//! comes every third or fourth step and the check reads 30 rows per step instead of 90.
+use super::kernels::{miss2, multiversion};
 use half::f16;
 
 /// Padding of the rows (two AVX-512 registers of f32).
@@ -40,6 +48,9 @@ pub const LANES32: usize = 32;
 
 /// Lanes of partial sums the error bound assumes: the fewest any kernel below uses.
 const BOUND_LANES: usize = 16;
+
+/// Modes per band of the drift bound ([`Screen::drift`]).
+pub const BAND: usize = 64;
 
 /// Unit roundoffs (round to nearest).
 const U16: f64 = 1.0 / 2048.0;
@@ -80,6 +91,10 @@ pub struct Screen {
     rel_cs: f64,
     /// √K, to bound ‖η̃‖₁ by ‖η‖₂.
     sqrt_k: f64,
+    /// Modes (unpadded).
+    modes: usize,
+    /// ‖χ_d‖₂ over each band of [`BAND`] modes, rounded up: band-major, `droppers()` per band.
+    band_norm: Vec<f64>,
 }
 
 impl Screen {
@@ -91,6 +106,8 @@ impl Screen {
         let mut unscale = vec![1.0; n];
         let mut chi_norm = vec![0.0; n];
         let mut stored_norm = vec![0.0; n];
+        let bands = modes.div_ceil(BAND);
+        let mut band_norm = vec![0.0; n * bands];
         for d in 0..n {
             let r = &rows[d * modes..(d + 1) * modes];
             let max = r.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
@@ -102,6 +119,9 @@ impl Screen {
                 *o = f16::from_f64(x * scale).to_bits();
             }
             chi_norm[d] = round_up(r.iter().map(|x| x * x).sum::<f64>().sqrt());
+            for (b, c) in r.chunks(BAND).enumerate() {
+                band_norm[b * n + d] = round_up(c.iter().map(|x| x * x).sum::<f64>().sqrt());
+            }
             stored_norm[d] = round_up(chi16[d * padded..(d + 1) * padded].iter().map(|&b| f16::from_bits(b).to_f64().powi(2)).sum::<f64>().sqrt());
         }
         let h = padded / BOUND_LANES + BOUND_LANES.trailing_zeros() as usize;
@@ -109,7 +129,35 @@ impl Screen {
         // U16 + U32 for storing χ (in case the conversion from f64 rounds twice) and U32 for η
         let rel = (U16 + 2.0 * U32 + g) * (1.0 + 1e-6) / (1.0 - g);
         let rel_cs = (U16 + 2.0 * U32 + g) * (1.0 + 1e-6) * (1.0 + U32);
-        Screen { padded, chi16, unscale, chi_norm, stored_norm, g64: gamma(modes + 2, U64), rel, rel_cs, sqrt_k: (padded as f64).sqrt() }
+        Screen { padded, chi16, unscale, chi_norm, stored_norm, g64: gamma(modes + 2, U64), rel, rel_cs, sqrt_k: (padded as f64).sqrt(), modes, band_norm }
+    }
+
+    /// Bands of [`BAND`] modes.
+    pub fn bands(&self) -> usize {
+        self.modes.div_ceil(BAND)
+    }
+
+    /// ‖a − b − τv‖₂ over each band into `out` (as computed in f64), each rounded up past the
+    /// rounding of its sum of squares, underflow included (the squares of up to [`BAND`] values
+    /// err by ≤ 2⁻¹⁰⁷⁴ each when they underflow, ≤ 10⁻¹⁵⁰ once under the root).
+    pub fn band_misses(&self, a: &[f64], b: &[f64], tau: f64, v: &[f64], out: &mut Vec<f64>) {
+        let k = self.modes;
+        out.clear();
+        out.extend((0..k).step_by(BAND).map(|i| {
+            let j = (i + BAND).min(k);
+            round_up(miss2(&a[i..j], &b[i..j], tau, &v[i..j]).sqrt()) + 1e-150
+        }));
+    }
+
+    /// Adds to `out[d]`, for every dropper, a bound on |χ_d·x| from the band norms of x
+    /// (`dist`, from [`Screen::band_misses`]): by Cauchy–Schwarz in each band,
+    /// |χ_d·x| ≤ Σ_β ‖χ_d,β‖ ‖x_β‖. The caller rounds the sums up (a few non-negative terms err
+    /// by far less than 10⁻¹²).
+    pub fn add_drift(&self, dist: &[f64], out: &mut [f64]) {
+        let n = self.droppers();
+        for (b, &e) in dist.iter().enumerate() {
+            super::kernels::axpy(e, &self.band_norm[b * n..(b + 1) * n], &mut out[..n]);
+        }
     }
 
     pub fn droppers(&self) -> usize {
@@ -121,17 +169,22 @@ impl Screen {
     /// the radius by Cauchy–Schwarz, Σ|χ̃ᵢ||η̃ᵢ| ≤ ‖χ̃‖‖η̃‖ ([`Screen::refine`] is sharper);
     /// `m`: scratch for the f32 sums.
     pub fn elongations(&self, eta32: &[f32], eta_norm: f64, m: &mut Vec<f32>, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
-        let n = self.droppers();
         m.clear();
-        m.resize(n, 0.0);
+        m.resize(self.droppers(), 0.0);
         dot16_rows(&self.chi16, self.padded, eta32, m);
-        let extra = self.extra(eta_norm);
+        self.intervals(m, eta_norm, center, radius);
+    }
+
+    /// The intervals of [`Screen::elongations`] from the f32 sums `m` of the rows with a vector
+    /// of norm ≤ `norm`.
+    fn intervals(&self, m: &[f32], norm: f64, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
+        let extra = self.extra(norm);
         center.clear();
         radius.clear();
-        for d in 0..n {
+        for (d, &md) in m.iter().enumerate() {
             let u = self.unscale[d];
-            center.push(m[d] as f64 * u);
-            radius.push((self.rel_cs * self.stored_norm[d] * eta_norm + extra) * u + 1e-300);
+            center.push(md as f64 * u);
+            radius.push((self.rel_cs * self.stored_norm[d] * norm + extra) * u + 1e-300);
         }
     }
 
@@ -154,6 +207,117 @@ impl Screen {
     }
 }
 
+/// Every dropper's screened elongation and elongation rate at a reference state (η_r, v_r),
+/// which bound its elongation at any later state η as well. With τ the time since the
+/// reference and p = η_r + τ v_r the state the reference predicts,
+///
+///   χ_d·η = χ_d·η_r + τ χ_d·v_r + χ_d·(η − p),  |χ_d·(η − p)| ≤ Σ_β ‖χ_d,β‖ ‖(η − p)_β‖ ([`Screen::add_drift`]),
+///
+/// so the interval c_d + τ c'_d ± (r_d + |τ| r'_d + drift) holds χ_d·η (the reference's two
+/// screened intervals c ± r and c' ± r', widened by the prediction's miss). Between two passes
+/// over all rows the check then needs the rows only of the droppers whose widened interval no
+/// longer proves them taut. Any reference gives a valid bound (a stale one only a wide one), so
+/// it is a cache of the step, not part of the state.
+#[derive(Clone, Debug, Default)]
+pub struct ScreenReference {
+    /// η_r and v_r (empty: no reference yet).
+    eta: Vec<f64>,
+    vel: Vec<f64>,
+    /// ‖η_r‖₂ and ‖v_r‖₂, rounded up.
+    eta_norm: f64,
+    vel_norm: f64,
+    /// The screened χ_d·η_r and χ_d·v_r, and their radii.
+    center: Vec<f64>,
+    radius: Vec<f64>,
+    rate: Vec<f64>,
+    rate_radius: Vec<f64>,
+    /// Time since the reference, s.
+    elapsed_s: f64,
+    /// Scratch: v_r in f32, the f32 sums, the band distances.
+    vel32: Vec<f32>,
+    m: Vec<f32>,
+    mv: Vec<f32>,
+    dist: Vec<f64>,
+}
+
+impl ScreenReference {
+    pub fn is_set(&self) -> bool {
+        !self.eta.is_empty()
+    }
+
+    /// Time passes: the next state is `dt` later than the last.
+    pub fn elapse(&mut self, dt: f64) {
+        self.elapsed_s += dt;
+    }
+
+    /// A pass over all rows at the state (`eta`, `vel`): it becomes the reference, and the
+    /// screened intervals of χ_d·η go into `center` and `radius` (as [`Screen::elongations`]).
+    /// `eta32`: η in f32, padded; `eta_norm` ≥ ‖η‖₂.
+    pub fn pass(&mut self, screen: &Screen, eta: &[f64], eta32: &[f32], eta_norm: f64, vel: &[f64], center: &mut Vec<f64>, radius: &mut Vec<f64>) {
+        let n = screen.droppers();
+        self.vel32.resize(screen.padded, 0.0);
+        super::kernels::to_f32(vel, &mut self.vel32);
+        let vel_norm = round_up(super::kernels::dot(vel, vel).sqrt());
+        (self.m.clear(), self.mv.clear());
+        (self.m.resize(n, 0.0), self.mv.resize(n, 0.0));
+        dot16_rows2(&screen.chi16, screen.padded, eta32, &self.vel32, &mut self.m, &mut self.mv);
+        screen.intervals(&self.m, eta_norm, center, radius);
+        screen.intervals(&self.mv, vel_norm, &mut self.rate, &mut self.rate_radius);
+        (self.eta.clear(), self.vel.clear());
+        self.eta.extend_from_slice(eta);
+        self.vel.extend_from_slice(vel);
+        (self.eta_norm, self.vel_norm) = (eta_norm, vel_norm);
+        self.center.clear();
+        self.center.extend_from_slice(center);
+        self.radius.clear();
+        self.radius.extend_from_slice(radius);
+        self.elapsed_s = 0.0;
+    }
+
+    /// The reference intervals carried to the state `eta` (‖η‖₂ ≤ `eta_norm`), into `center`
+    /// and `radius`. Besides the drift, the radius takes the rounding of forming η − p in f64
+    /// (each element within 3u(|ηᵢ| + |η_r,ᵢ| + |τ v_r,ᵢ|) of its exact value, so the vector
+    /// within 3u(‖η‖ + ‖η_r‖ + |τ|‖v_r‖), times ‖χ_d‖) and of the centre c + τc' (within
+    /// 2u(|c| + 2|τc'|)).
+    pub fn widen_to(&mut self, screen: &Screen, eta: &[f64], eta_norm: f64, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
+        let tau = self.elapsed_s;
+        screen.band_misses(eta, &self.eta, tau, &self.vel, &mut self.dist);
+        let u = f64::EPSILON / 2.0;
+        let formed = 3.0 * u * (eta_norm + self.eta_norm + tau.abs() * self.vel_norm);
+        let n = self.center.len();
+        center.resize(n, 0.0);
+        radius.resize(n, 0.0);
+        widen(tau, formed, [&self.center, &self.rate, &self.radius, &self.rate_radius, &screen.chi_norm], center, radius);
+        screen.add_drift(&self.dist, radius);
+        round_up_all(radius);
+    }
+}
+
+multiversion! {
+    /// The centres c + τc' and the radii r + |τ|r' + ‖χ‖·`formed` + 2u(|c| + 2|τc'|) of
+    /// [`ScreenReference::widen_to`] before the drift; `refs`: c, c', r, r', ‖χ‖ per dropper.
+    fn widen(tau: f64, formed: f64, refs: [&[f64]; 5], center: &mut [f64], radius: &mut [f64]) {
+        let u = f64::EPSILON / 2.0;
+        let n = center.len();
+        let [c, cv, r, rv, cn] = refs.map(|x| &x[..n]);
+        let radius = &mut radius[..n];
+        for d in 0..n {
+            let m = tau * cv[d];
+            center[d] = c[d] + m;
+            radius[d] = r[d] + tau.abs() * rv[d] + cn[d] * formed + 2.0 * u * (c[d].abs() + 2.0 * m.abs());
+        }
+    }
+}
+
+multiversion! {
+    /// Every radius rounded up past its own rounding ([`round_up`]), plus the smallest normal.
+    fn round_up_all(r: &mut [f64]) {
+        for x in r.iter_mut() {
+            *x = round_up(*x) + 1e-300;
+        }
+    }
+}
+
 /// `m[r] = Σ χ̃ η̃` over row r of `rows` (f16 bits, `n` per row, a multiple of [`LANES32`]),
 /// in f32 with fused multiply-adds: lanes, then pairwise.
 pub fn dot16_rows(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
@@ -172,6 +336,40 @@ pub fn dot16_rows(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
     }
     let mut s = vec![0.0f32; m.len()];
     dot16_rows_abs_portable(rows, n, v, m, &mut s)
+}
+
+/// [`dot16_rows`] with two vectors at once: `m[r] = Σ χ̃ ṽ` and `mw[r] = Σ χ̃ w̃` (each row
+/// converted once), each sum in the same lanes and order as [`dot16_rows_abs`].
+pub fn dot16_rows2(rows: &[u16], n: usize, v: &[f32], w: &[f32], m: &mut [f32], mw: &mut [f32]) {
+    assert!(n % LANES32 == 0 && v.len() >= n && w.len() >= n && rows.len() >= m.len() * n && mw.len() == m.len());
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
+            // every load within the slices.
+            for r in 0..m.len() {
+                (m[r], mw[r]) = unsafe { x86::row2_avx512(rows.as_ptr().add(r * n), v.as_ptr(), w.as_ptr(), n) };
+            }
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
+            // SAFETY: as above, with AVX2, FMA and F16C.
+            let mut r = 0;
+            while r + 2 <= m.len() {
+                // SAFETY: as above; rows r and r + 1 lie within `rows`.
+                let (a, b) = unsafe { x86::rows2x2_avx2(rows.as_ptr().add(r * n), v.as_ptr(), w.as_ptr(), n) };
+                (m[r], mw[r], m[r + 1], mw[r + 1]) = (a.0, a.1, b.0, b.1);
+                r += 2;
+            }
+            if r < m.len() {
+                (m[r], mw[r]) = unsafe { x86::row2_avx2(rows.as_ptr().add(r * n), v.as_ptr(), w.as_ptr(), n) };
+            }
+            return;
+        }
+    }
+    let mut s = vec![0.0f32; m.len()];
+    dot16_rows_abs_portable(rows, n, v, m, &mut s);
+    dot16_rows_abs_portable(rows, n, w, mw, &mut s);
 }
 
 /// [`dot16_rows`] and `s[r] = Σ |χ̃||η̃|` as well.
@@ -300,6 +498,71 @@ mod x86 {
         (_mm512_reduce_add_ps(_mm512_add_ps(a, b)), _mm512_reduce_add_ps(_mm512_add_ps(sa, sb)))
     }
 
+    /// One row with two vectors, Σ χ̃ṽ and Σ χ̃w̃, 32 lanes each.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn row2_avx512(p: *const u16, vp: *const f32, wp: *const f32, n: usize) -> (f32, f32) {
+        let z = _mm512_setzero_ps();
+        let (mut a, mut b, mut c, mut d) = (z, z, z, z);
+        let mut i = 0;
+        while i < n {
+            let (c0, c1) = (ld16(p.add(i)), ld16(p.add(i + 16)));
+            a = _mm512_fmadd_ps(c0, _mm512_loadu_ps(vp.add(i)), a);
+            b = _mm512_fmadd_ps(c1, _mm512_loadu_ps(vp.add(i + 16)), b);
+            c = _mm512_fmadd_ps(c0, _mm512_loadu_ps(wp.add(i)), c);
+            d = _mm512_fmadd_ps(c1, _mm512_loadu_ps(wp.add(i + 16)), d);
+            i += 32;
+        }
+        (_mm512_reduce_add_ps(_mm512_add_ps(a, b)), _mm512_reduce_add_ps(_mm512_add_ps(c, d)))
+    }
+
+    /// One row with two vectors, Σ χ̃ṽ and Σ χ̃w̃, 16 lanes each.
+    #[target_feature(enable = "avx2,fma,f16c")]
+    pub unsafe fn row2_avx2(p: *const u16, vp: *const f32, wp: *const f32, n: usize) -> (f32, f32) {
+        let z = _mm256_setzero_ps();
+        let (mut a, mut b, mut c, mut d) = (z, z, z, z);
+        let mut i = 0;
+        while i < n {
+            let (c0, c1) = (ld8(p.add(i)), ld8(p.add(i + 8)));
+            a = _mm256_fmadd_ps(c0, _mm256_loadu_ps(vp.add(i)), a);
+            b = _mm256_fmadd_ps(c1, _mm256_loadu_ps(vp.add(i + 8)), b);
+            c = _mm256_fmadd_ps(c0, _mm256_loadu_ps(wp.add(i)), c);
+            d = _mm256_fmadd_ps(c1, _mm256_loadu_ps(wp.add(i + 8)), d);
+            i += 16;
+        }
+        (hsum(_mm256_add_ps(a, b)), hsum(_mm256_add_ps(c, d)))
+    }
+
+    /// Two rows (at p and p + n) with two vectors, each sum in the lanes of [`row2_avx2`].
+    #[target_feature(enable = "avx2,fma,f16c")]
+    pub unsafe fn rows2x2_avx2(p: *const u16, vp: *const f32, wp: *const f32, n: usize) -> ((f32, f32), (f32, f32)) {
+        let z = _mm256_setzero_ps();
+        let (mut a0, mut b0, mut c0, mut d0) = (z, z, z, z);
+        let (mut a1, mut b1, mut c1, mut d1) = (z, z, z, z);
+        let q = p.add(n);
+        let mut i = 0;
+        while i < n {
+            let (v0, v1) = (_mm256_loadu_ps(vp.add(i)), _mm256_loadu_ps(vp.add(i + 8)));
+            let (w0, w1) = (_mm256_loadu_ps(wp.add(i)), _mm256_loadu_ps(wp.add(i + 8)));
+            let x = ld8(p.add(i));
+            a0 = _mm256_fmadd_ps(x, v0, a0);
+            c0 = _mm256_fmadd_ps(x, w0, c0);
+            let x = ld8(p.add(i + 8));
+            b0 = _mm256_fmadd_ps(x, v1, b0);
+            d0 = _mm256_fmadd_ps(x, w1, d0);
+            let x = ld8(q.add(i));
+            a1 = _mm256_fmadd_ps(x, v0, a1);
+            c1 = _mm256_fmadd_ps(x, w0, c1);
+            let x = ld8(q.add(i + 8));
+            b1 = _mm256_fmadd_ps(x, v1, b1);
+            d1 = _mm256_fmadd_ps(x, w1, d1);
+            i += 16;
+        }
+        (
+            (hsum(_mm256_add_ps(a0, b0)), hsum(_mm256_add_ps(c0, d0))),
+            (hsum(_mm256_add_ps(a1, b1)), hsum(_mm256_add_ps(c1, d1))),
+        )
+    }
+
     /// One row, Σ χ̃η̃ and Σ |χ̃||η̃|, 16 lanes each.
     #[target_feature(enable = "avx2,fma,f16c")]
     pub unsafe fn row_abs_avx2(p: *const u16, vp: *const f32, n: usize) -> (f32, f32) {
@@ -412,6 +675,80 @@ mod tests {
         }
         // and the bound is not vacuous: the error reaches a visible part of it
         assert!(worst > 1e-3, "worst error is only {worst:e} of the bound");
+    }
+
+    #[test]
+    fn the_two_vector_rows_give_the_one_vector_sums() {
+        // every dispatched kernel (2×2 rows, the odd last row) against the portable sums, and
+        // within the bound of the f64 dot
+        let k = 993;
+        let rows: Vec<f64> = (0..7).flat_map(|d| values(k, 70 + d)).collect();
+        let s = Screen::new(&rows, k);
+        let (eta, vel) = (values(k, 5), values(k, 6));
+        let (mut e32, mut v32) = (vec![0.0f32; s.padded], vec![0.0f32; s.padded]);
+        crate::catenary::kernels::to_f32(&eta, &mut e32);
+        crate::catenary::kernels::to_f32(&vel, &mut v32);
+        let n = s.droppers();
+        let (mut m, mut mv) = (vec![0.0f32; n], vec![0.0f32; n]);
+        dot16_rows2(&s.chi16, s.padded, &e32, &v32, &mut m, &mut mv);
+        let (mut pm, mut pv, mut abs) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
+        dot16_rows_abs_portable(&s.chi16, s.padded, &e32, &mut pm, &mut abs);
+        dot16_rows_abs_portable(&s.chi16, s.padded, &v32, &mut pv, &mut abs);
+        let (en, vn) = (round_up(crate::catenary::kernels::dot(&eta, &eta).sqrt()), round_up(crate::catenary::kernels::dot(&vel, &vel).sqrt()));
+        let (mut c, mut r, mut cv, mut rv) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let (mut pc, mut pr, mut pcv, mut prv) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        s.intervals(&m, en, &mut c, &mut r);
+        s.intervals(&mv, vn, &mut cv, &mut rv);
+        s.intervals(&pm, en, &mut pc, &mut pr);
+        s.intervals(&pv, vn, &mut pcv, &mut prv);
+        let mut worst: f64 = 0.0;
+        for d in 0..n {
+            let row = &rows[d * k..(d + 1) * k];
+            let (exact, exact_v) = (crate::catenary::kernels::dot(row, &eta), crate::catenary::kernels::dot(row, &vel));
+            let (g, gv) = (s.g64 * s.chi_norm[d] * en, s.g64 * s.chi_norm[d] * vn);
+            for (what, x, e, rad) in [("η", c[d], exact, r[d] + g), ("v", cv[d], exact_v, rv[d] + gv), ("portable η", pc[d], exact, pr[d] + g), ("portable v", pcv[d], exact_v, prv[d] + gv)] {
+                assert!((x - e).abs() <= rad, "row {d}, {what}: outside its interval");
+                worst = worst.max((x - e).abs() / rad);
+            }
+        }
+        assert!(worst > 1e-4, "the error reaches only {worst:e} of the radius");
+    }
+
+    #[test]
+    fn the_widened_reference_holds_every_later_elongation_and_is_not_vacuous() {
+        let k = 993;
+        let rows: Vec<f64> = (0..30).flat_map(|d| values(k, 300 + d)).collect();
+        let s = Screen::new(&rows, k);
+        let norm = |v: &[f64]| round_up(crate::catenary::kernels::dot(v, v).sqrt());
+        let eta0 = values(k, 11);
+        let vel0 = values(k, 12);
+        let mut e32 = vec![0.0f32; s.padded];
+        crate::catenary::kernels::to_f32(&eta0, &mut e32);
+        let mut reference = ScreenReference::default();
+        let (mut c, mut r) = (Vec::new(), Vec::new());
+        reference.pass(&s, &eta0, &e32, norm(&eta0), &vel0, &mut c, &mut r);
+        let mut widest: f64 = 0.0;
+        let mut tightest = f64::INFINITY;
+        for step in 1..=20 {
+            let dt = 1e-3;
+            reference.elapse(dt);
+            // a state that moves with the reference's velocity plus a growing miss
+            let tau = step as f64 * dt;
+            let miss = values(k, 500 + step);
+            let eta: Vec<f64> = (0..k).map(|i| eta0[i] + tau * vel0[i] + 1e-3 * tau * miss[i]).collect();
+            reference.widen_to(&s, &eta, norm(&eta), &mut c, &mut r);
+            for d in 0..s.droppers() {
+                let exact = crate::catenary::kernels::dot(&rows[d * k..(d + 1) * k], &eta);
+                let g = s.g64 * s.chi_norm[d] * norm(&eta);
+                assert!((c[d] - exact).abs() <= r[d] + g, "step {step}, dropper {d}: outside the widened interval");
+                let scale = s.chi_norm[d] * norm(&eta);
+                widest = widest.max(r[d] / scale);
+                tightest = tightest.min(r[d] / scale);
+            }
+        }
+        // the radius stays a small part of ‖χ‖‖η‖: the prediction carries the motion
+        assert!(widest < 0.05, "widest radius {widest:e} of ‖χ‖‖η‖");
+        assert!(tightest > 0.0);
     }
 
     #[test]

@@ -90,6 +90,8 @@ struct Stepping {
     checks_per_step: Option<f64>,
     refined_share: Option<f64>,
     exact_share: Option<f64>,
+    /// Half-precision rows of the screening read per step (a pass over all rows reads every dropper's).
+    rows_per_step: Option<f64>,
     #[serde(skip)]
     forces: Vec<u64>,
 }
@@ -150,7 +152,7 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
     // Without a split the pantograph's share is not known apart from the catenary's.
     let (pantograph_us, catenary_us) = if split { ((t_step - cat) / n * 1e6, cat / n * 1e6) } else { (0.0, t_step / n * 1e6) };
     let counts = match (counts0, c.catenary.check_counts()) {
-        (Some(a), Some(b)) => Some((b.checks - a.checks, b.exact - a.exact, b.refined - a.refined)),
+        (Some(a), Some(b)) => Some((b.checks - a.checks, b.exact - a.exact, b.refined - a.refined, b.rows - a.rows)),
         _ => None,
     };
     let total = if profiled { t_step + t_rec } else { t_all };
@@ -166,9 +168,10 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
         solve_us: split.then(|| solve_s / n * 1e6),
         catenary_us,
         recording_us: t_rec / n * 1e6,
-        checks_per_step: counts.map(|(c, _, _)| c as f64 / n),
-        refined_share: counts.map(|(c, _, r)| r as f64 / c.max(1) as f64),
-        exact_share: counts.map(|(c, e, _)| e as f64 / c.max(1) as f64),
+        checks_per_step: counts.map(|(c, ..)| c as f64 / n),
+        refined_share: counts.map(|(c, _, r, _)| r as f64 / c.max(1) as f64),
+        exact_share: counts.map(|(c, e, ..)| e as f64 / c.max(1) as f64),
+        rows_per_step: counts.map(|(.., rows)| rows as f64 / n),
         forces,
     })
 }
@@ -333,12 +336,12 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             b.load_warm_s.map(|s| format!("{s:.3} s (loaded from the model cache)")).unwrap_or_else(|| "— (no cache)".into())
         );
         println!(
-            "  {:>9} {:>7} {:>8} {:>7} | {:>10} {:>7} {:>7} {:>7} {:>9} | {:>10} {:>8} {:>8}",
-            "check", "us/step", "x real", "steps", "pantograph", "free", "check", "solve", "recording", "checks/step", "refined", "in f64"
+            "  {:>9} {:>7} {:>8} {:>7} | {:>10} {:>7} {:>7} {:>7} {:>9} | {:>10} {:>8} {:>8} {:>9}",
+            "check", "us/step", "x real", "steps", "pantograph", "free", "check", "solve", "recording", "checks/step", "refined", "in f64", "rows/step"
         );
         for s in &b.stepping {
             println!(
-                "  {:>9} {:>7.2} {:>8.0} {:>7} | {:>10.2} {:>7} {:>7} {:>7} {:>9.2} | {:>10} {:>8} {:>8}",
+                "  {:>9} {:>7.2} {:>8.0} {:>7} | {:>10.2} {:>7} {:>7} {:>7} {:>9.2} | {:>10} {:>8} {:>8} {:>9}",
                 s.check,
                 s.us_per_step,
                 s.real_time_factor,
@@ -351,6 +354,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
                 s.checks_per_step.map(|c| format!("{c:.1}")).unwrap_or_else(|| "—".into()),
                 s.refined_share.map(|e| format!("{:.2} %", e * 100.0)).unwrap_or_else(|| "—".into()),
                 s.exact_share.map(|e| format!("{:.3} %", e * 100.0)).unwrap_or_else(|| "—".into()),
+                s.rows_per_step.map(|r| format!("{r:.1}")).unwrap_or_else(|| "—".into()),
             );
         }
         if b.stepping.len() == 2 {
