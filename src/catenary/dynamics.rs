@@ -268,14 +268,24 @@ fn taut_mask(model: &ModalModel, forces: &[PointForce], c: &[f64], r: &[f64], et
     if forces.is_empty() {
         // No given forces: the residual term is the empty sum, ±0, whose addition to an end
         // changes no verdict (t₀ − k·(±0) = t₀): left out, the loop runs over the arrays alone.
-        let (ts, ks) = (&model.statics.dropper_tension_n[..nd], &model.statics.dropper_stiffness_n_per_m[..nd]);
-        let (c, r, cn, g) = (&c[..nd], &r[..nd], &model.screen.chi_norm[..nd], model.screen.g64);
-        out.extend((0..nd).map(|d| {
-            let (lo, hi) = interval(c[d], r[d] + g * cn[d] * eta_f_norm);
-            proven_taut(lo, hi, ks[d], ts[d])
-        }));
+        out.resize(nd, false);
+        let g = model.screen.g64 * eta_f_norm;
+        taut_flags([&c[..nd], &r[..nd], &model.screen.chi_norm[..nd], &model.statics.dropper_tension_n[..nd], &model.statics.dropper_stiffness_n_per_m[..nd]], g, out);
     } else {
         out.extend((0..nd).map(|d| screened_taut(model, forces, d, c[d], r[d], eta_f_norm)));
+    }
+}
+
+super::kernels::multiversion! {
+    /// `out[d]`: whether c ± (r + g‖χ‖) proves dropper d taut (`cols`: c, r, ‖χ‖, t₀, k per
+    /// dropper) — the loop of [`taut_mask`] without given forces, in vector lanes.
+    fn taut_flags(cols: [&[f64]; 5], g: f64, out: &mut [bool]) {
+        let n = out.len();
+        let [c, r, cn, ts, ks] = cols.map(|x| &x[..n]);
+        for d in 0..n {
+            let (lo, hi) = interval(c[d], r[d] + g * cn[d]);
+            out[d] = proven_taut(lo, hi, ks[d], ts[d]);
+        }
     }
 }
 

@@ -103,10 +103,12 @@ multiversion! {
             }
             i += LANES;
         }
-        let tail: f64 = (full..n).map(|i| {
-            let d = (a[i] - b[i]) - tau * v[i];
-            d * d
-        }).sum();
+        let tail: f64 = (full..n)
+            .map(|i| {
+                let d = (a[i] - b[i]) - tau * v[i];
+                d * d
+            })
+            .sum();
         reduce(acc) + tail
     }
 }
@@ -197,53 +199,75 @@ fn accumulate<const W: usize>(terms: &[(f64, &[f64])], i: usize) -> [f64; W] {
 multiversion! {
     /// One free modal step: ef = e₀η + e₁η̇ + (e_s + e_e)·held + e_s·start, vf likewise, where
     /// start = Σ c_t x_t (the unknown loads' values at the start of the step, accumulated in the
-    /// order of `terms`) and held = 0 when None — the same operations as forming both vectors
-    /// first. Also ef in f32 into `ef32` (zero beyond ef) and dot(ef, ef) (as [`dot`] computes it).
+    /// order of `terms`) — the same operations as forming both vectors first. Without a held load
+    /// (None) its term is left out: adding (e_s + e_e)·0 = ±0 changes no element but the sign of
+    /// an exact zero. Also ef in f32 into `ef32` (zero beyond ef) and dot(ef, ef) (as [`dot`]
+    /// computes it).
     #[allow(clippy::too_many_arguments)]
     pub fn free_step(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
-        let n = ef.len();
-        let (e0, e1, es, ee) = (&e[0][..n], &e[1][..n], &e[2][..n], &e[3][..n]);
-        let (v0, v1, vs, ve) = (&v[0][..n], &v[1][..n], &v[2][..n], &v[3][..n]);
-        let (eta, vel, vf) = (&eta[..n], &vel[..n], &mut vf[..n]);
-        let zeros = [0.0f64; LANES];
-        let mut acc = [0.0f64; LANES];
-        let full = n / LANES * LANES;
-        let mut i = 0;
-        while i < full {
-            let st: [f64; LANES] = accumulate(terms, i);
-            let h: &[f64; LANES] = match held {
-                Some(h) => at(h, i),
-                None => &zeros,
-            };
-            let (e0, e1, es, ee) = (at(e0, i), at(e1, i), at(es, i), at(ee, i));
-            let (v0, v1, vs, ve) = (at(v0, i), at(v1, i), at(vs, i), at(ve, i));
-            let (x, y) = (at(eta, i), at(vel, i));
-            let mut e = [0.0f64; LANES];
-            let mut v = [0.0f64; LANES];
+        match held {
+            Some(h) => free_lanes::<true>(e, v, eta, vel, h, terms, ef, vf, ef32),
+            None => free_lanes::<false>(e, v, eta, vel, &[], terms, ef, vf, ef32),
+        }
+    }
+}
+
+/// [`free_step`] with (`HELD`) or without the held load's term.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn free_lanes<const HELD: bool>(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: &[f64], terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
+    let n = ef.len();
+    let (e0, e1, es, ee) = (&e[0][..n], &e[1][..n], &e[2][..n], &e[3][..n]);
+    let (v0, v1, vs, ve) = (&v[0][..n], &v[1][..n], &v[2][..n], &v[3][..n]);
+    let (eta, vel, vf) = (&eta[..n], &vel[..n], &mut vf[..n]);
+    let held = if HELD { &held[..n] } else { held };
+    let mut acc = [0.0f64; LANES];
+    let full = n / LANES * LANES;
+    let mut i = 0;
+    while i < full {
+        let st: [f64; LANES] = accumulate(terms, i);
+        let (e0, e1, es) = (at(e0, i), at(e1, i), at(es, i));
+        let (v0, v1, vs) = (at(v0, i), at(v1, i), at(vs, i));
+        let (x, y) = (at(eta, i), at(vel, i));
+        let mut e = [0.0f64; LANES];
+        let mut v = [0.0f64; LANES];
+        if HELD {
+            let (h, ee, ve) = (at(held, i), at(ee, i), at(ve, i));
             for l in 0..LANES {
                 e[l] = e0[l] * x[l] + e1[l] * y[l] + (es[l] + ee[l]) * h[l] + es[l] * st[l];
                 v[l] = v0[l] * x[l] + v1[l] * y[l] + (vs[l] + ve[l]) * h[l] + vs[l] * st[l];
-                acc[l] += e[l] * e[l];
             }
-            *at_mut(ef, i) = e;
-            *at_mut(vf, i) = v;
-            i += LANES;
+        } else {
+            for l in 0..LANES {
+                e[l] = e0[l] * x[l] + e1[l] * y[l] + es[l] * st[l];
+                v[l] = v0[l] * x[l] + v1[l] * y[l] + vs[l] * st[l];
+            }
         }
-        let mut tail = [0.0f64; LANES];
-        for i in full..n {
-            let st = terms.iter().fold(0.0, |s, (c, x)| s + c * x[i]);
-            let h = held.map_or(0.0, |h| h[i]);
-            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * h + es[i] * st;
-            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * h + vs[i] * st;
-            tail[i - full] = ef[i];
+        for l in 0..LANES {
+            acc[l] += e[l] * e[l];
         }
-        let tail: f64 = tail[..n - full].iter().map(|x| x * x).sum();
-        for (o, &x) in ef32.iter_mut().zip(ef.iter()) {
-            *o = x as f32;
-        }
-        ef32.iter_mut().skip(n).for_each(|o| *o = 0.0);
-        reduce(acc) + tail
+        *at_mut(ef, i) = e;
+        *at_mut(vf, i) = v;
+        i += LANES;
     }
+    let mut tail = [0.0f64; LANES];
+    for i in full..n {
+        let st = terms.iter().fold(0.0, |s, (c, x)| s + c * x[i]);
+        if HELD {
+            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * held[i] + es[i] * st;
+            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * held[i] + vs[i] * st;
+        } else {
+            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + es[i] * st;
+            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + vs[i] * st;
+        }
+        tail[i - full] = ef[i];
+    }
+    let tail: f64 = tail[..n - full].iter().map(|x| x * x).sum();
+    for (o, &x) in ef32.iter_mut().zip(ef.iter()) {
+        *o = x as f32;
+    }
+    ef32.iter_mut().skip(n).for_each(|o| *o = 0.0);
+    reduce(acc) + tail
 }
 
 multiversion! {
@@ -387,6 +411,14 @@ mod tests {
             }
             assert_eq!(nn.to_bits(), dot_portable(&ef, &ef).to_bits());
             assert!(e32[n..].iter().all(|&x| x == 0.0));
+            // and with a held load
+            free_step(e, w, &v[10], &v[11], Some(&v[12]), &terms, &mut ef, &mut vf, &mut e32);
+            for i in 0..n {
+                let h = v[12][i];
+                let x = v[0][i] * v[10][i] + v[1][i] * v[11][i] + (v[2][i] + v[3][i]) * h + v[2][i] * start[i];
+                let y = v[4][i] * v[10][i] + v[5][i] * v[11][i] + (v[6][i] + v[7][i]) * h + v[6][i] * start[i];
+                assert_eq!((ef[i].to_bits(), vf[i].to_bits()), (x.to_bits(), y.to_bits()));
+            }
             // commit
             let (mut eta, mut vel) = (vec![0.0; n], vec![0.0; n]);
             commit(&v[0], &v[1], &v[2], &v[3], &terms, &mut eta, &mut vel);
