@@ -44,12 +44,30 @@ pub(crate) use multiversion;
 /// Lanes of partial sums of [`dot`]: four AVX2 vectors in flight, enough to hide the adder's latency.
 pub const LANES: usize = 16;
 
-multiversion! {
-    /// Dot product with sixteen interleaved partial sums, added in a fixed order: vectorizes, and
-    /// gives the same bits on every run and every x86-64 CPU.
-    pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-        dot_portable(a, b)
+/// Dot product with sixteen interleaved partial sums, added in a fixed order: vectorizes, and
+/// gives the same bits on every run and every x86-64 CPU (AVX-512F: the portable loop compiled
+/// for it; AVX2: written out in registers, where the compiler used half-width vectors).
+#[inline]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        unsafe fn avx512(a: &[f64], b: &[f64]) -> f64 {
+            dot_portable(a, b)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            return unsafe { avx512(a, b) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let n = a.len().min(b.len());
+            let full = n / LANES * LANES;
+            let tail: f64 = a[full..n].iter().zip(&b[full..n]).map(|(x, y)| x * y).sum();
+            // SAFETY: the CPU supports AVX2 (checked just above); both slices hold `full` elements.
+            return unsafe { x86::dot_lanes_avx2(&a[..full], &b[..full]) } + tail;
+        }
     }
+    dot_portable(a, b)
 }
 
 #[inline(always)]
@@ -86,10 +104,32 @@ multiversion! {
     }
 }
 
+/// ‖a − b − τv‖₂², each element formed as (a − b) − τv, with sixteen interleaved partial sums
+/// (a bound's input, like [`dist2`]); AVX2 written out in registers as [`dot`] is.
+#[inline]
+pub fn miss2(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
+    let n = a.len().min(b.len()).min(v.len());
+    #[cfg(target_arch = "x86_64")]
+    {
+        if !std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2") {
+            let full = n / LANES * LANES;
+            // SAFETY: the CPU supports AVX2 (checked just above); the slices hold `full` elements.
+            let lanes = unsafe { x86::miss_lanes_avx2(&a[..full], &b[..full], tau, &v[..full]) };
+            let tail: f64 = (full..n)
+                .map(|i| {
+                    let d = (a[i] - b[i]) - tau * v[i];
+                    d * d
+                })
+                .sum();
+            return lanes + tail;
+        }
+    }
+    miss2_auto(a, b, tau, v)
+}
+
 multiversion! {
-    /// ‖a − b − τv‖₂², each element formed as (a − b) − τv, with sixteen interleaved partial
-    /// sums (a bound's input, like [`dist2`]).
-    pub fn miss2(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
+    /// [`miss2`] as the compiler vectorizes it.
+    fn miss2_auto(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
         let n = a.len().min(b.len()).min(v.len());
         let (a, b, v) = (&a[..n], &b[..n], &v[..n]);
         let mut acc = [0.0f64; LANES];
@@ -196,31 +236,93 @@ fn accumulate<const W: usize>(terms: &[(f64, &[f64])], i: usize) -> [f64; W] {
     s
 }
 
-multiversion! {
-    /// One free modal step: ef = e₀η + e₁η̇ + (e_s + e_e)·held + e_s·start, vf likewise, where
-    /// start = Σ c_t x_t (the unknown loads' values at the start of the step, accumulated in the
-    /// order of `terms`) — the same operations as forming both vectors first. Without a held load
-    /// (None) its term is left out: adding (e_s + e_e)·0 = ±0 changes no element but the sign of
-    /// an exact zero. Also ef in f32 into `ef32` (zero beyond ef) and dot(ef, ef) (as [`dot`]
-    /// computes it).
-    #[allow(clippy::too_many_arguments)]
-    pub fn free_step(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
-        match held {
-            Some(h) => free_lanes::<true>(e, v, eta, vel, h, terms, ef, vf, ef32),
-            None => free_lanes::<false>(e, v, eta, vel, &[], terms, ef, vf, ef32),
+/// One free modal step: ef = e₀η + e₁η̇ + (e_s + e_e)·held + e_s·start, vf likewise, where
+/// start = Σ c_t x_t (the unknown loads' values at the start of the step, accumulated in the
+/// order of `terms`) — the same operations as forming both vectors first. Without a held load
+/// (None) its term is left out: adding (e_s + e_e)·0 = ±0 changes no element but the sign of
+/// an exact zero. Also ef in f32 into `ef32` (zero beyond ef) and dot(ef, ef) (as [`dot`]
+/// computes it). AVX-512F: the portable loop compiled for it; AVX2: the same operations
+/// written out in registers (the compiler's version used half-width vectors).
+#[allow(clippy::too_many_arguments)]
+pub fn free_step(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
+    let n = ef.len();
+    assert!(e.iter().chain(&v).all(|x| x.len() >= n) && eta.len() >= n && vel.len() >= n && vf.len() >= n && held.is_none_or(|h| h.len() >= n) && terms.iter().all(|(_, x)| x.len() >= n));
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        #[allow(clippy::too_many_arguments)]
+        unsafe fn avx512(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
+            free_portable(e, v, eta, vel, held, terms, ef, vf, ef32)
         }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            return unsafe { avx512(e, v, eta, vel, held, terms, ef, vf, ef32) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && ef32.len() >= n && terms.len() <= x86::MAX_TERMS {
+            let full = n / LANES * LANES;
+            // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
+            // load and store within the slices.
+            let acc = unsafe {
+                match held {
+                    Some(h) => x86::free_lanes_avx2::<true>(e, v, eta, vel, h, terms, &mut ef[..full], vf, ef32),
+                    None => x86::free_lanes_avx2::<false>(e, v, eta, vel, &[], terms, &mut ef[..full], vf, ef32),
+                }
+            };
+            return acc + free_tail(e, v, eta, vel, held, terms, full, ef, vf, ef32);
+        }
+    }
+    free_portable(e, v, eta, vel, held, terms, ef, vf, ef32)
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn free_portable(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
+    match held {
+        Some(h) => free_lanes::<true>(e, v, eta, vel, h, terms, ef, vf, ef32),
+        None => free_lanes::<false>(e, v, eta, vel, &[], terms, ef, vf, ef32),
     }
 }
 
-/// [`free_step`] with (`HELD`) or without the held load's term.
+/// The elements of [`free_step`] past its whole chunks of [`LANES`] (from `full`), and ef from
+/// `full` on in f32: returns the sum of their squares (added after the lanes').
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn free_tail(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], full: usize, ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
+    let n = ef.len();
+    let (e0, e1, es, ee) = (e[0], e[1], e[2], e[3]);
+    let (v0, v1, vs, ve) = (v[0], v[1], v[2], v[3]);
+    let mut tail = [0.0f64; LANES];
+    for i in full..n {
+        let st = terms.iter().fold(0.0, |s, (c, x)| s + c * x[i]);
+        match held {
+            Some(h) => {
+                ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * h[i] + es[i] * st;
+                vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * h[i] + vs[i] * st;
+            }
+            None => {
+                ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + es[i] * st;
+                vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + vs[i] * st;
+            }
+        }
+        tail[i - full] = ef[i];
+    }
+    let tail: f64 = tail[..n - full].iter().map(|x| x * x).sum();
+    for (o, &x) in ef32.iter_mut().zip(ef.iter()).skip(full) {
+        *o = x as f32;
+    }
+    ef32.iter_mut().skip(n).for_each(|o| *o = 0.0);
+    tail
+}
+
+/// [`free_step`] with (`HELD`) or without the held load's term, portable.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn free_lanes<const HELD: bool>(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: &[f64], terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
     let n = ef.len();
     let (e0, e1, es, ee) = (&e[0][..n], &e[1][..n], &e[2][..n], &e[3][..n]);
     let (v0, v1, vs, ve) = (&v[0][..n], &v[1][..n], &v[2][..n], &v[3][..n]);
-    let (eta, vel, vf) = (&eta[..n], &vel[..n], &mut vf[..n]);
-    let held = if HELD { &held[..n] } else { held };
+    let (eta_n, vel_n, vf_n) = (&eta[..n], &vel[..n], &mut vf[..n]);
+    let held_n = if HELD { &held[..n] } else { held };
     let mut acc = [0.0f64; LANES];
     let full = n / LANES * LANES;
     let mut i = 0;
@@ -228,11 +330,11 @@ fn free_lanes<const HELD: bool>(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel
         let st: [f64; LANES] = accumulate(terms, i);
         let (e0, e1, es) = (at(e0, i), at(e1, i), at(es, i));
         let (v0, v1, vs) = (at(v0, i), at(v1, i), at(vs, i));
-        let (x, y) = (at(eta, i), at(vel, i));
+        let (x, y) = (at(eta_n, i), at(vel_n, i));
         let mut e = [0.0f64; LANES];
         let mut v = [0.0f64; LANES];
         if HELD {
-            let (h, ee, ve) = (at(held, i), at(ee, i), at(ve, i));
+            let (h, ee, ve) = (at(held_n, i), at(ee, i), at(ve, i));
             for l in 0..LANES {
                 e[l] = e0[l] * x[l] + e1[l] * y[l] + (es[l] + ee[l]) * h[l] + es[l] * st[l];
                 v[l] = v0[l] * x[l] + v1[l] * y[l] + (vs[l] + ve[l]) * h[l] + vs[l] * st[l];
@@ -247,27 +349,13 @@ fn free_lanes<const HELD: bool>(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel
             acc[l] += e[l] * e[l];
         }
         *at_mut(ef, i) = e;
-        *at_mut(vf, i) = v;
+        *at_mut(vf_n, i) = v;
         i += LANES;
     }
-    let mut tail = [0.0f64; LANES];
-    for i in full..n {
-        let st = terms.iter().fold(0.0, |s, (c, x)| s + c * x[i]);
-        if HELD {
-            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + (es[i] + ee[i]) * held[i] + es[i] * st;
-            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + (vs[i] + ve[i]) * held[i] + vs[i] * st;
-        } else {
-            ef[i] = e0[i] * eta[i] + e1[i] * vel[i] + es[i] * st;
-            vf[i] = v0[i] * eta[i] + v1[i] * vel[i] + vs[i] * st;
-        }
-        tail[i - full] = ef[i];
-    }
-    let tail: f64 = tail[..n - full].iter().map(|x| x * x).sum();
-    for (o, &x) in ef32.iter_mut().zip(ef.iter()) {
+    for (o, &x) in ef32.iter_mut().zip(ef[..full].iter()) {
         *o = x as f32;
     }
-    ef32.iter_mut().skip(n).for_each(|o| *o = 0.0);
-    reduce(acc) + tail
+    reduce(acc) + free_tail(e, v, eta, vel, HELD.then_some(held), terms, full, ef, vf, ef32)
 }
 
 multiversion! {
@@ -311,51 +399,236 @@ pub struct ContactDots {
     pub ww: f64,
 }
 
-multiversion! {
-    /// A contact's unknown in one pass: χ = w₀r₀ + w₁r₁ + w₂r₂ + w₃r₃ (the grid interpolation,
-    /// into `chi`), w = χ ∘ r (into `w`), and the dots of [`ContactDots`] — the same bits as
-    /// `contact_modes_into`, `mul_into` and one [`dot`] each.
-    #[allow(clippy::too_many_arguments)]
-    pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> ContactDots {
-        let n = chi.len();
-        let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
-        let (resp, eta_f, w) = (&resp[..n], &eta_f[..n], &mut w[..n]);
-        let e = earlier.map(|e| &e[..n]);
-        let full = n / LANES * LANES;
-        let (mut acc_cross, mut acc_own, mut acc_free, mut acc_ww) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+/// A contact's unknown: χ = w₀r₀ + w₁r₁ + w₂r₂ + w₃r₃ (the grid interpolation, into `chi`),
+/// w = χ ∘ r (into `w`), and the dots of [`ContactDots`] — the same bits as
+/// `contact_modes_into`, `mul_into` and one [`dot`] each.
+#[allow(clippy::too_many_arguments)]
+pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> ContactDots {
+    let n = chi.len();
+    let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
+    let (resp, eta_f, w) = (&resp[..n], &eta_f[..n], &mut w[..n]);
+    let e = earlier.map(|e| &e[..n]);
+    let full = n / LANES * LANES;
+    let [cross, own, free, ww] = contact_lanes(wt, [r0, r1, r2, r3], resp, eta_f, e, &mut chi[..full], &mut w[..full]);
+    for j in full..n {
+        chi[j] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
+        w[j] = chi[j] * resp[j];
+    }
+    let (c_tail, w_tail) = (&chi[full..n], &w[full..n]);
+    ContactDots {
+        cross: e.map(|e| cross + e[full..n].iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>()),
+        own: own + c_tail.iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>(),
+        free: free + c_tail.iter().zip(&eta_f[full..n]).map(|(x, y)| x * y).sum::<f64>(),
+        ww: ww + w_tail.iter().map(|x| x * x).sum::<f64>(),
+    }
+}
+
+/// The lanes of [`contact_unknown`] over its whole chunks of [`LANES`] (`chi.len()` elements):
+/// χ and w into `chi` and `w`, and the four dots' lanes added pairwise ([`reduce`]): cross (zero
+/// without `earlier`), own, free, ww. AVX-512F: the portable loop compiled for it; AVX2: the
+/// same operations written out in registers (the compiler's version of the portable loop
+/// spilled its sixteen accumulators).
+#[allow(clippy::too_many_arguments)]
+fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+    let full = chi.len();
+    assert!(full % LANES == 0 && w.len() == full && rows.iter().all(|r| r.len() >= full) && resp.len() >= full && eta_f.len() >= full && earlier.is_none_or(|e| e.len() >= full));
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx512f")]
+        unsafe fn avx512(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+            contact_lanes_portable(wt, rows, resp, eta_f, earlier, chi, w)
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            return unsafe { avx512(wt, rows, resp, eta_f, earlier, chi, w) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
+            // load and store within the slices.
+            return unsafe { x86::contact_lanes_avx2(wt, rows, resp, eta_f, earlier, chi, w) };
+        }
+    }
+    contact_lanes_portable(wt, rows, resp, eta_f, earlier, chi, w)
+}
+
+#[inline(always)]
+fn contact_lanes_portable(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+    let full = chi.len();
+    let [r0, r1, r2, r3] = rows;
+    let (mut acc_cross, mut acc_own, mut acc_free, mut acc_ww) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
+    let mut i = 0;
+    while i < full {
+        let mut c = [0.0f64; LANES];
+        let mut ws = [0.0f64; LANES];
+        let (r0, r1, r2, r3, rs, ef) = (at(r0, i), at(r1, i), at(r2, i), at(r3, i), at(resp, i), at(eta_f, i));
+        for l in 0..LANES {
+            c[l] = wt[0] * r0[l] + wt[1] * r1[l] + wt[2] * r2[l] + wt[3] * r3[l];
+            ws[l] = c[l] * rs[l];
+            acc_own[l] += c[l] * ws[l];
+            acc_free[l] += c[l] * ef[l];
+            acc_ww[l] += ws[l] * ws[l];
+        }
+        if let Some(e) = earlier {
+            let e = at(e, i);
+            for l in 0..LANES {
+                acc_cross[l] += e[l] * ws[l];
+            }
+        }
+        *at_mut(chi, i) = c;
+        *at_mut(w, i) = ws;
+        i += LANES;
+    }
+    [reduce(acc_cross), reduce(acc_own), reduce(acc_free), reduce(acc_ww)]
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::LANES;
+    use std::arch::x86_64::*;
+
+    /// Sixteen lanes held as four vectors of four, added pairwise as [`super::reduce`] adds
+    /// them: lanes l and l + 8, then l and l + 4, then l and l + 2, then 0 and 1.
+    #[inline(always)]
+    unsafe fn reduce4(a: [__m256d; 4]) -> f64 {
+        let x = _mm256_add_pd(_mm256_add_pd(a[0], a[2]), _mm256_add_pd(a[1], a[3]));
+        let h = _mm_add_pd(_mm256_castpd256_pd128(x), _mm256_extractf128_pd(x, 1));
+        _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)))
+    }
+
+    /// The whole chunks of [`super::free_step`] for AVX2 (`ef.len()` elements, a multiple of
+    /// [`LANES`]), and ef in f32 into `ef32` for them: returns the lanes of dot(ef, ef) added
+    /// pairwise. The same operations per element as the portable loop, four at a time.
+    /// Σ a·b over whole chunks of [`LANES`], the lanes added pairwise ([`super::dot`]'s bits).
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn dot_lanes_avx2(a: &[f64], b: &[f64]) -> f64 {
+        let (ap, bp, full) = (a.as_ptr(), b.as_ptr(), a.len().min(b.len()));
+        let mut acc = [_mm256_setzero_pd(); 4];
         let mut i = 0;
         while i < full {
-            let mut c = [0.0f64; LANES];
-            let mut ws = [0.0f64; LANES];
-            let (r0, r1, r2, r3, rs, ef) = (at(r0, i), at(r1, i), at(r2, i), at(r3, i), at(resp, i), at(eta_f, i));
-            for l in 0..LANES {
-                c[l] = wt[0] * r0[l] + wt[1] * r1[l] + wt[2] * r2[l] + wt[3] * r3[l];
-                ws[l] = c[l] * rs[l];
-                acc_own[l] += c[l] * ws[l];
-                acc_free[l] += c[l] * ef[l];
-                acc_ww[l] += ws[l] * ws[l];
+            for q in 0..LANES / 4 {
+                acc[q] = _mm256_add_pd(acc[q], _mm256_mul_pd(_mm256_loadu_pd(ap.add(i + 4 * q)), _mm256_loadu_pd(bp.add(i + 4 * q))));
             }
-            if let Some(e) = e {
-                let e = at(e, i);
-                for l in 0..LANES {
-                    acc_cross[l] += e[l] * ws[l];
-                }
-            }
-            *at_mut(chi, i) = c;
-            *at_mut(w, i) = ws;
             i += LANES;
         }
-        for j in full..n {
-            chi[j] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
-            w[j] = chi[j] * resp[j];
+        reduce4(acc)
+    }
+
+    /// Σ ((a − b) − τv)² over whole chunks of [`LANES`], the lanes added pairwise
+    /// ([`super::miss2`]).
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn miss_lanes_avx2(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
+        let (ap, bp, vp, full) = (a.as_ptr(), b.as_ptr(), v.as_ptr(), a.len());
+        let t = _mm256_set1_pd(tau);
+        let mut acc = [_mm256_setzero_pd(); 4];
+        let mut i = 0;
+        while i < full {
+            for q in 0..LANES / 4 {
+                let k = i + 4 * q;
+                let d = _mm256_sub_pd(_mm256_sub_pd(_mm256_loadu_pd(ap.add(k)), _mm256_loadu_pd(bp.add(k))), _mm256_mul_pd(t, _mm256_loadu_pd(vp.add(k))));
+                acc[q] = _mm256_add_pd(acc[q], _mm256_mul_pd(d, d));
+            }
+            i += LANES;
         }
-        let (c_tail, w_tail) = (&chi[full..n], &w[full..n]);
-        ContactDots {
-            cross: e.map(|e| reduce(acc_cross) + e[full..n].iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>()),
-            own: reduce(acc_own) + c_tail.iter().zip(w_tail).map(|(x, y)| x * y).sum::<f64>(),
-            free: reduce(acc_free) + c_tail.iter().zip(&eta_f[full..n]).map(|(x, y)| x * y).sum::<f64>(),
-            ww: reduce(acc_ww) + w_tail.iter().map(|x| x * x).sum::<f64>(),
+        reduce4(acc)
+    }
+
+    /// The most start terms [`free_lanes_avx2`] takes (more go the portable way).
+    pub const MAX_TERMS: usize = 8;
+
+    #[target_feature(enable = "avx2")]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn free_lanes_avx2<const HELD: bool>(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: &[f64], terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
+        let full = ef.len();
+        let [e0, e1, es, ee] = e.map(|x| x.as_ptr());
+        let [v0, v1, vs, ve] = v.map(|x| x.as_ptr());
+        let (x, y, h) = (eta.as_ptr(), vel.as_ptr(), held.as_ptr());
+        let (ep, vp, fp) = (ef.as_mut_ptr(), vf.as_mut_ptr(), ef32.as_mut_ptr());
+        let z = _mm256_setzero_pd();
+        let nt = terms.len().min(MAX_TERMS);
+        let mut tp = [std::ptr::null::<f64>(); MAX_TERMS];
+        let mut tc = [z; MAX_TERMS];
+        for (j, (c, t)) in terms.iter().take(nt).enumerate() {
+            (tp[j], tc[j]) = (t.as_ptr(), _mm256_set1_pd(*c));
         }
+        let mut acc = [z; 4];
+        let mut i = 0;
+        while i < full {
+            let mut st = [z; 4];
+            for j in 0..nt {
+                for q in 0..LANES / 4 {
+                    st[q] = _mm256_add_pd(st[q], _mm256_mul_pd(tc[j], _mm256_loadu_pd(tp[j].add(i + 4 * q))));
+                }
+            }
+            for q in 0..LANES / 4 {
+                let k = i + 4 * q;
+                let (xk, yk) = (_mm256_loadu_pd(x.add(k)), _mm256_loadu_pd(y.add(k)));
+                let (esk, vsk) = (_mm256_loadu_pd(es.add(k)), _mm256_loadu_pd(vs.add(k)));
+                let mut ek = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(e0.add(k)), xk), _mm256_mul_pd(_mm256_loadu_pd(e1.add(k)), yk));
+                let mut vk = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(v0.add(k)), xk), _mm256_mul_pd(_mm256_loadu_pd(v1.add(k)), yk));
+                if HELD {
+                    let hk = _mm256_loadu_pd(h.add(k));
+                    ek = _mm256_add_pd(ek, _mm256_mul_pd(_mm256_add_pd(esk, _mm256_loadu_pd(ee.add(k))), hk));
+                    vk = _mm256_add_pd(vk, _mm256_mul_pd(_mm256_add_pd(vsk, _mm256_loadu_pd(ve.add(k))), hk));
+                }
+                ek = _mm256_add_pd(ek, _mm256_mul_pd(esk, st[q]));
+                vk = _mm256_add_pd(vk, _mm256_mul_pd(vsk, st[q]));
+                acc[q] = _mm256_add_pd(acc[q], _mm256_mul_pd(ek, ek));
+                _mm256_storeu_pd(ep.add(k), ek);
+                _mm256_storeu_pd(vp.add(k), vk);
+                _mm_storeu_ps(fp.add(k), _mm256_cvtpd_ps(ek));
+            }
+            i += LANES;
+        }
+        reduce4(acc)
+    }
+
+    /// [`super::contact_lanes`] for AVX2, in two passes: χ, w and the own and free dots, then the
+    /// ww and cross dots from w as stored (each sum sees the same products in the same order).
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn contact_lanes_avx2(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+        let full = chi.len();
+        let [r0, r1, r2, r3] = rows.map(|r| r.as_ptr());
+        let (rs, ef, cp, wp) = (resp.as_ptr(), eta_f.as_ptr(), chi.as_mut_ptr(), w.as_mut_ptr());
+        let [w0, w1, w2, w3] = wt.map(|x| _mm256_set1_pd(x));
+        let z = _mm256_setzero_pd();
+        let (mut own, mut free) = ([z; 4], [z; 4]);
+        let mut i = 0;
+        while i < full {
+            for q in 0..LANES / 4 {
+                let k = i + 4 * q;
+                let c = _mm256_add_pd(
+                    _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(w0, _mm256_loadu_pd(r0.add(k))), _mm256_mul_pd(w1, _mm256_loadu_pd(r1.add(k)))), _mm256_mul_pd(w2, _mm256_loadu_pd(r2.add(k)))),
+                    _mm256_mul_pd(w3, _mm256_loadu_pd(r3.add(k))),
+                );
+                let ws = _mm256_mul_pd(c, _mm256_loadu_pd(rs.add(k)));
+                own[q] = _mm256_add_pd(own[q], _mm256_mul_pd(c, ws));
+                free[q] = _mm256_add_pd(free[q], _mm256_mul_pd(c, _mm256_loadu_pd(ef.add(k))));
+                _mm256_storeu_pd(cp.add(k), c);
+                _mm256_storeu_pd(wp.add(k), ws);
+            }
+            i += LANES;
+        }
+        let (mut ww, mut cross) = ([z; 4], [z; 4]);
+        let mut i = 0;
+        while i < full {
+            for q in 0..LANES / 4 {
+                let ws = _mm256_loadu_pd(wp.add(i + 4 * q));
+                ww[q] = _mm256_add_pd(ww[q], _mm256_mul_pd(ws, ws));
+            }
+            i += LANES;
+        }
+        if let Some(e) = earlier {
+            let ep = e.as_ptr();
+            let mut i = 0;
+            while i < full {
+                for q in 0..LANES / 4 {
+                    let k = i + 4 * q;
+                    cross[q] = _mm256_add_pd(cross[q], _mm256_mul_pd(_mm256_loadu_pd(ep.add(k)), _mm256_loadu_pd(wp.add(k))));
+                }
+                i += LANES;
+            }
+        }
+        [reduce4(cross), reduce4(own), reduce4(free), reduce4(ww)]
     }
 }
 
@@ -384,6 +657,12 @@ mod tests {
         let mut out = [0.0; 3];
         dot_rows(&rows, n, &b, &mut out);
         assert_eq!(out.map(f64::to_bits), [dot_portable(&a, &b), dot_portable(&b, &b), dot_portable(&a, &b)].map(f64::to_bits));
+        // every length's tail, and the miss against its compiled loop
+        for m in [0, 1, 15, 16, 17, 40, 992] {
+            assert_eq!(dot(&a[..m], &b[..m]).to_bits(), dot_portable(&a[..m], &b[..m]).to_bits(), "dot of {m}");
+            let v: Vec<f64> = b.iter().rev().take(m).copied().collect();
+            assert_eq!(miss2(&a[..m], &b[..m], 0.37, &v).to_bits(), miss2_auto(&a[..m], &b[..m], 0.37, &v).to_bits(), "miss of {m}");
+        }
     }
 
     fn vecs(n: usize, m: usize) -> Vec<Vec<f64>> {
