@@ -1,5 +1,9 @@
 //! The loops over the modes that every step runs, each compiled three times — for any x86-64,
-//! with AVX2 and with AVX-512F (chosen at run time) — and portable elsewhere.
+//! with AVX2 and with AVX-512F (chosen at run time) — and portable elsewhere. The hottest
+//! ([`dot`], [`contact_unknown`], [`free_step`], [`commit`], [`miss2`]) are written out with
+//! AVX2 intrinsics instead, taken by every CPU that has AVX2: the compiler's versions of their
+//! sixteen-lane loops spilled accumulators to the stack or used half-width vectors (at AVX-512
+//! too). They do the portable loop's operations lane for lane, so the bits stay the same.
 //!
 //! Every kernel does the same IEEE operations in the same order in every build (Rust never
 //! contracts a multiply and an add into an FMA, and the vector lanes of a loop without a
@@ -45,20 +49,13 @@ pub(crate) use multiversion;
 pub const LANES: usize = 16;
 
 /// Dot product with sixteen interleaved partial sums, added in a fixed order: vectorizes, and
-/// gives the same bits on every run and every x86-64 CPU (AVX-512F: the portable loop compiled
-/// for it; AVX2: written out in registers, where the compiler used half-width vectors).
+/// gives the same bits on every run and every x86-64 CPU (with AVX2, AVX-512 CPUs included,
+/// written out in registers: the compiler's versions of the portable loop used half-width
+/// vectors).
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx512f")]
-        unsafe fn avx512(a: &[f64], b: &[f64]) -> f64 {
-            dot_portable(a, b)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            return unsafe { avx512(a, b) };
-        }
         if std::arch::is_x86_feature_detected!("avx2") {
             let n = a.len().min(b.len());
             let full = n / LANES * LANES;
@@ -111,7 +108,7 @@ pub fn miss2(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
     let n = a.len().min(b.len()).min(v.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if !std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2") {
+        if std::arch::is_x86_feature_detected!("avx2") {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the slices hold `full` elements.
             let lanes = unsafe { x86::miss_lanes_avx2(&a[..full], &b[..full], tau, &v[..full]) };
@@ -241,23 +238,14 @@ fn accumulate<const W: usize>(terms: &[(f64, &[f64])], i: usize) -> [f64; W] {
 /// order of `terms`) — the same operations as forming both vectors first. Without a held load
 /// (None) its term is left out: adding (e_s + e_e)·0 = ±0 changes no element but the sign of
 /// an exact zero. Also ef in f32 into `ef32` (zero beyond ef) and dot(ef, ef) (as [`dot`]
-/// computes it). AVX-512F: the portable loop compiled for it; AVX2: the same operations
-/// written out in registers (the compiler's version used half-width vectors).
+/// computes it). With AVX2 (AVX-512 CPUs included) the same operations are written out in
+/// registers: the compiler's versions of the portable loop spilled or used half-width vectors.
 #[allow(clippy::too_many_arguments)]
 pub fn free_step(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
     let n = ef.len();
     assert!(e.iter().chain(&v).all(|x| x.len() >= n) && eta.len() >= n && vel.len() >= n && vf.len() >= n && held.is_none_or(|h| h.len() >= n) && terms.iter().all(|(_, x)| x.len() >= n));
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx512f")]
-        #[allow(clippy::too_many_arguments)]
-        unsafe fn avx512(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: Option<&[f64]>, terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
-            free_portable(e, v, eta, vel, held, terms, ef, vf, ef32)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            return unsafe { avx512(e, v, eta, vel, held, terms, ef, vf, ef32) };
-        }
         if std::arch::is_x86_feature_detected!("avx2") && ef32.len() >= n && terms.len() <= x86::MAX_TERMS {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
@@ -358,10 +346,40 @@ fn free_lanes<const HELD: bool>(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel
     reduce(acc) + free_tail(e, v, eta, vel, HELD.then_some(held), terms, full, ef, vf, ef32)
 }
 
+/// The end of a step: η = ef + r ∘ added, η̇ = vf + r_v ∘ added, where added = Σ u_t χ_t
+/// accumulated in the order of `terms` (as repeated [`axpy`] into zeros). AVX2: written out in
+/// registers, as [`free_step`] is.
+pub fn commit(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f64])], eta: &mut [f64], vel: &mut [f64]) {
+    let n = eta.len();
+    assert!(ef.len() >= n && vf.len() >= n && r.len() >= n && rv.len() >= n && vel.len() >= n && terms.iter().all(|(_, x)| x.len() >= n));
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && terms.len() <= x86::MAX_TERMS {
+            let full = n / LANES * LANES;
+            // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
+            // load and store within the slices.
+            unsafe { x86::commit_lanes_avx2([ef, vf, r, rv], terms, &mut eta[..full], vel) };
+            commit_tail(ef, vf, r, rv, terms, full, eta, vel);
+            return;
+        }
+    }
+    commit_auto(ef, vf, r, rv, terms, eta, vel)
+}
+
+/// The elements of [`commit`] past its whole chunks of [`LANES`] (from `full`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn commit_tail(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f64])], full: usize, eta: &mut [f64], vel: &mut [f64]) {
+    for q in full..eta.len() {
+        let a = terms.iter().fold(0.0, |s, (c, x)| s + c * x[q]);
+        eta[q] = ef[q] + r[q] * a;
+        vel[q] = vf[q] + rv[q] * a;
+    }
+}
+
 multiversion! {
-    /// The end of a step: η = ef + r ∘ added, η̇ = vf + r_v ∘ added, where added = Σ u_t χ_t
-    /// accumulated in the order of `terms` (as repeated [`axpy`] into zeros).
-    pub fn commit(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f64])], eta: &mut [f64], vel: &mut [f64]) {
+    /// [`commit`] as the compiler vectorizes it.
+    fn commit_auto(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f64])], eta: &mut [f64], vel: &mut [f64]) {
         let n = eta.len();
         let (ef, vf, r, rv, vel) = (&ef[..n], &vf[..n], &r[..n], &rv[..n], &mut vel[..n]);
         let full = n / LANES * LANES;
@@ -379,11 +397,7 @@ multiversion! {
             *at_mut(vel, i) = v;
             i += LANES;
         }
-        for q in full..n {
-            let a = terms.iter().fold(0.0, |s, (c, x)| s + c * x[q]);
-            eta[q] = ef[q] + r[q] * a;
-            vel[q] = vf[q] + rv[q] * a;
-        }
+        commit_tail(ef, vf, r, rv, terms, full, eta, vel);
     }
 }
 
@@ -425,23 +439,15 @@ pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f
 
 /// The lanes of [`contact_unknown`] over its whole chunks of [`LANES`] (`chi.len()` elements):
 /// χ and w into `chi` and `w`, and the four dots' lanes added pairwise ([`reduce`]): cross (zero
-/// without `earlier`), own, free, ww. AVX-512F: the portable loop compiled for it; AVX2: the
-/// same operations written out in registers (the compiler's version of the portable loop
-/// spilled its sixteen accumulators).
+/// without `earlier`), own, free, ww. With AVX2 the same operations are written out in
+/// registers (the compiler's version of the portable loop
+/// spilled its sixteen accumulators); AVX-512 CPUs take the AVX2 kernel too.
 #[allow(clippy::too_many_arguments)]
 fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
     let full = chi.len();
     assert!(full % LANES == 0 && w.len() == full && rows.iter().all(|r| r.len() >= full) && resp.len() >= full && eta_f.len() >= full && earlier.is_none_or(|e| e.len() >= full));
     #[cfg(target_arch = "x86_64")]
     {
-        #[target_feature(enable = "avx512f")]
-        unsafe fn avx512(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
-            contact_lanes_portable(wt, rows, resp, eta_f, earlier, chi, w)
-        }
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            return unsafe { avx512(wt, rows, resp, eta_f, earlier, chi, w) };
-        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
             // load and store within the slices.
@@ -530,6 +536,36 @@ mod x86 {
             i += LANES;
         }
         reduce4(acc)
+    }
+
+    /// The whole chunks of [`super::commit`] (`eta.len()` elements): `ins` are ef, vf, r, r_v.
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn commit_lanes_avx2(ins: [&[f64]; 4], terms: &[(f64, &[f64])], eta: &mut [f64], vel: &mut [f64]) {
+        let full = eta.len();
+        let [ef, vf, r, rv] = ins.map(|x| x.as_ptr());
+        let (ep, vp) = (eta.as_mut_ptr(), vel.as_mut_ptr());
+        let z = _mm256_setzero_pd();
+        let nt = terms.len().min(MAX_TERMS);
+        let mut tp = [std::ptr::null::<f64>(); MAX_TERMS];
+        let mut tc = [z; MAX_TERMS];
+        for (j, (c, t)) in terms.iter().take(nt).enumerate() {
+            (tp[j], tc[j]) = (t.as_ptr(), _mm256_set1_pd(*c));
+        }
+        let mut i = 0;
+        while i < full {
+            let mut a = [z; 4];
+            for j in 0..nt {
+                for q in 0..LANES / 4 {
+                    a[q] = _mm256_add_pd(a[q], _mm256_mul_pd(tc[j], _mm256_loadu_pd(tp[j].add(i + 4 * q))));
+                }
+            }
+            for q in 0..LANES / 4 {
+                let k = i + 4 * q;
+                _mm256_storeu_pd(ep.add(k), _mm256_add_pd(_mm256_loadu_pd(ef.add(k)), _mm256_mul_pd(_mm256_loadu_pd(r.add(k)), a[q])));
+                _mm256_storeu_pd(vp.add(k), _mm256_add_pd(_mm256_loadu_pd(vf.add(k)), _mm256_mul_pd(_mm256_loadu_pd(rv.add(k)), a[q])));
+            }
+            i += LANES;
+        }
     }
 
     /// The most start terms [`free_lanes_avx2`] takes (more go the portable way).

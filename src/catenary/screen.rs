@@ -154,10 +154,7 @@ impl Screen {
     /// |χ_d·x| ≤ Σ_β ‖χ_d,β‖ ‖x_β‖. The caller rounds the sums up (a few non-negative terms err
     /// by far less than 10⁻¹²).
     pub fn add_drift(&self, dist: &[f64], out: &mut [f64]) {
-        let n = self.droppers();
-        for (b, &e) in dist.iter().enumerate() {
-            super::kernels::axpy(e, &self.band_norm[b * n..(b + 1) * n], &mut out[..n]);
-        }
+        add_bands(&self.band_norm, dist, &mut out[..self.droppers()]);
     }
 
     pub fn droppers(&self) -> usize {
@@ -305,6 +302,18 @@ multiversion! {
             let m = tau * cv[d];
             center[d] = c[d] + m;
             radius[d] = r[d] + tau.abs() * rv[d] + cn[d] * formed + 2.0 * u * (c[d].abs() + 2.0 * m.abs());
+        }
+    }
+}
+
+multiversion! {
+    /// out[d] += Σ_β norms[β·n + d]·dist[β] (n = out.len()), band by band.
+    fn add_bands(norms: &[f64], dist: &[f64], out: &mut [f64]) {
+        let n = out.len();
+        for (b, &e) in dist.iter().enumerate() {
+            for (o, &c) in out.iter_mut().zip(&norms[b * n..(b + 1) * n]) {
+                *o += c * e;
+            }
         }
     }
 }
