@@ -19,7 +19,7 @@ fn main() {
     let model: Arc<dyn CatenaryModel> = m;
     let s = Scenario::default();
     let uplift = s.mean_uplift_n();
-    let panto = PantographSpec::from_arg(&s.pantograph).and_then(|p| Ok(p.build(uplift)?)).expect("the default pantograph");
+    let panto = PantographSpec::from_arg(&s.pantograph).expect("the default pantograph").build(uplift).expect("the default pantograph at its uplift");
     let x0 = model.layout().spec.extra_length_m + 100.0;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
     c.catenary.set_check_mode(CheckMode::Screened);

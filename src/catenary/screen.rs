@@ -161,20 +161,11 @@ impl Screen {
         self.chi_norm.len()
     }
 
-    /// For every dropper, the screened elongation m̃ (into `center`) and a radius r such that
-    /// |m̃ − χ_d·η| ≤ r (into `radius`), from η in f32 (`eta32`, padded) and ‖η‖₂ ≤ `eta_norm`;
-    /// the radius by Cauchy–Schwarz, Σ|χ̃ᵢ||η̃ᵢ| ≤ ‖χ̃‖‖η̃‖ ([`Screen::refine`] is sharper);
-    /// `m`: scratch for the f32 sums.
-    pub fn elongations(&self, eta32: &[f32], eta_norm: f64, m: &mut Vec<f32>, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
-        m.clear();
-        m.resize(self.droppers(), 0.0);
-        dot16_rows(&self.chi16, self.padded, eta32, m);
-        self.intervals(m, eta_norm, center, radius);
-    }
-
-    /// The intervals of [`Screen::elongations`] from the f32 sums `m` of the rows with a vector
-    /// of norm ≤ `norm`.
-    fn intervals(&self, m: &[f32], norm: f64, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
+    /// For every dropper, from the f32 sums `m` of its row with a vector x̃ (x in f32, padded)
+    /// and ‖x‖₂ ≤ `norm`: the screened χ_d·x (into `center`) and a radius r such that
+    /// |m̃ − χ_d·x| ≤ r (into `radius`), by Cauchy–Schwarz, Σ|χ̃ᵢ||x̃ᵢ| ≤ ‖χ̃‖‖x̃‖
+    /// ([`Screen::refine`] is sharper).
+    pub fn intervals(&self, m: &[f32], norm: f64, center: &mut Vec<f64>, radius: &mut Vec<f64>) {
         let extra = self.extra(norm);
         center.clear();
         radius.clear();
@@ -248,7 +239,7 @@ impl ScreenReference {
     }
 
     /// A pass over all rows at the state (`eta`, `vel`): it becomes the reference, and the
-    /// screened intervals of χ_d·η go into `center` and `radius` (as [`Screen::elongations`]).
+    /// screened intervals of χ_d·η go into `center` and `radius` (as [`Screen::intervals`]).
     /// `eta32`: η in f32, padded; `eta_norm` ≥ ‖η‖₂.
     pub fn pass(&mut self, screen: &Screen, eta: &[f64], eta32: &[f32], eta_norm: f64, vel: &[f64], center: &mut Vec<f64>, radius: &mut Vec<f64>) {
         let n = screen.droppers();
@@ -327,28 +318,9 @@ multiversion! {
     }
 }
 
-/// `m[r] = Σ χ̃ η̃` over row r of `rows` (f16 bits, `n` per row, a multiple of [`LANES32`]),
-/// in f32 with fused multiply-adds: lanes, then pairwise.
-pub fn dot16_rows(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
-    assert!(n % LANES32 == 0 && v.len() >= n && rows.len() >= m.len() * n);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
-            // every load within the slices.
-            return unsafe { x86::rows_avx512(rows, n, v, m) };
-        }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
-            // SAFETY: as above, with AVX2, FMA and F16C.
-            return unsafe { x86::rows_avx2(rows, n, v, m) };
-        }
-    }
-    let mut s = vec![0.0f32; m.len()];
-    dot16_rows_abs_portable(rows, n, v, m, &mut s)
-}
-
-/// [`dot16_rows`] with two vectors at once: `m[r] = Σ χ̃ ṽ` and `mw[r] = Σ χ̃ w̃` (each row
-/// converted once), each sum in the same lanes and order as [`dot16_rows_abs`].
+/// `m[r] = Σ χ̃ ṽ` and `mw[r] = Σ χ̃ w̃` over row r of `rows` (f16 bits, `n` per row, a
+/// multiple of [`LANES32`]) with two f32 vectors at once (each row converted once), in f32 with
+/// fused multiply-adds: lanes, then pairwise, as [`dot16_rows_abs`].
 pub fn dot16_rows2(rows: &[u16], n: usize, v: &[f32], w: &[f32], m: &mut [f32], mw: &mut [f32]) {
     assert!(n % LANES32 == 0 && v.len() >= n && w.len() >= n && rows.len() >= m.len() * n && mw.len() == m.len());
     #[cfg(target_arch = "x86_64")]
@@ -381,7 +353,8 @@ pub fn dot16_rows2(rows: &[u16], n: usize, v: &[f32], w: &[f32], m: &mut [f32], 
     dot16_rows_abs_portable(rows, n, w, mw, &mut s);
 }
 
-/// [`dot16_rows`] and `s[r] = Σ |χ̃||η̃|` as well.
+/// `m[r] = Σ χ̃ η̃` over row r and `s[r] = Σ |χ̃||η̃|` as well (the rows and lanes of
+/// [`dot16_rows2`]).
 pub fn dot16_rows_abs(rows: &[u16], n: usize, v: &[f32], m: &mut [f32], s: &mut [f32]) {
     assert!(n % LANES32 == 0 && v.len() >= n && rows.len() >= m.len() * n && s.len() == m.len());
     #[cfg(target_arch = "x86_64")]
@@ -438,55 +411,6 @@ mod x86 {
     #[inline(always)]
     unsafe fn ld16(p: *const u16) -> __m512 {
         _mm512_cvtph_ps(_mm256_loadu_si256(p as *const __m256i))
-    }
-
-    /// One row, 32 lanes in two zmm accumulators.
-    #[inline(always)]
-    unsafe fn row_avx512(p: *const u16, vp: *const f32, n: usize) -> f32 {
-        let (mut a, mut b) = (_mm512_setzero_ps(), _mm512_setzero_ps());
-        let mut i = 0;
-        while i < n {
-            a = _mm512_fmadd_ps(ld16(p.add(i)), _mm512_loadu_ps(vp.add(i)), a);
-            b = _mm512_fmadd_ps(ld16(p.add(i + 16)), _mm512_loadu_ps(vp.add(i + 16)), b);
-            i += 32;
-        }
-        _mm512_reduce_add_ps(_mm512_add_ps(a, b))
-    }
-
-    /// Four rows per pass over v, 32 lanes per row in two zmm accumulators.
-    #[target_feature(enable = "avx512f")]
-    pub unsafe fn rows_avx512(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
-        let (rp, vp) = (rows.as_ptr(), v.as_ptr());
-        let mut r = 0;
-        while r + 4 <= m.len() {
-            let z = _mm512_setzero_ps();
-            let (mut a0, mut a1, mut a2, mut a3) = (z, z, z, z);
-            let (mut b0, mut b1, mut b2, mut b3) = (z, z, z, z);
-            let p = rp.add(r * n);
-            let mut i = 0;
-            while i < n {
-                let v0 = _mm512_loadu_ps(vp.add(i));
-                let v1 = _mm512_loadu_ps(vp.add(i + 16));
-                a0 = _mm512_fmadd_ps(ld16(p.add(i)), v0, a0);
-                b0 = _mm512_fmadd_ps(ld16(p.add(i + 16)), v1, b0);
-                a1 = _mm512_fmadd_ps(ld16(p.add(n + i)), v0, a1);
-                b1 = _mm512_fmadd_ps(ld16(p.add(n + i + 16)), v1, b1);
-                a2 = _mm512_fmadd_ps(ld16(p.add(2 * n + i)), v0, a2);
-                b2 = _mm512_fmadd_ps(ld16(p.add(2 * n + i + 16)), v1, b2);
-                a3 = _mm512_fmadd_ps(ld16(p.add(3 * n + i)), v0, a3);
-                b3 = _mm512_fmadd_ps(ld16(p.add(3 * n + i + 16)), v1, b3);
-                i += 32;
-            }
-            m[r] = _mm512_reduce_add_ps(_mm512_add_ps(a0, b0));
-            m[r + 1] = _mm512_reduce_add_ps(_mm512_add_ps(a1, b1));
-            m[r + 2] = _mm512_reduce_add_ps(_mm512_add_ps(a2, b2));
-            m[r + 3] = _mm512_reduce_add_ps(_mm512_add_ps(a3, b3));
-            r += 4;
-        }
-        while r < m.len() {
-            m[r] = row_avx512(rp.add(r * n), vp, n);
-            r += 1;
-        }
     }
 
     /// One row, Σ χ̃η̃ and Σ |χ̃||η̃|, 32 lanes each.
@@ -604,34 +528,6 @@ mod x86 {
         _mm256_cvtph_ps(_mm_loadu_si128(p as *const __m128i))
     }
 
-    /// Two rows per pass over v, 16 lanes per row in two ymm accumulators.
-    #[target_feature(enable = "avx2,fma,f16c")]
-    pub unsafe fn rows_avx2(rows: &[u16], n: usize, v: &[f32], m: &mut [f32]) {
-        let (rp, vp) = (rows.as_ptr(), v.as_ptr());
-        let mut r = 0;
-        while r < m.len() {
-            let two = r + 2 <= m.len();
-            let z = _mm256_setzero_ps();
-            let (mut a0, mut b0, mut a1, mut b1) = (z, z, z, z);
-            let p = rp.add(r * n);
-            let q = if two { p.add(n) } else { p };
-            let mut i = 0;
-            while i < n {
-                let v0 = _mm256_loadu_ps(vp.add(i));
-                let v1 = _mm256_loadu_ps(vp.add(i + 8));
-                a0 = _mm256_fmadd_ps(ld8(p.add(i)), v0, a0);
-                b0 = _mm256_fmadd_ps(ld8(p.add(i + 8)), v1, b0);
-                a1 = _mm256_fmadd_ps(ld8(q.add(i)), v0, a1);
-                b1 = _mm256_fmadd_ps(ld8(q.add(i + 8)), v1, b1);
-                i += 16;
-            }
-            m[r] = hsum(_mm256_add_ps(a0, b0));
-            if two {
-                m[r + 1] = hsum(_mm256_add_ps(a1, b1));
-            }
-            r += if two { 2 } else { 1 };
-        }
-    }
 }
 
 #[cfg(test)]
@@ -665,7 +561,10 @@ mod tests {
             crate::catenary::kernels::to_f32(&eta, &mut e32);
             let norm = round_up(eta.iter().map(|x| x * x).sum::<f64>().sqrt());
             let (mut c, mut r) = (Vec::new(), Vec::new());
-            s.elongations(&e32, norm, &mut Vec::new(), &mut c, &mut r);
+            let (mut m, mut m_same) = (vec![0.0f32; s.droppers()], vec![0.0f32; s.droppers()]);
+            dot16_rows2(&s.chi16, s.padded, &e32, &e32, &mut m, &mut m_same);
+            assert_eq!(m, m_same);
+            s.intervals(&m, norm, &mut c, &mut r);
             // the portable kernel gives values within the same bound, and so does the refinement
             let (mut m2, mut s2) = (vec![0.0f32; s.droppers()], vec![0.0f32; s.droppers()]);
             dot16_rows_abs_portable(&s.chi16, s.padded, &e32, &mut m2, &mut s2);
