@@ -112,42 +112,39 @@ pub fn miss2(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the slices hold `full` elements.
             let lanes = unsafe { x86::miss_lanes_avx2(&a[..full], &b[..full], tau, &v[..full]) };
-            let tail: f64 = (full..n)
-                .map(|i| {
-                    let d = (a[i] - b[i]) - tau * v[i];
-                    d * d
-                })
-                .sum();
-            return lanes + tail;
+            return lanes + miss_tail(a, b, tau, v, full, n);
         }
     }
-    miss2_auto(a, b, tau, v)
+    miss2_portable(a, b, tau, v)
 }
 
-multiversion! {
-    /// [`miss2`] as the compiler vectorizes it.
-    fn miss2_auto(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
-        let n = a.len().min(b.len()).min(v.len());
-        let (a, b, v) = (&a[..n], &b[..n], &v[..n]);
-        let mut acc = [0.0f64; LANES];
-        let full = n / LANES * LANES;
-        let mut i = 0;
-        while i < full {
-            let (x, y, w) = (at(a, i), at(b, i), at(v, i));
-            for l in 0..LANES {
-                let d = (x[l] - y[l]) - tau * w[l];
-                acc[l] += d * d;
-            }
-            i += LANES;
+/// [`miss2`] without AVX2.
+fn miss2_portable(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
+    let n = a.len().min(b.len()).min(v.len());
+    let (a, b, v) = (&a[..n], &b[..n], &v[..n]);
+    let mut acc = [0.0f64; LANES];
+    let full = n / LANES * LANES;
+    let mut i = 0;
+    while i < full {
+        let (x, y, w) = (at(a, i), at(b, i), at(v, i));
+        for l in 0..LANES {
+            let d = (x[l] - y[l]) - tau * w[l];
+            acc[l] += d * d;
         }
-        let tail: f64 = (full..n)
-            .map(|i| {
-                let d = (a[i] - b[i]) - tau * v[i];
-                d * d
-            })
-            .sum();
-        reduce(acc) + tail
+        i += LANES;
     }
+    reduce(acc) + miss_tail(a, b, tau, v, full, n)
+}
+
+/// The squares of [`miss2`] past its whole chunks (`full..n`), summed in order.
+#[inline(always)]
+fn miss_tail(a: &[f64], b: &[f64], tau: f64, v: &[f64], full: usize, n: usize) -> f64 {
+    (full..n)
+        .map(|i| {
+            let d = (a[i] - b[i]) - tau * v[i];
+            d * d
+        })
+        .sum()
 }
 
 /// The lanes of [`dot`], pairwise in its fixed order.
@@ -246,7 +243,7 @@ pub fn free_step(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held:
     assert!(e.iter().chain(&v).all(|x| x.len() >= n) && eta.len() >= n && vel.len() >= n && vf.len() >= n && held.is_none_or(|h| h.len() >= n) && terms.iter().all(|(_, x)| x.len() >= n));
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && ef32.len() >= n && terms.len() <= x86::MAX_TERMS {
+        if std::arch::is_x86_feature_detected!("avx2") && ef32.len() >= n {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
             // load and store within the slices.
@@ -354,7 +351,7 @@ pub fn commit(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f6
     assert!(ef.len() >= n && vf.len() >= n && r.len() >= n && rv.len() >= n && vel.len() >= n && terms.iter().all(|(_, x)| x.len() >= n));
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && terms.len() <= x86::MAX_TERMS {
+        if std::arch::is_x86_feature_detected!("avx2") {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
             // load and store within the slices.
@@ -363,7 +360,7 @@ pub fn commit(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f6
             return;
         }
     }
-    commit_auto(ef, vf, r, rv, terms, eta, vel)
+    commit_portable(ef, vf, r, rv, terms, eta, vel)
 }
 
 /// The elements of [`commit`] past its whole chunks of [`LANES`] (from `full`).
@@ -377,28 +374,26 @@ fn commit_tail(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f
     }
 }
 
-multiversion! {
-    /// [`commit`] as the compiler vectorizes it.
-    fn commit_auto(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f64])], eta: &mut [f64], vel: &mut [f64]) {
-        let n = eta.len();
-        let (ef, vf, r, rv, vel) = (&ef[..n], &vf[..n], &r[..n], &rv[..n], &mut vel[..n]);
-        let full = n / LANES * LANES;
-        let mut i = 0;
-        while i < full {
-            let a: [f64; LANES] = accumulate(terms, i);
-            let (ef, vf, r, rv) = (at(ef, i), at(vf, i), at(r, i), at(rv, i));
-            let mut e = [0.0f64; LANES];
-            let mut v = [0.0f64; LANES];
-            for l in 0..LANES {
-                e[l] = ef[l] + r[l] * a[l];
-                v[l] = vf[l] + rv[l] * a[l];
-            }
-            *at_mut(eta, i) = e;
-            *at_mut(vel, i) = v;
-            i += LANES;
+/// [`commit`] without AVX2.
+fn commit_portable(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f64])], eta: &mut [f64], vel: &mut [f64]) {
+    let n = eta.len();
+    let (ef, vf, r, rv, vel) = (&ef[..n], &vf[..n], &r[..n], &rv[..n], &mut vel[..n]);
+    let full = n / LANES * LANES;
+    let mut i = 0;
+    while i < full {
+        let a: [f64; LANES] = accumulate(terms, i);
+        let (ef, vf, r, rv) = (at(ef, i), at(vf, i), at(r, i), at(rv, i));
+        let mut e = [0.0f64; LANES];
+        let mut v = [0.0f64; LANES];
+        for l in 0..LANES {
+            e[l] = ef[l] + r[l] * a[l];
+            v[l] = vf[l] + rv[l] * a[l];
         }
-        commit_tail(ef, vf, r, rv, terms, full, eta, vel);
+        *at_mut(eta, i) = e;
+        *at_mut(vel, i) = v;
+        i += LANES;
     }
+    commit_tail(ef, vf, r, rv, terms, full, eta, vel);
 }
 
 /// What [`contact_unknown`] returns: the dots, each as [`dot`] computes it.
@@ -544,21 +539,9 @@ mod x86 {
         let full = eta.len();
         let [ef, vf, r, rv] = ins.map(|x| x.as_ptr());
         let (ep, vp) = (eta.as_mut_ptr(), vel.as_mut_ptr());
-        let z = _mm256_setzero_pd();
-        let nt = terms.len().min(MAX_TERMS);
-        let mut tp = [std::ptr::null::<f64>(); MAX_TERMS];
-        let mut tc = [z; MAX_TERMS];
-        for (j, (c, t)) in terms.iter().take(nt).enumerate() {
-            (tp[j], tc[j]) = (t.as_ptr(), _mm256_set1_pd(*c));
-        }
         let mut i = 0;
         while i < full {
-            let mut a = [z; 4];
-            for j in 0..nt {
-                for q in 0..LANES / 4 {
-                    a[q] = _mm256_add_pd(a[q], _mm256_mul_pd(tc[j], _mm256_loadu_pd(tp[j].add(i + 4 * q))));
-                }
-            }
+            let a = start_lanes(terms, i);
             for q in 0..LANES / 4 {
                 let k = i + 4 * q;
                 _mm256_storeu_pd(ep.add(k), _mm256_add_pd(_mm256_loadu_pd(ef.add(k)), _mm256_mul_pd(_mm256_loadu_pd(r.add(k)), a[q])));
@@ -568,8 +551,20 @@ mod x86 {
         }
     }
 
-    /// The most start terms [`free_lanes_avx2`] takes (more go the portable way).
-    pub const MAX_TERMS: usize = 8;
+    /// Σ_t c_t x_t[i..i + LANES] accumulated from zero in the order of `terms` (as
+    /// [`super::accumulate`]), four lanes per vector. The caller holds AVX2 and `i + LANES`
+    /// elements in every x_t.
+    #[inline(always)]
+    unsafe fn start_lanes(terms: &[(f64, &[f64])], i: usize) -> [__m256d; 4] {
+        let mut st = [_mm256_setzero_pd(); 4];
+        for (c, t) in terms {
+            let (c, p) = (_mm256_set1_pd(*c), t.as_ptr().add(i));
+            for (q, s) in st.iter_mut().enumerate() {
+                *s = _mm256_add_pd(*s, _mm256_mul_pd(c, _mm256_loadu_pd(p.add(4 * q))));
+            }
+        }
+        st
+    }
 
     #[target_feature(enable = "avx2")]
     #[allow(clippy::too_many_arguments)]
@@ -580,21 +575,10 @@ mod x86 {
         let (x, y, h) = (eta.as_ptr(), vel.as_ptr(), held.as_ptr());
         let (ep, vp, fp) = (ef.as_mut_ptr(), vf.as_mut_ptr(), ef32.as_mut_ptr());
         let z = _mm256_setzero_pd();
-        let nt = terms.len().min(MAX_TERMS);
-        let mut tp = [std::ptr::null::<f64>(); MAX_TERMS];
-        let mut tc = [z; MAX_TERMS];
-        for (j, (c, t)) in terms.iter().take(nt).enumerate() {
-            (tp[j], tc[j]) = (t.as_ptr(), _mm256_set1_pd(*c));
-        }
         let mut acc = [z; 4];
         let mut i = 0;
         while i < full {
-            let mut st = [z; 4];
-            for j in 0..nt {
-                for q in 0..LANES / 4 {
-                    st[q] = _mm256_add_pd(st[q], _mm256_mul_pd(tc[j], _mm256_loadu_pd(tp[j].add(i + 4 * q))));
-                }
-            }
+            let st = start_lanes(terms, i);
             for q in 0..LANES / 4 {
                 let k = i + 4 * q;
                 let (xk, yk) = (_mm256_loadu_pd(x.add(k)), _mm256_loadu_pd(y.add(k)));
@@ -697,7 +681,7 @@ mod tests {
         for m in [0, 1, 15, 16, 17, 40, 992] {
             assert_eq!(dot(&a[..m], &b[..m]).to_bits(), dot_portable(&a[..m], &b[..m]).to_bits(), "dot of {m}");
             let v: Vec<f64> = b.iter().rev().take(m).copied().collect();
-            assert_eq!(miss2(&a[..m], &b[..m], 0.37, &v).to_bits(), miss2_auto(&a[..m], &b[..m], 0.37, &v).to_bits(), "miss of {m}");
+            assert_eq!(miss2(&a[..m], &b[..m], 0.37, &v).to_bits(), miss2_portable(&a[..m], &b[..m], 0.37, &v).to_bits(), "miss of {m}");
         }
     }
 
