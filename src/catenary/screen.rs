@@ -49,7 +49,7 @@ pub const LANES32: usize = 32;
 /// Lanes of partial sums the error bound assumes: the fewest any kernel below uses.
 const BOUND_LANES: usize = 16;
 
-/// Modes per band of the drift bound ([`Screen::drift`]).
+/// Modes per band of the drift bound ([`Screen::add_drift`]).
 pub const BAND: usize = 64;
 
 /// Unit roundoffs (round to nearest).
@@ -130,11 +130,6 @@ impl Screen {
         let rel = (U16 + 2.0 * U32 + g) * (1.0 + 1e-6) / (1.0 - g);
         let rel_cs = (U16 + 2.0 * U32 + g) * (1.0 + 1e-6) * (1.0 + U32);
         Screen { padded, chi16, unscale, chi_norm, stored_norm, g64: gamma(modes + 2, U64), rel, rel_cs, sqrt_k: (padded as f64).sqrt(), modes, band_norm }
-    }
-
-    /// Bands of [`BAND`] modes.
-    pub fn bands(&self) -> usize {
-        self.modes.div_ceil(BAND)
     }
 
     /// ‖a − b − τv‖₂ over each band into `out` (as computed in f64), each rounded up past the
@@ -334,16 +329,17 @@ pub fn dot16_rows2(rows: &[u16], n: usize, v: &[f32], w: &[f32], m: &mut [f32], 
             return;
         }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
-            // SAFETY: as above, with AVX2, FMA and F16C.
             let mut r = 0;
-            while r + 2 <= m.len() {
-                // SAFETY: as above; rows r and r + 1 lie within `rows`.
-                let (a, b) = unsafe { x86::rows2x2_avx2(rows.as_ptr().add(r * n), v.as_ptr(), w.as_ptr(), n) };
-                (m[r], mw[r], m[r + 1], mw[r + 1]) = (a.0, a.1, b.0, b.1);
+            while r < m.len() {
+                let two = r + 2 <= m.len();
+                // SAFETY: as above, with AVX2, FMA and F16C; rows r and r + 1 (or row r twice, for
+                // an odd last row) lie within `rows`.
+                let (a, b) = unsafe { x86::rows2x2_avx2(rows.as_ptr().add(r * n), if two { n } else { 0 }, v.as_ptr(), w.as_ptr(), n) };
+                (m[r], mw[r]) = a;
+                if two {
+                    (m[r + 1], mw[r + 1]) = b;
+                }
                 r += 2;
-            }
-            if r < m.len() {
-                (m[r], mw[r]) = unsafe { x86::row2_avx2(rows.as_ptr().add(r * n), v.as_ptr(), w.as_ptr(), n) };
             }
             return;
         }
@@ -448,30 +444,14 @@ mod x86 {
         (_mm512_reduce_add_ps(_mm512_add_ps(a, b)), _mm512_reduce_add_ps(_mm512_add_ps(c, d)))
     }
 
-    /// One row with two vectors, Σ χ̃ṽ and Σ χ̃w̃, 16 lanes each.
+    /// Two rows (at p and p + `second`; `second` = 0 reads one row twice) with two vectors, Σ χ̃ṽ
+    /// and Σ χ̃w̃ per row, 16 lanes each (two accumulators of eight), as [`row_abs_avx2`].
     #[target_feature(enable = "avx2,fma,f16c")]
-    pub unsafe fn row2_avx2(p: *const u16, vp: *const f32, wp: *const f32, n: usize) -> (f32, f32) {
-        let z = _mm256_setzero_ps();
-        let (mut a, mut b, mut c, mut d) = (z, z, z, z);
-        let mut i = 0;
-        while i < n {
-            let (c0, c1) = (ld8(p.add(i)), ld8(p.add(i + 8)));
-            a = _mm256_fmadd_ps(c0, _mm256_loadu_ps(vp.add(i)), a);
-            b = _mm256_fmadd_ps(c1, _mm256_loadu_ps(vp.add(i + 8)), b);
-            c = _mm256_fmadd_ps(c0, _mm256_loadu_ps(wp.add(i)), c);
-            d = _mm256_fmadd_ps(c1, _mm256_loadu_ps(wp.add(i + 8)), d);
-            i += 16;
-        }
-        (hsum(_mm256_add_ps(a, b)), hsum(_mm256_add_ps(c, d)))
-    }
-
-    /// Two rows (at p and p + n) with two vectors, each sum in the lanes of [`row2_avx2`].
-    #[target_feature(enable = "avx2,fma,f16c")]
-    pub unsafe fn rows2x2_avx2(p: *const u16, vp: *const f32, wp: *const f32, n: usize) -> ((f32, f32), (f32, f32)) {
+    pub unsafe fn rows2x2_avx2(p: *const u16, second: usize, vp: *const f32, wp: *const f32, n: usize) -> ((f32, f32), (f32, f32)) {
         let z = _mm256_setzero_ps();
         let (mut a0, mut b0, mut c0, mut d0) = (z, z, z, z);
         let (mut a1, mut b1, mut c1, mut d1) = (z, z, z, z);
-        let q = p.add(n);
+        let q = p.add(second);
         let mut i = 0;
         while i < n {
             let (v0, v1) = (_mm256_loadu_ps(vp.add(i)), _mm256_loadu_ps(vp.add(i + 8)));
