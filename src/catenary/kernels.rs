@@ -82,23 +82,12 @@ pub(crate) fn dot_portable(a: &[f64], b: &[f64]) -> f64 {
     reduce(acc) + tail
 }
 
-multiversion! {
-    /// ‖a − b‖₂², with sixteen interleaved partial sums (a bound's input: its rounding, like any
-    /// order's, is within γ_{n+1} of the exact value).
-    pub fn dist2(a: &[f64], b: &[f64]) -> f64 {
-        let n = a.len().min(b.len());
-        let (a, b) = (&a[..n], &b[..n]);
-        let mut acc = [0.0f64; LANES];
-        let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-        let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| (x - y) * (x - y)).sum();
-        for (x, y) in ca.zip(cb) {
-            for l in 0..LANES {
-                let d = x[l] - y[l];
-                acc[l] += d * d;
-            }
-        }
-        reduce(acc) + tail
-    }
+/// ‖a − b‖₂², with sixteen interleaved partial sums (a bound's input: its rounding, like any
+/// order's, is within γ_{n+1} of the exact value): [`miss2`] with τ = 0, so AVX2 in registers
+/// (a non-finite element of `a` makes it NaN, which a bound rejects).
+#[inline]
+pub fn dist2(a: &[f64], b: &[f64]) -> f64 {
+    miss2(a, b, 0.0, a)
 }
 
 /// ‖a − b − τv‖₂², each element formed as (a − b) − τv, with sixteen interleaved partial sums
@@ -496,9 +485,6 @@ mod x86 {
         _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)))
     }
 
-    /// The whole chunks of [`super::free_step`] for AVX2 (`ef.len()` elements, a multiple of
-    /// [`LANES`]), and ef in f32 into `ef32` for them: returns the lanes of dot(ef, ef) added
-    /// pairwise. The same operations per element as the portable loop, four at a time.
     /// Σ a·b over whole chunks of [`LANES`], the lanes added pairwise ([`super::dot`]'s bits).
     #[target_feature(enable = "avx2")]
     pub unsafe fn dot_lanes_avx2(a: &[f64], b: &[f64]) -> f64 {
