@@ -84,7 +84,7 @@ pub(crate) fn dot_portable(a: &[f64], b: &[f64]) -> f64 {
 
 /// ‖a − b‖₂², with sixteen interleaved partial sums (a bound's input: its rounding, like any
 /// order's, is within γ_{n+1} of the exact value): [`miss2`] with τ = 0, so AVX2 in registers
-/// (a non-finite element of `a` makes it NaN, which a bound rejects).
+/// (a non-finite element in either makes it infinite or NaN, which a bound rejects).
 #[inline]
 pub fn dist2(a: &[f64], b: &[f64]) -> f64 {
     miss2(a, b, 0.0, a)
@@ -552,6 +552,9 @@ mod x86 {
         st
     }
 
+    /// The whole chunks of [`super::free_step`] for AVX2 (`ef.len()` elements, a multiple of
+    /// [`LANES`]), and ef in f32 into `ef32` for them: returns the lanes of dot(ef, ef) added
+    /// pairwise. The same operations per element as the portable loop, four at a time.
     #[target_feature(enable = "avx2")]
     #[allow(clippy::too_many_arguments)]
     pub unsafe fn free_lanes_avx2<const HELD: bool>(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held: &[f64], terms: &[(f64, &[f64])], ef: &mut [f64], vf: &mut [f64], ef32: &mut [f32]) -> f64 {
@@ -668,7 +671,13 @@ mod tests {
             assert_eq!(dot(&a[..m], &b[..m]).to_bits(), dot_portable(&a[..m], &b[..m]).to_bits(), "dot of {m}");
             let v: Vec<f64> = b.iter().rev().take(m).copied().collect();
             assert_eq!(miss2(&a[..m], &b[..m], 0.37, &v).to_bits(), miss2_portable(&a[..m], &b[..m], 0.37, &v).to_bits(), "miss of {m}");
+            // the distance is the plain sum of squared differences, within its rounding bound
+            let plain: f64 = a[..m].iter().zip(&b[..m]).map(|(x, y)| (x - y) * (x - y)).sum();
+            assert!((dist2(&a[..m], &b[..m]) - plain).abs() <= 2.0 * (m as f64 + 1.0) * f64::EPSILON * plain, "dist of {m}");
         }
+        let mut bad = a.clone();
+        bad[5] = f64::INFINITY;
+        assert!(!dist2(&bad, &b).is_finite() && !dist2(&b, &bad).is_finite());
     }
 
     fn vecs(n: usize, m: usize) -> Vec<Vec<f64>> {
