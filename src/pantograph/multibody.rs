@@ -17,7 +17,7 @@
 //! (Newton, minimum-norm) and velocities onto the constraint manifold, so the cut-joint residual
 //! stays at round-off (< 1e-12 m). Roof motion: the frame moves with the roof; the change of roof
 //! velocity over a step acts as a uniform base acceleration (an inertial force) in that step.
-use nalgebra::{Matrix2, Matrix2x3, Matrix3, SymmetricEigen, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, SymmetricEigen, Vector2, Vector3};
 
 use super::geometry::{FrameAngles, FrameGeometry};
 use super::torque::FrameMasses;
@@ -102,6 +102,8 @@ pub struct MultibodyPantograph {
     /// The force-free part of the last step's first stage and what it was computed from
     /// ([`frame_key`]): the same inputs give the same bits, so a step from the same state reuses it.
     first_stage: Option<([u64; NX + 3], Frame)>,
+    /// The postures of the last step's second to fourth stages and the q bits they are at.
+    postures: [Option<([u64; 3], Posture)>; 3],
 }
 
 /// The bits of everything [`MultibodyPantograph::frame`] reads that can change after
@@ -128,11 +130,55 @@ struct Frame {
 }
 
 /// Unit vectors along (e) and normal to (n) each bar at a configuration.
+#[derive(Clone, Copy, Debug)]
 struct Kin {
     e1: [f64; 2],
     e2: [f64; 2],
     e4: [f64; 2],
     e5: [f64; 2],
+}
+
+/// The part of a [`Frame`] that depends on the positions q alone
+/// ([`MultibodyPantograph::posture`]).
+#[derive(Clone, Copy, Debug)]
+struct Posture {
+    k: Kin,
+    /// the Jacobians α of eq. (3)
+    alpha: [Matrix2x3<f64>; 4],
+    /// Φ_q of eq. (5)
+    pq: Matrix2x3<f64>,
+    /// rise of O3 from the working position, m
+    dy3: f64,
+    /// A⁻¹, A⁻¹Φ_qᵀ and (Φ_q A⁻¹ Φ_qᵀ)⁻¹ (None where A or the constraint is singular)
+    solve: Option<(Matrix3<f64>, Matrix3x2<f64>, Matrix2<f64>)>,
+}
+
+/// The inverse of a symmetric positive definite 3×3 matrix by cofactors (None unless its
+/// determinant is positive and finite, as it is for A = αᵀmα + βᵀJβ of any reachable posture).
+fn spd_inverse(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let (a00, a01, a02, a11, a12, a22) = (a[(0, 0)], a[(0, 1)], a[(0, 2)], a[(1, 1)], a[(1, 2)], a[(2, 2)]);
+    let c00 = a11 * a22 - a12 * a12;
+    let c01 = a02 * a12 - a01 * a22;
+    let c02 = a01 * a12 - a02 * a11;
+    let det = a00 * c00 + a01 * c01 + a02 * c02;
+    if !(det > 0.0 && det.is_finite()) {
+        return None;
+    }
+    let r = 1.0 / det;
+    let c11 = a00 * a22 - a02 * a02;
+    let c12 = a01 * a02 - a00 * a12;
+    let c22 = a00 * a11 - a01 * a01;
+    Some(Matrix3::new(c00 * r, c01 * r, c02 * r, c01 * r, c11 * r, c12 * r, c02 * r, c12 * r, c22 * r))
+}
+
+/// The inverse of a 2×2 matrix by cofactors (None unless its determinant is non-zero and finite).
+fn inverse2(s: &Matrix2<f64>) -> Option<Matrix2<f64>> {
+    let det = s[(0, 0)] * s[(1, 1)] - s[(0, 1)] * s[(1, 0)];
+    if !(det != 0.0 && det.is_finite()) {
+        return None;
+    }
+    let r = 1.0 / det;
+    Some(Matrix2::new(s[(1, 1)] * r, -s[(0, 1)] * r, -s[(1, 0)] * r, s[(0, 0)] * r))
 }
 
 fn n(e: [f64; 2]) -> [f64; 2] {
@@ -209,6 +255,7 @@ impl MultibodyPantograph {
             x: [0.0; NX],
             roof: RoofMotion::default(),
             first_stage: None,
+            postures: [None; 3],
         };
         m.y3_0 = m.y3(&[0.0; 3]);
         m.torque_offset_nm = m.torque_nm - m.sized_torque_nm(uplift_n);
@@ -353,12 +400,48 @@ impl MultibodyPantograph {
         [x[3], x[4], x[5], qdd[0], qdd[1], qdd[2], x[8], x[9], zdd[0], zdd[1]]
     }
 
-    /// Everything of [`MultibodyPantograph::deriv`] that does not depend on the contact forces.
-    fn frame(&self, x: &[f64; NX], a_roof: f64) -> Frame {
-        let q = &x[0..3];
-        let qd = Vector3::new(x[3], x[4], x[5]);
+    /// Everything of [`MultibodyPantograph::frame`] that depends on the positions q alone: the
+    /// bar directions, the Jacobians α, A⁻¹ of eq. (3) and the parts of the multiplier's solve of
+    /// eq. (5), A⁻¹Φ_qᵀ and (Φ_q A⁻¹ Φ_qᵀ)⁻¹. Both inverses by cofactors (one division each, where
+    /// a Cholesky factor and its triangular solves chain three square roots and nine divisions:
+    /// the stages of a step are one dependency chain, and these are on it).
+    fn posture(&self, q: &[f64]) -> Posture {
         let k = self.kin(q);
         let (alpha, beta) = self.jacobians(&k);
+        let pq = self.phi_q(&k);
+        // A state far from any the frame can reach (a diverged step, a hostile FMU state) may
+        // make the mass matrix or the constraint singular: the derivative is then NaN, and the
+        // non-finite outputs are reported as an error by whoever steps the model (never a panic).
+        let solve = spd_inverse(&self.mass_matrix(&alpha, &beta)).and_then(|a_inv| {
+            let y = a_inv * pq.transpose();
+            inverse2(&(pq * y)).map(|sm_inv| (a_inv, y, sm_inv))
+        });
+        let dy3 = self.l1 * k.e1[1] + self.l2 * k.e2[1] - self.y3_0;
+        Posture { k, alpha, pq, dy3, solve }
+    }
+
+    /// The rates at stage `slot` (0–2: the second to fourth) of a step from the state `xt`, with
+    /// [`MultibodyPantograph::posture`] reused when the last step's stage `slot` was at the same q:
+    /// the corrector's second and third stages sit at its predictor's positions (only the strips'
+    /// velocities differ), so the same bits either way.
+    fn stage_rates(&mut self, slot: usize, xt: &[f64; NX], a_roof: f64, f: [f64; 2]) -> [f64; NX] {
+        let key = [xt[0].to_bits(), xt[1].to_bits(), xt[2].to_bits()];
+        if !matches!(&self.postures[slot], Some((k, _)) if *k == key) {
+            self.postures[slot] = Some((key, self.posture(&xt[0..3])));
+        }
+        let Some((_, p)) = &self.postures[slot] else { unreachable!("set just above") };
+        self.rates(xt, &self.frame_at(xt, a_roof, p), f)
+    }
+
+    /// Everything of [`MultibodyPantograph::deriv`] that does not depend on the contact forces.
+    fn frame(&self, x: &[f64; NX], a_roof: f64) -> Frame {
+        self.frame_at(x, a_roof, &self.posture(&x[0..3]))
+    }
+
+    /// [`MultibodyPantograph::frame`] with the posture `p` at `x`'s positions.
+    fn frame_at(&self, x: &[f64; NX], a_roof: f64, p: &Posture) -> Frame {
+        let qd = Vector3::new(x[3], x[4], x[5]);
+        let (k, alpha) = (&p.k, &p.alpha);
         let g = self.g + a_roof;
         let w1 = qd[0];
         let w2 = qd[0] + qd[1];
@@ -376,10 +459,9 @@ impl MultibodyPantograph {
         ];
         // eq. (6): strip suspension forces on the strips (up), reacting on the rack at O3
         let y3d = (alpha[2].row(1) * qd)[0];
-        let dy3 = self.l1 * k.e1[1] + self.l2 * k.e2[1] - self.y3_0;
         let mut s = [0.0; 2];
         for i in 0..2 {
-            let e = x[6 + i] - dy3;
+            let e = x[6 + i] - p.dy3;
             let ed = x[8 + i] - y3d;
             s[i] = self.preload[i] - self.k * e - self.c * ed;
         }
@@ -394,21 +476,12 @@ impl MultibodyPantograph {
             }
             bvec += alpha[i].transpose() * (fg - u[i] * m[i]);
         }
-        let a = self.mass_matrix(&alpha, &beta);
         // eq. (5) with the constraint at acceleration level Φ_q q̈ = γ:
         // q̈ = A⁻¹(B + Φ_qᵀ λ), λ = (Φ_q A⁻¹ Φ_qᵀ)⁻¹ (γ − Φ_q A⁻¹ B)
-        let pq = self.phi_q(&k);
         let gamma = e1 * (self.l1 * w1 * w1) + e5 * (self.l5 * w2 * w2) - e4 * (self.l4 * w4 * w4);
-        // A state far from any the frame can reach (a diverged step, a hostile FMU state) may
-        // make the mass matrix or the constraint singular: the derivative is then NaN, and the
-        // non-finite outputs are reported as an error by whoever steps the model (never a panic).
-        let singular = Frame { qdd: None, s, g, base: f64::NAN };
-        let Some(chol) = a.cholesky() else { return singular };
-        let a0 = chol.solve(&bvec);
-        let y = chol.solve(&pq.transpose());
-        let sm: Matrix2<f64> = pq * y;
-        let Some(sm_inv) = sm.try_inverse() else { return singular };
-        let lambda = sm_inv * (gamma - pq * a0);
+        let Some((a_inv, y, sm_inv)) = &p.solve else { return Frame { qdd: None, s, g, base: f64::NAN } };
+        let a0 = a_inv * bvec;
+        let lambda = sm_inv * (gamma - p.pq * a0);
         let qdd = a0 + y * lambda;
         let mut base = s[0] + s[1];
         for i in 0..4 {
@@ -602,15 +675,15 @@ impl Pantograph for MultibodyPantograph {
         for i in 0..NX {
             xt[i] = x0[i] + 0.5 * dt_s * k1[i];
         }
-        let k2 = self.deriv(&xt, a_roof, f).0;
+        let k2 = self.stage_rates(0, &xt, a_roof, f);
         for i in 0..NX {
             xt[i] = x0[i] + 0.5 * dt_s * k2[i];
         }
-        let k3 = self.deriv(&xt, a_roof, f).0;
+        let k3 = self.stage_rates(1, &xt, a_roof, f);
         for i in 0..NX {
             xt[i] = x0[i] + dt_s * k3[i];
         }
-        let k4 = self.deriv(&xt, a_roof, f).0;
+        let k4 = self.stage_rates(2, &xt, a_roof, f);
         let mut x1 = [0.0; NX];
         for i in 0..NX {
             x1[i] = x0[i] + dt_s / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -728,5 +801,48 @@ mod roof_tests {
         }
         // (the frame, free of the wire, drifts off: dP/dt reaches tens of N)
         assert!(worst < 1e-4 * biggest, "dP/dt differs from R − W − F by {worst} N (largest {biggest} N)");
+    }
+}
+
+#[cfg(test)]
+mod posture_tests {
+    use super::*;
+
+    fn frame() -> MultibodyPantograph {
+        crate::pantograph::PantographSpec::default().build_multibody(150.0).unwrap()
+    }
+
+    #[test]
+    fn the_cofactor_inverses_invert_and_refuse_singular_matrices() {
+        let p = frame();
+        for s in [-0.2, 0.0, 0.3] {
+            let a = p.mass_matrix_at(p.configuration_at(s).unwrap());
+            let inv = spd_inverse(&a).expect("the mass matrix is positive definite");
+            assert!((a * inv - Matrix3::identity()).amax() < 1e-13, "at s = {s}");
+        }
+        let s = Matrix2::new(2.0, 1.0, -3.0, 0.5);
+        assert!((s * inverse2(&s).unwrap() - Matrix2::identity()).amax() < 1e-15);
+        assert!(spd_inverse(&Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0)).is_none(), "indefinite");
+        assert!(spd_inverse(&(Matrix3::identity() * f64::NAN)).is_none());
+        assert!(inverse2(&Matrix2::new(1.0, 2.0, 2.0, 4.0)).is_none());
+    }
+
+    #[test]
+    fn a_step_reusing_the_predictors_postures_is_a_fresh_step_bit_for_bit() {
+        let mut p = frame();
+        for i in 0..50 {
+            p.step(1e-3, RoofMotion::default(), &[70.0 + i as f64, 80.0]);
+        }
+        let saved = p.state();
+        // the coupled loop: a predictor, then the corrector from the same state (postures reused)
+        p.step(1e-3, RoofMotion::default(), &[75.0, 75.0]);
+        p.restore(&saved).unwrap();
+        p.step(1e-3, RoofMotion::default(), &[90.0, 60.0]);
+        // the corrector alone, in a pantograph that has no postures kept
+        let mut fresh = frame();
+        fresh.restore(&saved).unwrap();
+        fresh.step(1e-3, RoofMotion::default(), &[90.0, 60.0]);
+        assert_eq!(p.state().iter().map(|v| v.to_bits()).collect::<Vec<_>>(), fresh.state().iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        assert!(p.postures[0].is_some() && p.postures[1].is_some());
     }
 }
