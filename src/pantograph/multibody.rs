@@ -402,9 +402,9 @@ impl MultibodyPantograph {
 
     /// Everything of [`MultibodyPantograph::frame`] that depends on the positions q alone: the
     /// bar directions, the Jacobians α, A⁻¹ of eq. (3) and the parts of the multiplier's solve of
-    /// eq. (5), A⁻¹Φ_qᵀ and (Φ_q A⁻¹ Φ_qᵀ)⁻¹. Both inverses by cofactors (one division each, where
-    /// a Cholesky factor and its triangular solves chain three square roots and nine divisions:
-    /// the stages of a step are one dependency chain, and these are on it).
+    /// eq. (5), A⁻¹Φ_qᵀ and (Φ_q A⁻¹ Φ_qᵀ)⁻¹. Both inverses by cofactors, one division each (a
+    /// Cholesky factor and its triangular solves chain square roots and divisions): a stage's
+    /// posture depends on the state two stages back, and so it stays off the stages' chain.
     fn posture(&self, q: &[f64]) -> Posture {
         let k = self.kin(q);
         let (alpha, beta) = self.jacobians(&k);
@@ -836,13 +836,17 @@ mod posture_tests {
         let saved = p.state();
         // the coupled loop: a predictor, then the corrector from the same state (postures reused)
         p.step(1e-3, RoofMotion::default(), &[75.0, 75.0]);
+        let keys = |p: &MultibodyPantograph| p.postures.map(|s| s.map(|(k, _)| k));
+        let predicted = keys(&p);
         p.restore(&saved).unwrap();
-        p.step(1e-3, RoofMotion::default(), &[90.0, 60.0]);
+        p.step(1e-3, RoofMotion::default(), &[90.0, 70.0]);
+        // its second and third stages at the predictor's positions, its fourth elsewhere
+        let corrected = keys(&p);
+        assert!(predicted[0].is_some() && corrected[..2] == predicted[..2] && corrected[2] != predicted[2]);
         // the corrector alone, in a pantograph that has no postures kept
         let mut fresh = frame();
         fresh.restore(&saved).unwrap();
-        fresh.step(1e-3, RoofMotion::default(), &[90.0, 60.0]);
+        fresh.step(1e-3, RoofMotion::default(), &[90.0, 70.0]);
         assert_eq!(p.state().iter().map(|v| v.to_bits()).collect::<Vec<_>>(), fresh.state().iter().map(|v| v.to_bits()).collect::<Vec<_>>());
-        assert!(p.postures[0].is_some() && p.postures[1].is_some());
     }
 }
