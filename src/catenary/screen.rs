@@ -515,6 +515,13 @@ mod tests {
     use super::*;
 
     /// A small deterministic generator (xorshift), values of all signs over many magnitudes.
+    /// `v` in f32, padded to the screen's row length (as the free step writes η).
+    fn padded32(s: &Screen, v: &[f64]) -> Vec<f32> {
+        let mut out = vec![0.0f32; s.padded];
+        crate::catenary::kernels::to_f32(v, &mut out);
+        out
+    }
+
     fn values(n: usize, seed: u64) -> Vec<f64> {
         let mut s = seed;
         (0..n)
@@ -537,8 +544,7 @@ mod tests {
         let mut worst: f64 = 0.0;
         for trial in 0..40 {
             let eta = values(k, 1000 + trial);
-            let mut e32 = vec![0.0f32; s.padded];
-            crate::catenary::kernels::to_f32(&eta, &mut e32);
+            let e32 = padded32(&s, &eta);
             let norm = round_up(eta.iter().map(|x| x * x).sum::<f64>().sqrt());
             let (mut c, mut r) = (Vec::new(), Vec::new());
             let (mut m, mut m_same) = (vec![0.0f32; s.droppers()], vec![0.0f32; s.droppers()]);
@@ -573,9 +579,7 @@ mod tests {
         let rows: Vec<f64> = (0..7).flat_map(|d| values(k, 70 + d)).collect();
         let s = Screen::new(&rows, k);
         let (eta, vel) = (values(k, 5), values(k, 6));
-        let (mut e32, mut v32) = (vec![0.0f32; s.padded], vec![0.0f32; s.padded]);
-        crate::catenary::kernels::to_f32(&eta, &mut e32);
-        crate::catenary::kernels::to_f32(&vel, &mut v32);
+        let (e32, v32) = (padded32(&s, &eta), padded32(&s, &vel));
         let n = s.droppers();
         let (mut m, mut mv) = (vec![0.0f32; n], vec![0.0f32; n]);
         dot16_rows2(&s.chi16, s.padded, &e32, &v32, &mut m, &mut mv);
@@ -610,8 +614,7 @@ mod tests {
         let norm = |v: &[f64]| round_up(crate::catenary::kernels::dot(v, v).sqrt());
         let eta0 = values(k, 11);
         let vel0 = values(k, 12);
-        let mut e32 = vec![0.0f32; s.padded];
-        crate::catenary::kernels::to_f32(&eta0, &mut e32);
+        let e32 = padded32(&s, &eta0);
         let mut reference = ScreenReference::default();
         let (mut c, mut r) = (Vec::new(), Vec::new());
         reference.pass(&s, &eta0, &e32, norm(&eta0), &vel0, &mut c, &mut r);
