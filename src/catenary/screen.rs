@@ -321,10 +321,18 @@ pub fn dot16_rows2(rows: &[u16], n: usize, v: &[f32], w: &[f32], m: &mut [f32], 
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
-            // every load within the slices.
-            for r in 0..m.len() {
-                (m[r], mw[r]) = unsafe { x86::row2_avx512(rows.as_ptr().add(r * n), v.as_ptr(), w.as_ptr(), n) };
+            let mut r = 0;
+            while r < m.len() {
+                let two = r + 2 <= m.len();
+                // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths
+                // keep every load within the slices: rows r and r + 1 (or row r twice, for an
+                // odd last row) lie within `rows`.
+                let (a, b) = unsafe { x86::rows2x2_avx512(rows.as_ptr().add(r * n), if two { n } else { 0 }, v.as_ptr(), w.as_ptr(), n) };
+                (m[r], mw[r]) = a;
+                if two {
+                    (m[r + 1], mw[r + 1]) = b;
+                }
+                r += 2;
             }
             return;
         }
@@ -427,21 +435,36 @@ mod x86 {
         (_mm512_reduce_add_ps(_mm512_add_ps(a, b)), _mm512_reduce_add_ps(_mm512_add_ps(sa, sb)))
     }
 
-    /// One row with two vectors, Σ χ̃ṽ and Σ χ̃w̃, 32 lanes each.
+    /// Two rows (at p and p + `second`; `second` = 0 reads one row twice) with two vectors, Σ χ̃ṽ
+    /// and Σ χ̃w̃ per row, 32 lanes each (two accumulators of sixteen), as [`row_abs_avx512`]:
+    /// the two f32 vectors are loaded once for both rows (the loads, not the multiply-adds,
+    /// bound a row's time).
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn row2_avx512(p: *const u16, vp: *const f32, wp: *const f32, n: usize) -> (f32, f32) {
+    pub unsafe fn rows2x2_avx512(p: *const u16, second: usize, vp: *const f32, wp: *const f32, n: usize) -> ((f32, f32), (f32, f32)) {
         let z = _mm512_setzero_ps();
-        let (mut a, mut b, mut c, mut d) = (z, z, z, z);
+        let (mut a0, mut b0, mut c0, mut d0) = (z, z, z, z);
+        let (mut a1, mut b1, mut c1, mut d1) = (z, z, z, z);
+        let q = p.add(second);
         let mut i = 0;
         while i < n {
-            let (c0, c1) = (ld16(p.add(i)), ld16(p.add(i + 16)));
-            a = _mm512_fmadd_ps(c0, _mm512_loadu_ps(vp.add(i)), a);
-            b = _mm512_fmadd_ps(c1, _mm512_loadu_ps(vp.add(i + 16)), b);
-            c = _mm512_fmadd_ps(c0, _mm512_loadu_ps(wp.add(i)), c);
-            d = _mm512_fmadd_ps(c1, _mm512_loadu_ps(wp.add(i + 16)), d);
+            let (v0, v1) = (_mm512_loadu_ps(vp.add(i)), _mm512_loadu_ps(vp.add(i + 16)));
+            let (w0, w1) = (_mm512_loadu_ps(wp.add(i)), _mm512_loadu_ps(wp.add(i + 16)));
+            let (x0, x1) = (ld16(p.add(i)), ld16(p.add(i + 16)));
+            a0 = _mm512_fmadd_ps(x0, v0, a0);
+            b0 = _mm512_fmadd_ps(x1, v1, b0);
+            c0 = _mm512_fmadd_ps(x0, w0, c0);
+            d0 = _mm512_fmadd_ps(x1, w1, d0);
+            let (y0, y1) = (ld16(q.add(i)), ld16(q.add(i + 16)));
+            a1 = _mm512_fmadd_ps(y0, v0, a1);
+            b1 = _mm512_fmadd_ps(y1, v1, b1);
+            c1 = _mm512_fmadd_ps(y0, w0, c1);
+            d1 = _mm512_fmadd_ps(y1, w1, d1);
             i += 32;
         }
-        (_mm512_reduce_add_ps(_mm512_add_ps(a, b)), _mm512_reduce_add_ps(_mm512_add_ps(c, d)))
+        (
+            (_mm512_reduce_add_ps(_mm512_add_ps(a0, b0)), _mm512_reduce_add_ps(_mm512_add_ps(c0, d0))),
+            (_mm512_reduce_add_ps(_mm512_add_ps(a1, b1)), _mm512_reduce_add_ps(_mm512_add_ps(c1, d1))),
+        )
     }
 
     /// Two rows (at p and p + `second`; `second` = 0 reads one row twice) with two vectors, Σ χ̃ṽ
