@@ -573,6 +573,9 @@ impl Catenary {
             sc.w.resize(k, 0.0);
             let first = unknowns.first().map(|b| chi_of(b.chi, &model, &sc.contact_chi));
             let dots = contact_unknown(wt, rows, resp, &eta_f, first, &mut chi, &mut sc.w);
+            if same_contacts {
+                model.prefetch_next_row(self.contact_x[i], c.x_m);
+            }
             let mut g: Vec<f64> = Vec::with_capacity(unknowns.len() + 1);
             for (j, b) in unknowns.iter().enumerate() {
                 let x = match (j, dots.cross) {

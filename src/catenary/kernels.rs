@@ -641,6 +641,21 @@ mod x86 {
     }
 }
 
+/// Asks the memory system to bring `x` into the caches, one request per 64-byte line: a hint
+/// for data a later step reads, which changes no bit.
+pub fn prefetch(x: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        for line in x.chunks(8) {
+            // SAFETY: a prefetch reads nothing and cannot fault; the pointer lies within `x`.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+}
+
 multiversion! {
     /// out = x rounded to f32 (the rest of out, if longer, set to zero).
     pub fn to_f32(x: &[f64], out: &mut [f32]) {

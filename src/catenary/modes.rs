@@ -322,6 +322,26 @@ impl ModalModel {
         (w, [r(0), r(1), r(2), r(3)])
     }
 
+    /// Prefetches ([`super::kernels::prefetch`]) the grid row that a contact moving from
+    /// `from_m` to `x_m` enters next, the one beyond its stencil in the direction of motion. At
+    /// speed a contact enters a new row (8 kB at the default cut-off) most steps, and the rows of
+    /// a whole line are too many to stay in the caches: without the hint the next step's
+    /// stencil waits on main memory.
+    pub fn prefetch_next_row(&self, from_m: f64, x_m: f64) {
+        let k = self.modes();
+        let (idx, _) = self.grid.stencil(x_m);
+        let next = if x_m > from_m {
+            idx[3] + 1
+        } else if x_m < from_m {
+            idx[0].wrapping_sub(1)
+        } else {
+            return;
+        };
+        if next < self.grid.n {
+            super::kernels::prefetch(&self.grid_modes[next * k..(next + 1) * k]);
+        }
+    }
+
     /// Contact-wire mode shapes at x, into `out` (length = modes).
     #[inline]
     pub fn contact_modes_into(&self, x_m: f64, out: &mut [f64]) {
