@@ -99,6 +99,8 @@ struct Scratch {
     /// Droppers proven taut by the first screened interval.
     taut0: Vec<bool>,
     is_unknown: Vec<bool>,
+    /// Whether each dropper is near a load of the step ([`RECHECK_DISTANCE_M`]).
+    near: Vec<bool>,
     /// Per unknown of the step: whether its load is active, and its value.
     active: Vec<bool>,
     u: Vec<f64>,
@@ -572,10 +574,9 @@ impl Catenary {
             let (wt, rows) = model.contact_stencil(c.x_m);
             sc.w.resize(k, 0.0);
             let first = unknowns.first().map(|b| chi_of(b.chi, &model, &sc.contact_chi));
-            let dots = contact_unknown(wt, rows, resp, &eta_f, first, &mut chi, &mut sc.w);
-            if same_contacts {
-                model.prefetch_next_row(self.contact_x[i], c.x_m);
-            }
+            // the row this contact enters next, brought into the caches as the lanes run
+            let ahead = if same_contacts { model.next_row(self.contact_x[i], c.x_m) } else { None };
+            let dots = contact_unknown(wt, rows, resp, &eta_f, first, ahead, &mut chi, &mut sc.w);
             let mut g: Vec<f64> = Vec::with_capacity(unknowns.len() + 1);
             for (j, b) in unknowns.iter().enumerate() {
                 let x = match (j, dots.cross) {
@@ -626,6 +627,10 @@ impl Catenary {
             (Some(c), Some(t)) => c.elapsed().as_secs_f64() - t,
             _ => 0.0,
         };
+        // droppers within RECHECK_DISTANCE_M of the first `marked` loads
+        sc.near.clear();
+        sc.near.resize(nd, false);
+        let mut marked = 0;
         for iter in 0..50 {
             // Check every unknown against the current end state (its own and the others' loads).
             let mut changed = false;
@@ -645,6 +650,15 @@ impl Catenary {
             if self.tension_only {
                 let t_loop = clock.map(|c| c.elapsed().as_secs_f64());
                 let n_loads = load_x.len();
+                if iter > 0 {
+                    // mark the droppers near the loads added since the last marking
+                    for &xa in &load_x[marked..n_loads] {
+                        for (flag, dr) in sc.near.iter_mut().zip(&model.layout.droppers) {
+                            *flag |= (dr.x_m - xa).abs() <= RECHECK_DISTANCE_M;
+                        }
+                    }
+                    marked = n_loads;
+                }
                 for d in 0..nd {
                     if sc.is_unknown[d] {
                         continue;
@@ -654,8 +668,7 @@ impl Catenary {
                         continue;
                     }
                     let xd = model.layout.droppers[d].x_m;
-                    let near = iter == 0 || load_x[..n_loads].iter().any(|&xa| (xd - xa).abs() <= RECHECK_DISTANCE_M);
-                    if !near {
+                    if iter > 0 && !sc.near[d] {
                         continue;
                     }
                     let t0 = model.statics.dropper_tension_n[d];

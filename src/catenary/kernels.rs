@@ -399,15 +399,18 @@ pub struct ContactDots {
 
 /// A contact's unknown: χ = w₀r₀ + w₁r₁ + w₂r₂ + w₃r₃ (the grid interpolation, into `chi`),
 /// w = χ ∘ r (into `w`), and the dots of [`ContactDots`] — the same bits as
-/// `contact_modes_into`, `mul_into` and one [`dot`] each.
+/// `contact_modes_into`, `mul_into` and one [`dot`] each. `ahead`: a row a later step will read,
+/// prefetched as the lanes run (a hint that changes no bit: spread over the loop, the requests
+/// wait on main memory beside the arithmetic instead of in a burst of their own).
 #[allow(clippy::too_many_arguments)]
-pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> ContactDots {
+pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> ContactDots {
     let n = chi.len();
     let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
     let (resp, eta_f, w) = (&resp[..n], &eta_f[..n], &mut w[..n]);
     let e = earlier.map(|e| &e[..n]);
     let full = n / LANES * LANES;
-    let [cross, own, free, ww] = contact_lanes(wt, [r0, r1, r2, r3], resp, eta_f, e, &mut chi[..full], &mut w[..full]);
+    let ahead = ahead.filter(|a| a.len() >= full);
+    let [cross, own, free, ww] = contact_lanes(wt, [r0, r1, r2, r3], resp, eta_f, e, ahead, &mut chi[..full], &mut w[..full]);
     for j in full..n {
         chi[j] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
         w[j] = chi[j] * resp[j];
@@ -423,19 +426,24 @@ pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f
 
 /// The lanes of [`contact_unknown`] over its whole chunks of [`LANES`] (`chi.len()` elements):
 /// χ and w into `chi` and `w`, and the four dots' lanes added pairwise ([`reduce`]): cross (zero
-/// without `earlier`), own, free, ww. With AVX2 the same operations are written out in
-/// registers (the compiler's version of the portable loop
-/// spilled its sixteen accumulators); AVX-512 CPUs take the AVX2 kernel too.
+/// without `earlier`), own, free, ww. With AVX2 and with AVX-512 the same operations are written
+/// out in registers (the compiler's version of the portable loop spilled its sixteen
+/// accumulators).
 #[allow(clippy::too_many_arguments)]
-fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
     let full = chi.len();
-    assert!(full % LANES == 0 && w.len() == full && rows.iter().all(|r| r.len() >= full) && resp.len() >= full && eta_f.len() >= full && earlier.is_none_or(|e| e.len() >= full));
+    assert!(full % LANES == 0 && w.len() == full && rows.iter().all(|r| r.len() >= full) && resp.len() >= full && eta_f.len() >= full && earlier.is_none_or(|e| e.len() >= full) && ahead.is_none_or(|a| a.len() >= full));
     #[cfg(target_arch = "x86_64")]
     {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
+            // every load and store within the slices.
+            return unsafe { x86::contact_lanes_avx512(wt, rows, resp, eta_f, earlier, ahead, chi, w) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
             // load and store within the slices.
-            return unsafe { x86::contact_lanes_avx2(wt, rows, resp, eta_f, earlier, chi, w) };
+            return unsafe { x86::contact_lanes_avx2(wt, rows, resp, eta_f, earlier, ahead, chi, w) };
         }
     }
     contact_lanes_portable(wt, rows, resp, eta_f, earlier, chi, w)
@@ -591,10 +599,62 @@ mod x86 {
         reduce4(acc)
     }
 
-    /// [`super::contact_lanes`] for AVX2, in two passes: χ, w and the own and free dots, then the
-    /// ww and cross dots from w as stored (each sum sees the same products in the same order).
+    /// Sixteen lanes held as two vectors of eight, added pairwise as [`super::reduce`] adds them
+    /// (lanes l and l + 8, then l and l + 4, then l and l + 2, then 0 and 1).
+    #[inline(always)]
+    unsafe fn reduce2(a: [__m512d; 2]) -> f64 {
+        let x = _mm512_add_pd(a[0], a[1]);
+        let y = _mm256_add_pd(_mm512_castpd512_pd256(x), _mm512_extractf64x4_pd::<1>(x));
+        let h = _mm_add_pd(_mm256_castpd256_pd128(y), _mm256_extractf128_pd::<1>(y));
+        _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)))
+    }
+
+    /// [`super::contact_lanes`] for AVX-512 in one pass: with 32 registers the four dots' sixteen
+    /// lanes (two vectors each) stay in registers beside χ and w, so w is not read back. The
+    /// same operations per element and lane as the portable loop.
+    #[target_feature(enable = "avx512f")]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn contact_lanes_avx512(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+        let full = chi.len();
+        let [r0, r1, r2, r3] = rows.map(|r| r.as_ptr());
+        let (rs, ef, cp, wp) = (resp.as_ptr(), eta_f.as_ptr(), chi.as_mut_ptr(), w.as_mut_ptr());
+        let [w0, w1, w2, w3] = wt.map(|x| _mm512_set1_pd(x));
+        let z = _mm512_setzero_pd();
+        let (mut own, mut free, mut ww, mut cross) = ([z; 2], [z; 2], [z; 2], [z; 2]);
+        let mut i = 0;
+        while i < full {
+            if let Some(a) = ahead {
+                // a prefetch reads nothing and cannot fault; a chunk is two 64-byte lines
+                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i).cast());
+                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i + 8).cast());
+            }
+            for q in 0..LANES / 8 {
+                let k = i + 8 * q;
+                let c = _mm512_add_pd(
+                    _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(w0, _mm512_loadu_pd(r0.add(k))), _mm512_mul_pd(w1, _mm512_loadu_pd(r1.add(k)))), _mm512_mul_pd(w2, _mm512_loadu_pd(r2.add(k)))),
+                    _mm512_mul_pd(w3, _mm512_loadu_pd(r3.add(k))),
+                );
+                let ws = _mm512_mul_pd(c, _mm512_loadu_pd(rs.add(k)));
+                own[q] = _mm512_add_pd(own[q], _mm512_mul_pd(c, ws));
+                free[q] = _mm512_add_pd(free[q], _mm512_mul_pd(c, _mm512_loadu_pd(ef.add(k))));
+                ww[q] = _mm512_add_pd(ww[q], _mm512_mul_pd(ws, ws));
+                if let Some(e) = earlier {
+                    cross[q] = _mm512_add_pd(cross[q], _mm512_mul_pd(_mm512_loadu_pd(e.as_ptr().add(k)), ws));
+                }
+                _mm512_storeu_pd(cp.add(k), c);
+                _mm512_storeu_pd(wp.add(k), ws);
+            }
+            i += LANES;
+        }
+        [reduce2(cross), reduce2(own), reduce2(free), reduce2(ww)]
+    }
+
+    /// [`super::contact_lanes`] for AVX2, in two passes: χ, w and the own and free dots (and the
+    /// prefetch of `ahead`'s two lines per chunk), then the ww and cross dots from w as stored
+    /// (each sum sees the same products in the same order).
     #[target_feature(enable = "avx2")]
-    pub unsafe fn contact_lanes_avx2(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn contact_lanes_avx2(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
         let full = chi.len();
         let [r0, r1, r2, r3] = rows.map(|r| r.as_ptr());
         let (rs, ef, cp, wp) = (resp.as_ptr(), eta_f.as_ptr(), chi.as_mut_ptr(), w.as_mut_ptr());
@@ -603,6 +663,11 @@ mod x86 {
         let (mut own, mut free) = ([z; 4], [z; 4]);
         let mut i = 0;
         while i < full {
+            if let Some(a) = ahead {
+                // a prefetch reads nothing and cannot fault; a chunk is two 64-byte lines
+                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i).cast());
+                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i + 8).cast());
+            }
             for q in 0..LANES / 4 {
                 let k = i + 4 * q;
                 let c = _mm256_add_pd(
@@ -639,21 +704,6 @@ mod x86 {
         }
         [reduce4(cross), reduce4(own), reduce4(free), reduce4(ww)]
     }
-}
-
-/// Asks the memory system to bring `x` into the caches, one request per 64-byte line: a hint
-/// for data a later step reads, which changes no bit.
-pub fn prefetch(x: &[f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        for line in x.chunks(8) {
-            // SAFETY: a prefetch reads nothing and cannot fault; the pointer lies within `x`.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast()) };
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = x;
 }
 
 multiversion! {
@@ -738,7 +788,8 @@ mod tests {
             // contact unknown
             let wt = [0.1, 0.7, 0.3, -0.1];
             let (mut chi, mut wk) = (vec![0.0; n], vec![0.0; n]);
-            let d = contact_unknown(wt, [&v[0], &v[1], &v[2], &v[3]], &v[4], &v[5], Some(&v[6][..]), &mut chi, &mut wk);
+            // (with a row to prefetch, which changes no bit)
+            let d = contact_unknown(wt, [&v[0], &v[1], &v[2], &v[3]], &v[4], &v[5], Some(&v[6][..]), Some(&v[0][..]), &mut chi, &mut wk);
             let mut c2 = vec![0.0; n];
             interpolate4(wt, &v[0], &v[1], &v[2], &v[3], &mut c2);
             let mut w = vec![0.0; n];

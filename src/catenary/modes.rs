@@ -322,24 +322,21 @@ impl ModalModel {
         (w, [r(0), r(1), r(2), r(3)])
     }
 
-    /// Prefetches ([`super::kernels::prefetch`]) the grid row that a contact moving from
-    /// `from_m` to `x_m` enters next, the one beyond its stencil in the direction of motion. At
-    /// speed a contact enters a new row (8 kB at the default cut-off) most steps, and the rows of
-    /// a whole line are too many to stay in the caches: without the hint the next step's
-    /// stencil waits on main memory.
-    pub fn prefetch_next_row(&self, from_m: f64, x_m: f64) {
+    /// The grid row that a contact moving from `from_m` to `x_m` enters next: the one beyond its
+    /// stencil in the direction of motion (none at the ends or standing still). At speed a
+    /// contact enters a new row (8 kB at the default cut-off) most steps, and the rows of a whole
+    /// line are too many to stay in the caches, so the step prefetches it.
+    pub fn next_row(&self, from_m: f64, x_m: f64) -> Option<&[f64]> {
         let k = self.modes();
         let (idx, _) = self.grid.stencil(x_m);
         let next = if x_m > from_m {
             idx[3] + 1
         } else if x_m < from_m {
-            idx[0].wrapping_sub(1)
+            idx[0].checked_sub(1)?
         } else {
-            return;
+            return None;
         };
-        if next < self.grid.n {
-            super::kernels::prefetch(&self.grid_modes[next * k..(next + 1) * k]);
-        }
+        (next < self.grid.n).then(|| &self.grid_modes[next * k..(next + 1) * k])
     }
 
     /// Contact-wire mode shapes at x, into `out` (length = modes).
