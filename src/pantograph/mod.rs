@@ -12,6 +12,7 @@ pub mod lumped;
 pub mod multibody;
 pub mod spec;
 pub mod torque;
+pub mod trig;
 
 pub use geometry::{FrameAngles, FrameGeometry, FrameJoints, FrameParameter, FrameParameters, Infeasible};
 pub use lumped::{LumpedPantograph, LumpedStage};

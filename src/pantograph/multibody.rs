@@ -22,6 +22,7 @@ use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, SymmetricEigen, Vector2, 
 use super::geometry::{FrameAngles, FrameGeometry};
 use super::torque::FrameMasses;
 use super::{Pantograph, RoofMotion};
+use super::trig::sin_cos;
 
 /// Eq. (1): the relation (incidence) matrix of the tree, rows = bodies 1–4 (link, upper frame,
 /// rack, lower frame), columns = hinges O1–O4 (1: the hinge's outer body, −1: its inner body;
@@ -247,8 +248,8 @@ impl MultibodyPantograph {
             l2: p.l2_m,
             l4: p.l4_m,
             l5: p.l5_m,
-            sin5: t5.sin(),
-            cos5: t5.cos(),
+            sin5: sin_cos(t5).0,
+            cos5: sin_cos(t5).1,
             inertia: [j1, j2, j4],
             o4: [p.la_m, p.lb_m],
             y3_0: 0.0,
@@ -291,9 +292,9 @@ impl MultibodyPantograph {
     }
 
     fn kin(&self, q: &[f64]) -> Kin {
-        let (s1, c1) = (self.geom.theta10_rad + q[0]).sin_cos();
-        let (s2, c2) = (self.geom.theta20_rad + q[0] + q[1]).sin_cos();
-        let (s4, c4) = (self.geom.theta40_rad + q[2]).sin_cos();
+        let (s1, c1) = sin_cos(self.geom.theta10_rad + q[0]);
+        let (s2, c2) = sin_cos(self.geom.theta20_rad + q[0] + q[1]);
+        let (s4, c4) = sin_cos(self.geom.theta40_rad + q[2]);
         Kin {
             e1: [c1, s1],
             e2: [c2, s2],
