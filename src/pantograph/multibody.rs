@@ -493,10 +493,14 @@ impl MultibodyPantograph {
 
     /// Projection of q and q̇ onto Φ = 0, Φ_q q̇ = 0 (minimum-norm corrections).
     fn project(x: &mut [f64; NX], me: &Self) {
+        // the bar directions at the positions as they end up: those of the last check when it
+        // found no correction needed, else computed anew
+        let mut settled = None;
         for _ in 0..6 {
             let k = me.kin(&x[0..3]);
             let ph = me.phi(&k);
             if ph.amax() < 1e-15 {
+                settled = Some(k);
                 break;
             }
             let pq = me.phi_q(&k);
@@ -509,7 +513,7 @@ impl MultibodyPantograph {
                 x[i] -= dq[i];
             }
         }
-        let k = me.kin(&x[0..3]);
+        let k = settled.unwrap_or_else(|| me.kin(&x[0..3]));
         let pq = me.phi_q(&k);
         let qd = Vector3::new(x[3], x[4], x[5]);
         let Some(inv) = (pq * pq.transpose()).try_inverse() else {
