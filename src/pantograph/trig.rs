@@ -7,8 +7,8 @@
 //!
 //!   sin r = r + r³ Σ_{j≥1} (−1)ʲ r^(2j−2)/(2j+1)!,  cos r = 1 + r² Σ_{j≥1} (−1)ʲ r^(2j−2)/(2j)!,
 //!
-//! (Taylor series to r¹⁷ and r¹⁸: the first term left out is below 10⁻¹⁹ at π/4), evaluated by
-//! Horner's rule in r², and the quadrant n mod 4 picks signs and order. The result is within an
+//! (Taylor series to r¹⁷ and r¹⁸: the first term left out is below 10⁻¹⁹ at π/4), the sums
+//! evaluated in r² by Estrin's scheme, and the quadrant n mod 4 picks signs and order. The result is within an
 //! ulp or two of the correctly rounded value (tested against the C library's).
 
 /// |x| up to this uses the reduction above (n < 2²⁰); beyond it, and for non-finite x, the
@@ -53,30 +53,34 @@ const INV_FACT: [f64; 19] = {
     f
 };
 
+/// c₀ + c₁z + … + c₇z⁷ by Estrin's scheme (pairs, then pairs of pairs: three levels of
+/// multiply-adds instead of seven in a chain; the frame's stages wait on these values).
+#[inline(always)]
+fn estrin8(c: [f64; 8], z: f64) -> f64 {
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let (p01, p23, p45, p67) = (c[0] + c[1] * z, c[2] + c[3] * z, c[4] + c[5] * z, c[6] + c[7] * z);
+    (p01 + p23 * z2) + (p45 + p67 * z2) * z4
+}
+
+/// (−1)ʲ/(2j+1)! for j = 1..=8, and (−1)ʲ/(2j)! for j = 2..=9.
+const SIN_C: [f64; 8] = [-INV_FACT[3], INV_FACT[5], -INV_FACT[7], INV_FACT[9], -INV_FACT[11], INV_FACT[13], -INV_FACT[15], INV_FACT[17]];
+const COS_C: [f64; 8] = [INV_FACT[4], -INV_FACT[6], INV_FACT[8], -INV_FACT[10], INV_FACT[12], -INV_FACT[14], INV_FACT[16], -INV_FACT[18]];
+
+#[inline(always)]
 fn sin_taylor(r: f64) -> f64 {
     if r.abs() < 1.0 / (1u64 << 27) as f64 {
         // r³/6 is below half an ulp of r (and −0 stays −0)
         return r;
     }
     let z = r * r;
-    let mut p = 0.0;
-    // (−1)ʲ/(2j+1)! for j = 8 down to 1
-    for j in (1..=8).rev() {
-        let c = if j % 2 == 0 { INV_FACT[2 * j + 1] } else { -INV_FACT[2 * j + 1] };
-        p = c + z * p;
-    }
-    r + r * z * p
+    r + r * z * estrin8(SIN_C, z)
 }
 
+#[inline(always)]
 fn cos_taylor(r: f64) -> f64 {
     let z = r * r;
-    let mut p = 0.0;
-    // (−1)ʲ/(2j)! for j = 9 down to 1
-    for j in (1..=9).rev() {
-        let c = if j % 2 == 0 { INV_FACT[2 * j] } else { -INV_FACT[2 * j] };
-        p = c + z * p;
-    }
-    1.0 + z * p
+    1.0 + z * (-0.5 + z * estrin8(COS_C, z))
 }
 
 #[cfg(test)]
