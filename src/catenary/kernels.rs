@@ -745,6 +745,34 @@ mod tests {
         assert!(!dist2(&bad, &b).is_finite() && !dist2(&b, &bad).is_finite());
     }
 
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn every_contact_kernel_this_cpu_runs_gives_the_portable_bits() {
+        // the dispatch takes the widest; the narrower ones are checked here directly
+        let n = 992;
+        let v = vecs(n, 9);
+        let wt = [0.2, -0.4, 0.9, 0.3];
+        let rows = [&v[0][..], &v[1][..], &v[2][..], &v[3][..]];
+        let run = |k: &dyn Fn(&mut [f64], &mut [f64]) -> [f64; 4]| {
+            let (mut chi, mut w) = (vec![0.0; n], vec![0.0; n]);
+            let d = k(&mut chi, &mut w);
+            (chi.iter().chain(&w).chain(&d).map(|x| x.to_bits()).collect::<Vec<_>>(), d)
+        };
+        for earlier in [None, Some(&v[6][..])] {
+            let (portable, _) = run(&|c, w| contact_lanes_portable(wt, rows, &v[4], &v[5], earlier, c, w));
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2; every slice holds n elements, n a multiple of LANES.
+                let (bits, _) = run(&|c, w| unsafe { x86::contact_lanes_avx2(wt, rows, &v[4], &v[5], earlier, Some(&v[7][..]), c, w) });
+                assert_eq!(bits, portable, "AVX2");
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: as above, with AVX-512F.
+                let (bits, _) = run(&|c, w| unsafe { x86::contact_lanes_avx512(wt, rows, &v[4], &v[5], earlier, Some(&v[7][..]), c, w) });
+                assert_eq!(bits, portable, "AVX-512");
+            }
+        }
+    }
+
     fn vecs(n: usize, m: usize) -> Vec<Vec<f64>> {
         (0..m).map(|j| (0..n).map(|i| (((i * 31 + j * 17) % 101) as f64 - 50.0).sin() * (1.0 + j as f64)).collect()).collect()
     }
