@@ -3,7 +3,9 @@
 //! ([`dot`], [`contact_unknown`], [`free_step`], [`commit`], [`miss2`]) are written out with
 //! AVX2 intrinsics instead, taken by every CPU that has AVX2: the compiler's versions of their
 //! sixteen-lane loops spilled accumulators to the stack or used half-width vectors (at AVX-512
-//! too). They do the portable loop's operations lane for lane, so the bits stay the same.
+//! too). [`contact_unknown`] has an AVX-512 kernel besides, in one pass where the AVX2 one needs
+//! three (its four sums fit in 32 registers). They do the portable loop's operations lane for
+//! lane, so the bits stay the same.
 //!
 //! Every kernel does the same IEEE operations in the same order in every build (Rust never
 //! contracts a multiply and an add into an FMA, and the vector lanes of a loop without a
@@ -599,6 +601,16 @@ mod x86 {
         reduce4(acc)
     }
 
+    /// Prefetches the chunk of [`LANES`] elements at i of `ahead` (two 64-byte lines), if given.
+    #[inline(always)]
+    unsafe fn prefetch_chunk(ahead: Option<&[f64]>, i: usize) {
+        if let Some(a) = ahead {
+            // a prefetch reads nothing and cannot fault
+            _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i).cast());
+            _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i + 8).cast());
+        }
+    }
+
     /// Sixteen lanes held as two vectors of eight, added pairwise as [`super::reduce`] adds them
     /// (lanes l and l + 8, then l and l + 4, then l and l + 2, then 0 and 1).
     #[inline(always)]
@@ -623,11 +635,7 @@ mod x86 {
         let (mut own, mut free, mut ww, mut cross) = ([z; 2], [z; 2], [z; 2], [z; 2]);
         let mut i = 0;
         while i < full {
-            if let Some(a) = ahead {
-                // a prefetch reads nothing and cannot fault; a chunk is two 64-byte lines
-                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i).cast());
-                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i + 8).cast());
-            }
+            prefetch_chunk(ahead, i);
             for q in 0..LANES / 8 {
                 let k = i + 8 * q;
                 let c = _mm512_add_pd(
@@ -663,11 +671,7 @@ mod x86 {
         let (mut own, mut free) = ([z; 4], [z; 4]);
         let mut i = 0;
         while i < full {
-            if let Some(a) = ahead {
-                // a prefetch reads nothing and cannot fault; a chunk is two 64-byte lines
-                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i).cast());
-                _mm_prefetch::<_MM_HINT_T0>(a.as_ptr().add(i + 8).cast());
-            }
+            prefetch_chunk(ahead, i);
             for q in 0..LANES / 4 {
                 let k = i + 4 * q;
                 let c = _mm256_add_pd(

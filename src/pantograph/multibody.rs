@@ -226,6 +226,7 @@ impl MultibodyPantograph {
         let strip_mass = [masses.left_strip_mass_kg, masses.right_strip_mass_kg];
         let preload = [strip_mass[0] * g + 0.5 * uplift_n, strip_mass[1] * g + 0.5 * uplift_n];
         let t5 = p.theta5_deg.to_radians();
+        let (sin5, cos5) = sin_cos(t5);
         let mut m = MultibodyPantograph {
             name: name.to_string(),
             geom,
@@ -248,8 +249,8 @@ impl MultibodyPantograph {
             l2: p.l2_m,
             l4: p.l4_m,
             l5: p.l5_m,
-            sin5: sin_cos(t5).0,
-            cos5: sin_cos(t5).1,
+            sin5,
+            cos5,
             inertia: [j1, j2, j4],
             o4: [p.la_m, p.lb_m],
             y3_0: 0.0,
