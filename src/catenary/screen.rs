@@ -313,6 +313,22 @@ multiversion! {
     }
 }
 
+/// Fills `m` and `mw` two rows at a time from `pair(r, second)`, a two-row kernel's sums of rows
+/// r and r + `second` (`second` 1, or 0 for an odd last row, which it then reads twice).
+#[cfg(target_arch = "x86_64")]
+fn in_pairs(m: &mut [f32], mw: &mut [f32], pair: impl Fn(usize, usize) -> ((f32, f32), (f32, f32))) {
+    let mut r = 0;
+    while r < m.len() {
+        let two = r + 2 <= m.len();
+        let (a, b) = pair(r, usize::from(two));
+        (m[r], mw[r]) = a;
+        if two {
+            (m[r + 1], mw[r + 1]) = b;
+        }
+        r += 2;
+    }
+}
+
 /// `m[r] = Σ χ̃ ṽ` and `mw[r] = Σ χ̃ w̃` over row r of `rows` (f16 bits, `n` per row, a
 /// multiple of [`LANES32`]) with two f32 vectors at once (each row converted once), in f32 with
 /// fused multiply-adds: lanes, then pairwise, as [`dot16_rows_abs`].
@@ -321,34 +337,14 @@ pub fn dot16_rows2(rows: &[u16], n: usize, v: &[f32], w: &[f32], m: &mut [f32], 
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
-            let mut r = 0;
-            while r < m.len() {
-                let two = r + 2 <= m.len();
-                // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths
-                // keep every load within the slices: rows r and r + 1 (or row r twice, for an
-                // odd last row) lie within `rows`.
-                let (a, b) = unsafe { x86::rows2x2_avx512(rows.as_ptr().add(r * n), if two { n } else { 0 }, v.as_ptr(), w.as_ptr(), n) };
-                (m[r], mw[r]) = a;
-                if two {
-                    (m[r + 1], mw[r + 1]) = b;
-                }
-                r += 2;
-            }
+            // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
+            // every load within the slices, and `in_pairs` passes rows that lie within `rows`.
+            in_pairs(m, mw, |r, second| unsafe { x86::rows2x2_avx512(rows.as_ptr().add(r * n), second * n, v.as_ptr(), w.as_ptr(), n) });
             return;
         }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
-            let mut r = 0;
-            while r < m.len() {
-                let two = r + 2 <= m.len();
-                // SAFETY: as above, with AVX2, FMA and F16C; rows r and r + 1 (or row r twice, for
-                // an odd last row) lie within `rows`.
-                let (a, b) = unsafe { x86::rows2x2_avx2(rows.as_ptr().add(r * n), if two { n } else { 0 }, v.as_ptr(), w.as_ptr(), n) };
-                (m[r], mw[r]) = a;
-                if two {
-                    (m[r + 1], mw[r + 1]) = b;
-                }
-                r += 2;
-            }
+            // SAFETY: as above, with AVX2, FMA and F16C.
+            in_pairs(m, mw, |r, second| unsafe { x86::rows2x2_avx2(rows.as_ptr().add(r * n), second * n, v.as_ptr(), w.as_ptr(), n) });
             return;
         }
     }
