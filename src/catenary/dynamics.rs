@@ -55,6 +55,43 @@ pub struct Catenary {
     profile: Option<StepProfile>,
     scratch: Scratch,
     uplift_ref: UpliftReference,
+    dropper_x: DropperPositions,
+}
+
+/// The droppers' positions along the line, in one array (the check loop's scan over them reads
+/// nothing else), m.
+#[derive(Clone, Default)]
+struct DropperPositions {
+    x_m: Vec<f64>,
+    /// Whether `x_m` ascends (then the droppers near a point are one range of indices).
+    ascending: bool,
+}
+
+impl DropperPositions {
+    fn new(layout: &Layout) -> Self {
+        let x_m: Vec<f64> = layout.droppers.iter().map(|d| d.x_m).collect();
+        let ascending = x_m.windows(2).all(|w| w[0] <= w[1]);
+        DropperPositions { x_m, ascending }
+    }
+
+    /// Sets `near[d]` for every dropper with |x_d − x| ≤ [`RECHECK_DISTANCE_M`] and returns a
+    /// range of indices that holds them all. With the positions ascending, fl(x_d − x) ascends
+    /// too (rounding is monotone), so the droppers within reach are the range between the first
+    /// with fl(x_d − x) ≥ −R and the first with fl(x_d − x) > R: the same set as testing each.
+    fn mark_near(&self, x: f64, near: &mut [bool]) -> (usize, usize) {
+        let r = RECHECK_DISTANCE_M;
+        if self.ascending {
+            let lo = self.x_m.partition_point(|&xd| xd - x < -r);
+            let hi = self.x_m.partition_point(|&xd| xd - x <= r).max(lo);
+            near[lo..hi].iter_mut().for_each(|f| *f = true);
+            (lo, hi)
+        } else {
+            for (flag, &xd) in near.iter_mut().zip(&self.x_m) {
+                *flag |= (xd - x).abs() <= r;
+            }
+            (0, self.x_m.len())
+        }
+    }
 }
 
 /// The kept modes' uplift at some supports for a reference state, which bounds it for any
@@ -300,6 +337,7 @@ impl Catenary {
     pub fn new(model: Arc<ModalModel>) -> Self {
         let k = model.modes();
         let nd = model.layout.droppers.len();
+        let dropper_x = DropperPositions::new(&model.layout);
         Catenary {
             model,
             eta: vec![0.0; k],
@@ -318,6 +356,7 @@ impl Catenary {
             profile: None,
             scratch: Scratch::default(),
             uplift_ref: UpliftReference::default(),
+            dropper_x,
         }
     }
 
@@ -631,6 +670,7 @@ impl Catenary {
         sc.near.clear();
         sc.near.resize(nd, false);
         let mut marked = 0;
+        let (mut near_lo, mut near_hi) = (nd, 0);
         for iter in 0..50 {
             // Check every unknown against the current end state (its own and the others' loads).
             let mut changed = false;
@@ -653,13 +693,14 @@ impl Catenary {
                 if iter > 0 {
                     // mark the droppers near the loads added since the last marking
                     for &xa in &load_x[marked..n_loads] {
-                        for (flag, dr) in sc.near.iter_mut().zip(&model.layout.droppers) {
-                            *flag |= (dr.x_m - xa).abs() <= RECHECK_DISTANCE_M;
-                        }
+                        let (lo, hi) = self.dropper_x.mark_near(xa, &mut sc.near);
+                        (near_lo, near_hi) = if lo < hi { (near_lo.min(lo), near_hi.max(hi)) } else { (near_lo, near_hi) };
                     }
                     marked = n_loads;
                 }
-                for d in 0..nd {
+                // after the first iteration only the marked droppers, all within near_lo..near_hi
+                let checked = if iter == 0 { 0..nd } else { near_lo..near_hi.max(near_lo) };
+                for d in checked {
                     if sc.is_unknown[d] {
                         continue;
                     }
@@ -667,7 +708,7 @@ impl Catenary {
                         self.counts.checks += 1;
                         continue;
                     }
-                    let xd = model.layout.droppers[d].x_m;
+                    let xd = self.dropper_x.x_m[d];
                     if iter > 0 && !sc.near[d] {
                         continue;
                     }
@@ -1152,3 +1193,31 @@ impl DropperCache {
 /// Half the shift of the forces between the two static states whose difference gives the
 /// quasi-static velocity of a settled line under moving forces, m.
 const SETTLE_SHIFT_M: f64 = 0.05;
+
+#[cfg(test)]
+mod tests {
+    use super::{DropperPositions, RECHECK_DISTANCE_M};
+
+    /// The flags each dropper's own test sets.
+    fn each(x_m: &[f64], x: f64) -> Vec<bool> {
+        x_m.iter().map(|&xd| (xd - x).abs() <= RECHECK_DISTANCE_M).collect()
+    }
+
+    #[test]
+    fn the_range_of_near_droppers_is_the_set_each_dropper_tests_for_itself() {
+        let ascending: Vec<f64> = (0..90).map(|i| 4.5 + 5.75 * i as f64).collect();
+        let mut shuffled = ascending.clone();
+        shuffled.swap(3, 40);
+        for x_m in [ascending, shuffled] {
+            let p = DropperPositions { ascending: x_m.windows(2).all(|w| w[0] <= w[1]), x_m: x_m.clone() };
+            // on a dropper, exactly R from one, just inside and outside, off the line, NaN
+            let probes = [x_m[10], x_m[10] + RECHECK_DISTANCE_M, x_m[10] - RECHECK_DISTANCE_M, 120.0 + 1e-13, -40.0, 1e4, f64::NAN];
+            for x in probes {
+                let mut near = vec![false; x_m.len()];
+                let (lo, hi) = p.mark_near(x, &mut near);
+                assert_eq!(near, each(&x_m, x), "x = {x}");
+                assert!(near.iter().enumerate().all(|(d, &f)| !f || (lo..hi).contains(&d)), "x = {x}: a near dropper outside {lo}..{hi}");
+            }
+        }
+    }
+}
