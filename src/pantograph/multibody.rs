@@ -17,7 +17,7 @@
 //! (Newton, minimum-norm) and velocities onto the constraint manifold, so the cut-joint residual
 //! stays at round-off (< 1e-12 m). Roof motion: the frame moves with the roof; the change of roof
 //! velocity over a step acts as a uniform base acceleration (an inertial force) in that step.
-use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, SymmetricEigen, Vector2, Vector3};
+use nalgebra::{Matrix2x3, Matrix3, SymmetricEigen, Vector2, Vector3};
 
 use super::geometry::{FrameAngles, FrameGeometry};
 use super::torque::FrameMasses;
@@ -96,6 +96,7 @@ pub struct MultibodyPantograph {
     sin5: f64,
     cos5: f64,
     inertia: [f64; 3],
+    mass: MassTerms,
     o4: [f64; 2],
     y3_0: f64,
     x: [f64; NX],
@@ -140,46 +141,93 @@ struct Kin {
 }
 
 /// The part of a [`Frame`] that depends on the positions q alone
-/// ([`MultibodyPantograph::posture`]).
+/// ([`MultibodyPantograph::posture`]), in scalars.
 #[derive(Clone, Copy, Debug)]
 struct Posture {
     k: Kin,
-    /// the Jacobians α of eq. (3)
-    alpha: [Matrix2x3<f64>; 4],
-    /// Φ_q of eq. (5)
-    pq: Matrix2x3<f64>,
+    /// l₁n₁, l₂n₂ and l₄n₄ (n: a bar's direction turned a quarter turn): the velocity of a bar's
+    /// tip per unit rate of its angle, the columns of the Jacobians α of eq. (3)
+    a: [f64; 2],
+    b: [f64; 2],
+    d: [f64; 2],
+    /// Φ_q of eq. (5) by columns: l₁n₁ + l₅n₅, l₅n₅, −l₄n₄
+    pq: [[f64; 2]; 3],
     /// rise of O3 from the working position, m
     dy3: f64,
-    /// A⁻¹, A⁻¹Φ_qᵀ and (Φ_q A⁻¹ Φ_qᵀ)⁻¹ (None where A or the constraint is singular)
-    solve: Option<(Matrix3<f64>, Matrix3x2<f64>, Matrix2<f64>)>,
+    /// None where A or the constraint is singular
+    solve: Option<Solve>,
 }
 
-/// The inverse of a symmetric positive definite 3×3 matrix by cofactors (None unless its
-/// determinant is positive and finite, as it is for A = αᵀmα + βᵀJβ of any reachable posture).
-fn spd_inverse(a: &Matrix3<f64>) -> Option<Matrix3<f64>> {
-    let (a00, a01, a02, a11, a12, a22) = (a[(0, 0)], a[(0, 1)], a[(0, 2)], a[(1, 1)], a[(1, 2)], a[(2, 2)]);
-    let c00 = a11 * a22 - a12 * a12;
-    let c01 = a02 * a12 - a01 * a22;
-    let c02 = a01 * a12 - a02 * a11;
-    let det = a00 * c00 + a01 * c01 + a02 * c02;
-    if !(det > 0.0 && det.is_finite()) {
-        return None;
+/// The inverses of eq. (5)'s solve at a posture.
+#[derive(Clone, Copy, Debug)]
+struct Solve {
+    /// A⁻¹: its upper 2×2 block (00, 01, 11) and 1/A₂₂ ([`MassTerms`])
+    a_inv: [f64; 4],
+    /// A⁻¹Φ_qᵀ by rows (3 × 2)
+    y: [[f64; 2]; 3],
+    /// (Φ_q A⁻¹ Φ_qᵀ)⁻¹, row-major
+    s_inv: [[f64; 2]; 2],
+}
+
+/// Eq. (3)'s mass matrix A = αᵀmα + βᵀJβ of the tree in closed form. The lower frame is a
+/// branch of its own (nothing else moves with θ4), so A = [[A₀₀, A₀₁, 0], [A₀₁, A₁₁, 0],
+/// [0, 0, A₂₂]]; with c = cos(θ₂ − θ₁) (the angle between link and upper frame):
+///
+///   A₀₀ = (m₁/4 + m₂ + m₃) l₁² + (m₂/4 + m₃) l₂² + J₁ + J₂ + (m₂ + 2m₃) l₁l₂ c
+///   A₀₁ = (m₂/4 + m₃) l₂² + J₂ + (m₂/2 + m₃) l₁l₂ c,   A₁₁ = (m₂/4 + m₃) l₂² + J₂
+///   A₂₂ = m₄ l₄²/4 + J₄
+///
+/// (bodies 1–4: link, upper frame, rack at O3, lower frame; centres of mass at the bars'
+/// middles).
+#[derive(Clone, Copy, Debug)]
+struct MassTerms {
+    /// A₀₀ = a00 + a00_c·c, A₀₁ = a01 + a01_c·c, A₁₁ = a01, and A₂₂.
+    a00: f64,
+    a00_c: f64,
+    a01: f64,
+    a01_c: f64,
+    a22: f64,
+}
+
+impl MassTerms {
+    fn new(m: [f64; 4], j: [f64; 3], l1: f64, l2: f64, l4: f64) -> Self {
+        let a01 = (0.25 * m[1] + m[2]) * l2 * l2 + j[1];
+        MassTerms {
+            a00: (0.25 * m[0] + m[1] + m[2]) * l1 * l1 + a01 + j[0],
+            a00_c: (m[1] + 2.0 * m[2]) * l1 * l2,
+            a01,
+            a01_c: (0.5 * m[1] + m[2]) * l1 * l2,
+            a22: 0.25 * m[3] * l4 * l4 + j[2],
+        }
     }
-    let r = 1.0 / det;
-    let c11 = a00 * a22 - a02 * a02;
-    let c12 = a01 * a02 - a00 * a12;
-    let c22 = a00 * a11 - a01 * a01;
-    Some(Matrix3::new(c00 * r, c01 * r, c02 * r, c01 * r, c11 * r, c12 * r, c02 * r, c12 * r, c22 * r))
+
+    /// The nonzero entries (A₀₀, A₀₁, A₁₁, A₂₂) at c = cos(θ₂ − θ₁).
+    fn at(&self, c: f64) -> [f64; 4] {
+        [self.a00 + self.a00_c * c, self.a01 + self.a01_c * c, self.a01, self.a22]
+    }
+
+    /// A⁻¹ as (00, 01, 11, 22) by cofactors, None unless A is positive definite (both pivots
+    /// positive and finite, as they are at any reachable posture).
+    fn inverse(&self, c: f64) -> Option<[f64; 4]> {
+        let [a00, a01, a11, a22] = self.at(c);
+        let det = a00 * a11 - a01 * a01;
+        if !(det > 0.0 && det.is_finite() && a22 > 0.0 && a22.is_finite()) {
+            return None;
+        }
+        let r = 1.0 / det;
+        Some([a11 * r, -a01 * r, a00 * r, 1.0 / a22])
+    }
 }
 
-/// The inverse of a 2×2 matrix by cofactors (None unless its determinant is non-zero and finite).
-fn inverse2(s: &Matrix2<f64>) -> Option<Matrix2<f64>> {
-    let det = s[(0, 0)] * s[(1, 1)] - s[(0, 1)] * s[(1, 0)];
+/// The inverse of a 2×2 matrix (row-major) by cofactors (None unless its determinant is non-zero
+/// and finite).
+fn inverse2(s: [[f64; 2]; 2]) -> Option<[[f64; 2]; 2]> {
+    let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
     if !(det != 0.0 && det.is_finite()) {
         return None;
     }
     let r = 1.0 / det;
-    Some(Matrix2::new(s[(1, 1)] * r, -s[(0, 1)] * r, -s[(1, 0)] * r, s[(0, 0)] * r))
+    Some([[s[1][1] * r, -s[0][1] * r], [-s[1][0] * r, s[0][0] * r]])
 }
 
 fn n(e: [f64; 2]) -> [f64; 2] {
@@ -252,6 +300,7 @@ impl MultibodyPantograph {
             sin5,
             cos5,
             inertia: [j1, j2, j4],
+            mass: MassTerms::new([masses.link_mass_kg, masses.upper_frame_mass_kg, masses.rack_mass_kg, masses.lower_frame_mass_kg], [j1, j2, j4], p.l1_m, p.l2_m, p.l4_m),
             o4: [p.la_m, p.lb_m],
             y3_0: 0.0,
             x: [0.0; NX],
@@ -409,17 +458,26 @@ impl MultibodyPantograph {
     /// posture depends on the state two stages back, and so it stays off the stages' chain.
     fn posture(&self, q: &[f64]) -> Posture {
         let k = self.kin(q);
-        let (alpha, beta) = self.jacobians(&k);
-        let pq = self.phi_q(&k);
+        let turn = |e: [f64; 2], l: f64| [-e[1] * l, e[0] * l];
+        let (a, b, d, f) = (turn(k.e1, self.l1), turn(k.e2, self.l2), turn(k.e4, self.l4), turn(k.e5, self.l5));
+        let pq = [[a[0] + f[0], a[1] + f[1]], f, [-d[0], -d[1]]];
         // A state far from any the frame can reach (a diverged step, a hostile FMU state) may
         // make the mass matrix or the constraint singular: the derivative is then NaN, and the
         // non-finite outputs are reported as an error by whoever steps the model (never a panic).
-        let solve = spd_inverse(&self.mass_matrix(&alpha, &beta)).and_then(|a_inv| {
-            let y = a_inv * pq.transpose();
-            inverse2(&(pq * y)).map(|sm_inv| (a_inv, y, sm_inv))
+        let c = k.e1[0] * k.e2[0] + k.e1[1] * k.e2[1];
+        let solve = self.mass.inverse(c).and_then(|a_inv| {
+            let [i00, i01, i11, i22] = a_inv;
+            let y = [
+                [i00 * pq[0][0] + i01 * pq[1][0], i00 * pq[0][1] + i01 * pq[1][1]],
+                [i01 * pq[0][0] + i11 * pq[1][0], i01 * pq[0][1] + i11 * pq[1][1]],
+                [i22 * pq[2][0], i22 * pq[2][1]],
+            ];
+            // Φ_q A⁻¹ Φ_qᵀ = Σ_j (column j of Φ_q)(row j of y)
+            let sm = |r: usize, c: usize| pq[0][r] * y[0][c] + pq[1][r] * y[1][c] + pq[2][r] * y[2][c];
+            inverse2([[sm(0, 0), sm(0, 1)], [sm(1, 0), sm(1, 1)]]).map(|s_inv| Solve { a_inv, y, s_inv })
         });
         let dy3 = self.l1 * k.e1[1] + self.l2 * k.e2[1] - self.y3_0;
-        Posture { k, alpha, pq, dy3, solve }
+        Posture { k, a, b, d, pq, dy3, solve }
     }
 
     /// The rates at stage `slot` (0–2: the second to fourth) of a step from the state `xt`, with
@@ -440,27 +498,26 @@ impl MultibodyPantograph {
         self.frame_at(x, a_roof, &self.posture(&x[0..3]))
     }
 
-    /// [`MultibodyPantograph::frame`] with the posture `p` at `x`'s positions.
+    /// [`MultibodyPantograph::frame`] with the posture `p` at `x`'s positions. The Jacobians of
+    /// eq. (3) in the bars' vectors a = l₁n₁, b = l₂n₂, d = l₄n₄ ([`Posture`]): the centres of
+    /// mass move with α₁ = [a/2, 0, 0], α₂ = [a + b/2, b/2, 0], α₃ = [a + b, b, 0] (the rack at
+    /// O3) and α₄ = [0, 0, d/2]; the bars turn with β = [1, 0, 0], [1, 1, 0], [0, 0, 1].
     fn frame_at(&self, x: &[f64; NX], a_roof: f64, p: &Posture) -> Frame {
-        let qd = Vector3::new(x[3], x[4], x[5]);
-        let (k, alpha) = (&p.k, &p.alpha);
+        let (k, a, b, d) = (&p.k, p.a, p.b, p.d);
         let g = self.g + a_roof;
-        let w1 = qd[0];
-        let w2 = qd[0] + qd[1];
-        let w4 = qd[2];
-        // convective accelerations u = α̇ q̇ of the centres of mass (eq. 3)
-        let e1 = v2(k.e1);
-        let e2 = v2(k.e2);
-        let e4 = v2(k.e4);
-        let e5 = v2(k.e5);
+        let (w1, w2, w4) = (x[3], x[3] + x[4], x[5]);
+        // convective accelerations u = α̇ q̇ of the centres of mass (eq. 3): a bar turning at w
+        // pulls its points toward its hinge at l w² per unit length
+        let (h1, h2, h4) = (self.l1 * w1 * w1, self.l2 * w2 * w2, self.l4 * w4 * w4);
+        let (e1, e2, e4, e5) = (k.e1, k.e2, k.e4, k.e5);
         let u = [
-            e1 * (-0.5 * self.l1 * w1 * w1),
-            e1 * (-self.l1 * w1 * w1) - e2 * (0.5 * self.l2 * w2 * w2),
-            e1 * (-self.l1 * w1 * w1) - e2 * (self.l2 * w2 * w2),
-            e4 * (-0.5 * self.l4 * w4 * w4),
+            [-0.5 * h1 * e1[0], -0.5 * h1 * e1[1]],
+            [-h1 * e1[0] - 0.5 * h2 * e2[0], -h1 * e1[1] - 0.5 * h2 * e2[1]],
+            [-h1 * e1[0] - h2 * e2[0], -h1 * e1[1] - h2 * e2[1]],
+            [-0.5 * h4 * e4[0], -0.5 * h4 * e4[1]],
         ];
         // eq. (6): strip suspension forces on the strips (up), reacting on the rack at O3
-        let y3d = (alpha[2].row(1) * qd)[0];
+        let y3d = a[1] * w1 + b[1] * w2;
         let mut s = [0.0; 2];
         for i in 0..2 {
             let e = x[6 + i] - p.dy3;
@@ -470,26 +527,44 @@ impl MultibodyPantograph {
         // eq. (3): B = αᵀ(Fᵍ − m u) + βᵀ(Mᵍ − Jσ − ε) + p Mᵃ; planar bars: σ = ε = 0, Mᵍ = 0;
         // Mᵃ is the raising torque (clockwise, hence −T on θ4) and the optional hinge damping at O4
         let m = self.body_masses();
-        let mut bvec = Vector3::new(0.0, 0.0, -self.torque_nm - self.hinge_damping * qd[2]);
+        let mut fc = [[0.0; 2]; 4];
         for i in 0..4 {
-            let mut fg = Vector2::new(0.0, -m[i] * g);
-            if i == 2 {
-                fg[1] -= s[0] + s[1];
-            }
-            bvec += alpha[i].transpose() * (fg - u[i] * m[i]);
+            fc[i] = [-m[i] * u[i][0], -m[i] * g - m[i] * u[i][1]];
         }
+        fc[2][1] -= s[0] + s[1];
+        let gb = [0.5 * fc[1][0] + fc[2][0], 0.5 * fc[1][1] + fc[2][1]];
+        let ga = [0.5 * fc[0][0] + 0.5 * fc[1][0] + gb[0], 0.5 * fc[0][1] + 0.5 * fc[1][1] + gb[1]];
+        let b1 = b[0] * gb[0] + b[1] * gb[1];
+        let bvec = [
+            a[0] * ga[0] + a[1] * ga[1] + b1,
+            b1,
+            0.5 * (d[0] * fc[3][0] + d[1] * fc[3][1]) - self.torque_nm - self.hinge_damping * x[5],
+        ];
         // eq. (5) with the constraint at acceleration level Φ_q q̈ = γ:
         // q̈ = A⁻¹(B + Φ_qᵀ λ), λ = (Φ_q A⁻¹ Φ_qᵀ)⁻¹ (γ − Φ_q A⁻¹ B)
-        let gamma = e1 * (self.l1 * w1 * w1) + e5 * (self.l5 * w2 * w2) - e4 * (self.l4 * w4 * w4);
-        let Some((a_inv, y, sm_inv)) = &p.solve else { return Frame { qdd: None, s, g, base: f64::NAN } };
-        let a0 = a_inv * bvec;
-        let lambda = sm_inv * (gamma - p.pq * a0);
-        let qdd = a0 + y * lambda;
+        let l5w = self.l5 * w2 * w2;
+        let gamma = [h1 * e1[0] + l5w * e5[0] - h4 * e4[0], h1 * e1[1] + l5w * e5[1] - h4 * e4[1]];
+        let Some(Solve { a_inv: [i00, i01, i11, i22], y, s_inv }) = p.solve else { return Frame { qdd: None, s, g, base: f64::NAN } };
+        let a0 = [i00 * bvec[0] + i01 * bvec[1], i01 * bvec[0] + i11 * bvec[1], i22 * bvec[2]];
+        let pq = &p.pq;
+        let r = [
+            gamma[0] - (pq[0][0] * a0[0] + pq[1][0] * a0[1] + pq[2][0] * a0[2]),
+            gamma[1] - (pq[0][1] * a0[0] + pq[1][1] * a0[1] + pq[2][1] * a0[2]),
+        ];
+        let lambda = [s_inv[0][0] * r[0] + s_inv[0][1] * r[1], s_inv[1][0] * r[0] + s_inv[1][1] * r[1]];
+        let qdd = [0, 1, 2].map(|j| a0[j] + y[j][0] * lambda[0] + y[j][1] * lambda[1]);
+        // the vertical accelerations of the centres of mass, α_i q̈ + u_i (second rows)
+        let rise = [
+            0.5 * a[1] * qdd[0],
+            (a[1] + 0.5 * b[1]) * qdd[0] + 0.5 * b[1] * qdd[1],
+            (a[1] + b[1]) * qdd[0] + b[1] * qdd[1],
+            0.5 * d[1] * qdd[2],
+        ];
         let mut base = s[0] + s[1];
         for i in 0..4 {
-            base += m[i] * (g + (alpha[i].row(1) * qdd)[0] + u[i][1]);
+            base += m[i] * (g + rise[i] + u[i][1]);
         }
-        Frame { qdd: Some([qdd[0], qdd[1], qdd[2]]), s, g, base }
+        Frame { qdd: Some(qdd), s, g, base }
     }
 
     /// Projection of q and q̇ onto Φ = 0, Φ_q q̇ = 0 (minimum-norm corrections).
@@ -818,19 +893,107 @@ mod posture_tests {
         crate::pantograph::PantographSpec::default().build_multibody(150.0).unwrap()
     }
 
+    /// Postures across the frame's travel, with rates.
+    fn states(p: &MultibodyPantograph) -> Vec<[f64; NX]> {
+        [-0.25, -0.1, 0.0, 0.15, 0.3]
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| {
+                let q = p.configuration_at(s).unwrap();
+                let r = 0.3 * (i as f64 - 2.0);
+                [q[0], q[1], q[2], 0.7 * r, -1.1 * r, r, 0.004 * r, -0.003, 0.2 * r, -0.1]
+            })
+            .collect()
+    }
+
     #[test]
-    fn the_cofactor_inverses_invert_and_refuse_singular_matrices() {
+    fn the_closed_form_mass_matrix_is_the_jacobians_one_and_its_inverse_inverts() {
         let p = frame();
-        for s in [-0.2, 0.0, 0.3] {
-            let a = p.mass_matrix_at(p.configuration_at(s).unwrap());
-            let inv = spd_inverse(&a).expect("the mass matrix is positive definite");
-            assert!((a * inv - Matrix3::identity()).amax() < 1e-13, "at s = {s}");
+        for x in states(&p) {
+            let a = p.mass_matrix_at([x[0], x[1], x[2]]);
+            let k = p.kin(&x[0..3]);
+            let c = k.e1[0] * k.e2[0] + k.e1[1] * k.e2[1];
+            let [a00, a01, a11, a22] = p.mass.at(c);
+            let closed = Matrix3::new(a00, a01, 0.0, a01, a11, 0.0, 0.0, 0.0, a22);
+            assert!((closed - a).amax() < 1e-13 * a.amax(), "A {a} against {closed}");
+            let [i00, i01, i11, i22] = p.mass.inverse(c).expect("positive definite");
+            let inv = Matrix3::new(i00, i01, 0.0, i01, i11, 0.0, 0.0, 0.0, i22);
+            assert!((a * inv - Matrix3::identity()).amax() < 1e-13);
         }
-        let s = Matrix2::new(2.0, 1.0, -3.0, 0.5);
-        assert!((s * inverse2(&s).unwrap() - Matrix2::identity()).amax() < 1e-15);
-        assert!(spd_inverse(&Matrix3::new(1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0)).is_none(), "indefinite");
-        assert!(spd_inverse(&(Matrix3::identity() * f64::NAN)).is_none());
-        assert!(inverse2(&Matrix2::new(1.0, 2.0, 2.0, 4.0)).is_none());
+        // an indefinite block, or NaN, is refused
+        assert!(p.mass.inverse(f64::NAN).is_none());
+        let flat = MassTerms { a00: 1.0, a00_c: 0.0, a01: 2.0, a01_c: 0.0, a22: 1.0 };
+        assert!(flat.inverse(0.0).is_none());
+        let s = [[2.0, 1.0], [-3.0, 0.5]];
+        let si = inverse2(s).unwrap();
+        for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            let e = s[r][0] * si[0][c] + s[r][1] * si[1][c];
+            assert!((e - if r == c { 1.0 } else { 0.0 }).abs() < 1e-15);
+        }
+        assert!(inverse2([[1.0, 2.0], [2.0, 4.0]]).is_none());
+    }
+
+    /// The accelerations of eq. (5) against the augmented (saddle-point) system solved by LU,
+    /// [[A, −Φ_qᵀ], [Φ_q, 0]] [q̈; λ] = [B; γ], with A, B and γ from nalgebra's products of the
+    /// Jacobians α and β of eq. (3) as the paper writes them.
+    #[test]
+    fn the_frames_accelerations_solve_the_augmented_system_of_eq_5() {
+        let p = frame();
+        for x in states(&p) {
+            let a_roof = 0.8;
+            let fr = p.frame(&x, a_roof);
+            let qdd = fr.qdd.expect("a reachable posture");
+            let k = p.kin(&x[0..3]);
+            let (alpha, beta) = p.jacobians(&k);
+            let a = p.mass_matrix(&alpha, &beta);
+            let qd = Vector3::new(x[3], x[4], x[5]);
+            let (w1, w2, w4) = (qd[0], qd[0] + qd[1], qd[2]);
+            let (e1, e2, e4, e5) = (v2(k.e1), v2(k.e2), v2(k.e4), v2(k.e5));
+            let u = [
+                e1 * (-0.5 * p.l1 * w1 * w1),
+                e1 * (-p.l1 * w1 * w1) - e2 * (0.5 * p.l2 * w2 * w2),
+                e1 * (-p.l1 * w1 * w1) - e2 * (p.l2 * w2 * w2),
+                e4 * (-0.5 * p.l4 * w4 * w4),
+            ];
+            let g = p.g + a_roof;
+            let m = p.body_masses();
+            let mut b = Vector3::new(0.0, 0.0, -p.torque_nm - p.hinge_damping * qd[2]);
+            for i in 0..4 {
+                let mut fg = Vector2::new(0.0, -m[i] * g);
+                if i == 2 {
+                    fg[1] -= fr.s[0] + fr.s[1];
+                }
+                b += alpha[i].transpose() * (fg - u[i] * m[i]);
+            }
+            let gamma = e1 * (p.l1 * w1 * w1) + e5 * (p.l5 * w2 * w2) - e4 * (p.l4 * w4 * w4);
+            let pq = p.phi_q(&k);
+            let mut kkt = nalgebra::Matrix5::zeros();
+            let mut rhs = nalgebra::Vector5::zeros();
+            for r in 0..3 {
+                for c in 0..3 {
+                    kkt[(r, c)] = a[(r, c)];
+                }
+                for c in 0..2 {
+                    kkt[(r, 3 + c)] = -pq[(c, r)];
+                    kkt[(3 + c, r)] = pq[(c, r)];
+                }
+                rhs[r] = b[r];
+            }
+            rhs[3] = gamma[0];
+            rhs[4] = gamma[1];
+            let sol = kkt.lu().solve(&rhs).expect("a regular saddle point");
+            let scale = sol.rows(0, 3).amax().max(1.0);
+            for j in 0..3 {
+                assert!((qdd[j] - sol[j]).abs() < 1e-11 * scale, "q̈_{j} {} against {}", qdd[j], sol[j]);
+            }
+            // and the base reaction by momentum: weight and inertia of the bars and the rack
+            let mut base = fr.s[0] + fr.s[1];
+            let qv = Vector3::new(sol[0], sol[1], sol[2]);
+            for i in 0..4 {
+                base += m[i] * (g + (alpha[i].row(1) * qv)[0] + u[i][1]);
+            }
+            assert!((fr.base - base).abs() < 1e-11 * base.abs(), "base {} against {base}", fr.base);
+        }
     }
 
     #[test]
