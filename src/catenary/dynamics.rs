@@ -504,7 +504,7 @@ impl Catenary {
         let (screen, nd) = (&model.screen, model.statics.dropper_tension_n.len());
         let mut full = !sc.screen_ref.is_set();
         if !full {
-            sc.screen_ref.widen_to(screen, eta_f, eta_f_norm, &mut sc.m_screen, &mut sc.r_screen);
+            sc.screen_ref.widen_to(screen, eta_f, &mut sc.m_screen, &mut sc.r_screen);
             taut_mask(model, forces, &sc.m_screen, &sc.r_screen, eta_f_norm, &mut sc.taut0);
             let open = sc.taut0.iter().filter(|&&t| !t).count();
             full = open * FULL_PASS_SHARE > nd;

@@ -9,7 +9,7 @@ use super::spec::{CatenarySpec, SpecError};
 use super::statics::{solve_static, StaticState};
 use nalgebra::DMatrix;
 use super::residual::Residual;
-use super::screen::Screen;
+use super::screen::{Screen, BANDS};
 pub use super::residual::{DROPPER_REACH_M, PAIR_REACH_M};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -111,8 +111,9 @@ impl ModalModel {
             message: format!("{cutoff} Hz: the modal model cannot be built ({e}); lower the cut-off or raise sine_terms_per_wire"),
         })?;
         let kept = omega_all.iter().take_while(|&&w| w <= 2.0 * std::f64::consts::PI * cutoff).count().max(1);
-        let omega: Vec<f64> = omega_all[..kept].to_vec();
-        let phi = shapes.columns(0, kept).into_owned();
+        let order = interleaved_by_band(kept);
+        let omega: Vec<f64> = order.iter().map(|&i| omega_all[i]).collect();
+        let phi = DMatrix::from_fn(shapes.nrows(), kept, |r, p| shapes[(r, order[p])]);
         let (a, b) = (spec.damping.rayleigh_alpha_per_s, spec.damping.rayleigh_beta_s);
         let zeta = omega.iter().map(|w| 0.5 * (a / w + b * w)).collect();
 
@@ -427,8 +428,24 @@ impl ModalModel {
 
 /// Version of the layout of [`ModalModel::to_bytes`] and of the numerics that fill it: bump it
 /// whenever either changes (a cached model of another version is rebuilt). 2: per-site support
-/// and dropper data, stitch wires in the statics (the real-lines merge).
-pub const MODEL_FORMAT_VERSION: u32 = 2;
+/// and dropper data, stitch wires in the statics (the real-lines merge). 3: the modes stored
+/// interleaved by band ([`interleaved_by_band`]).
+pub const MODEL_FORMAT_VERSION: u32 = 3;
+
+/// The order the kept modes are stored in: position p holds mode `order[p]` of the ascending
+/// list. The ascending list is cut into [`BANDS`] bands of neighbouring frequencies (the first
+/// `k mod BANDS` one mode longer), and the bands are interleaved: position p holds the
+/// (p div BANDS)-th mode of band p mod BANDS. A sum over the modes in [`BANDS`] lanes then
+/// gathers one band per lane, which the dropper screening's bound works with
+/// ([`super::screen::ScreenReference`]); everything else is the same in any order of the modes.
+pub fn interleaved_by_band(k: usize) -> Vec<usize> {
+    let size = |b: usize| (k + BANDS - 1 - b) / BANDS; // positions p < k with p mod BANDS = b
+    let mut start = [0usize; BANDS];
+    for b in 1..BANDS {
+        start[b] = start[b - 1] + size(b - 1);
+    }
+    (0..k).map(|p| start[p % BANDS] + p / BANDS).collect()
+}
 
 #[derive(Default)]
 struct Writer {
