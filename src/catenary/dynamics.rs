@@ -615,7 +615,8 @@ impl Catenary {
             let first = unknowns.first().map(|b| chi_of(b.chi, &model, &sc.contact_chi));
             // the row this contact enters next, brought into the caches as the lanes run
             let ahead = if same_contacts { model.next_row(self.contact_x[i], c.x_m) } else { None };
-            let dots = contact_unknown(wt, rows, resp, &eta_f, first, ahead, &mut chi, &mut sc.w);
+            // w is read again only for the cross terms with the second and later unknowns
+            let dots = contact_unknown(wt, rows, resp, &eta_f, first, ahead, &mut chi, &mut sc.w, unknowns.len() >= 2);
             let mut g: Vec<f64> = Vec::with_capacity(unknowns.len() + 1);
             for (j, b) in unknowns.iter().enumerate() {
                 let x = match (j, dots.cross) {

@@ -403,16 +403,18 @@ pub struct ContactDots {
 /// w = χ ∘ r (into `w`), and the dots of [`ContactDots`] — the same bits as
 /// `contact_modes_into`, `mul_into` and one [`dot`] each. `ahead`: a row a later step will read,
 /// prefetched as the lanes run (a hint that changes no bit: spread over the loop, the requests
-/// wait on main memory beside the arithmetic instead of in a burst of their own).
+/// wait on main memory beside the arithmetic instead of in a burst of their own). `keep_w`:
+/// whether `w` is read afterwards; if not, a kernel that forms the dots without it (AVX-512)
+/// leaves it unwritten, which saves a vector of stores.
 #[allow(clippy::too_many_arguments)]
-pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> ContactDots {
+pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64], keep_w: bool) -> ContactDots {
     let n = chi.len();
     let (r0, r1, r2, r3) = (&rows[0][..n], &rows[1][..n], &rows[2][..n], &rows[3][..n]);
     let (resp, eta_f, w) = (&resp[..n], &eta_f[..n], &mut w[..n]);
     let e = earlier.map(|e| &e[..n]);
     let full = n / LANES * LANES;
     let ahead = ahead.filter(|a| a.len() >= full);
-    let [cross, own, free, ww] = contact_lanes(wt, [r0, r1, r2, r3], resp, eta_f, e, ahead, &mut chi[..full], &mut w[..full]);
+    let [cross, own, free, ww] = contact_lanes(wt, [r0, r1, r2, r3], resp, eta_f, e, ahead, &mut chi[..full], &mut w[..full], keep_w);
     for j in full..n {
         chi[j] = wt[0] * r0[j] + wt[1] * r1[j] + wt[2] * r2[j] + wt[3] * r3[j];
         w[j] = chi[j] * resp[j];
@@ -432,7 +434,7 @@ pub fn contact_unknown(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f
 /// out in registers (the compiler's version of the portable loop spilled its sixteen
 /// accumulators).
 #[allow(clippy::too_many_arguments)]
-fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64], keep_w: bool) -> [f64; 4] {
     let full = chi.len();
     assert!(full % LANES == 0 && w.len() == full && rows.iter().all(|r| r.len() >= full) && resp.len() >= full && eta_f.len() >= full && earlier.is_none_or(|e| e.len() >= full) && ahead.is_none_or(|a| a.len() >= full));
     #[cfg(target_arch = "x86_64")]
@@ -440,7 +442,13 @@ fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], e
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
             // every load and store within the slices.
-            return unsafe { x86::contact_lanes_avx512(wt, rows, resp, eta_f, earlier, ahead, chi, w) };
+            return unsafe {
+                if keep_w {
+                    x86::contact_lanes_avx512::<true>(wt, rows, resp, eta_f, earlier, ahead, chi, w)
+                } else {
+                    x86::contact_lanes_avx512::<false>(wt, rows, resp, eta_f, earlier, ahead, chi, w)
+                }
+            };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
@@ -623,10 +631,10 @@ mod x86 {
 
     /// [`super::contact_lanes`] for AVX-512 in one pass: with 32 registers the four dots' sixteen
     /// lanes (two vectors each) stay in registers beside χ and w, so w is not read back. The
-    /// same operations per element and lane as the portable loop.
+    /// same operations per element and lane as the portable loop. `KEEP_W`: whether w is stored.
     #[target_feature(enable = "avx512f")]
     #[allow(clippy::too_many_arguments)]
-    pub unsafe fn contact_lanes_avx512(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
+    pub unsafe fn contact_lanes_avx512<const KEEP_W: bool>(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], earlier: Option<&[f64]>, ahead: Option<&[f64]>, chi: &mut [f64], w: &mut [f64]) -> [f64; 4] {
         let full = chi.len();
         let [r0, r1, r2, r3] = rows.map(|r| r.as_ptr());
         let (rs, ef, cp, wp) = (resp.as_ptr(), eta_f.as_ptr(), chi.as_mut_ptr(), w.as_mut_ptr());
@@ -650,7 +658,9 @@ mod x86 {
                     cross[q] = _mm512_add_pd(cross[q], _mm512_mul_pd(_mm512_loadu_pd(e.as_ptr().add(k)), ws));
                 }
                 _mm512_storeu_pd(cp.add(k), c);
-                _mm512_storeu_pd(wp.add(k), ws);
+                if KEEP_W {
+                    _mm512_storeu_pd(wp.add(k), ws);
+                }
             }
             i += LANES;
         }
@@ -771,8 +781,14 @@ mod tests {
             }
             if std::arch::is_x86_feature_detected!("avx512f") {
                 // SAFETY: as above, with AVX-512F.
-                let (bits, _) = run(&|c, w| unsafe { x86::contact_lanes_avx512(wt, rows, &v[4], &v[5], earlier, Some(&v[7][..]), c, w) });
+                let (bits, _) = run(&|c, w| unsafe { x86::contact_lanes_avx512::<true>(wt, rows, &v[4], &v[5], earlier, Some(&v[7][..]), c, w) });
                 assert_eq!(bits, portable, "AVX-512");
+                // without w stored: the same χ and dots
+                let (mut chi, mut w) = (vec![0.0; n], vec![0.0; n]);
+                // SAFETY: as above.
+                let d = unsafe { x86::contact_lanes_avx512::<false>(wt, rows, &v[4], &v[5], earlier, None, &mut chi, &mut w) };
+                let kept: Vec<u64> = chi.iter().chain(&d).map(|x| x.to_bits()).collect();
+                assert_eq!(kept, portable[..n].iter().chain(&portable[2 * n..]).copied().collect::<Vec<_>>(), "AVX-512 without w");
             }
         }
     }
@@ -821,7 +837,7 @@ mod tests {
             let wt = [0.1, 0.7, 0.3, -0.1];
             let (mut chi, mut wk) = (vec![0.0; n], vec![0.0; n]);
             // (with a row to prefetch, which changes no bit)
-            let d = contact_unknown(wt, [&v[0], &v[1], &v[2], &v[3]], &v[4], &v[5], Some(&v[6][..]), Some(&v[0][..]), &mut chi, &mut wk);
+            let d = contact_unknown(wt, [&v[0], &v[1], &v[2], &v[3]], &v[4], &v[5], Some(&v[6][..]), Some(&v[0][..]), &mut chi, &mut wk, true);
             let mut c2 = vec![0.0; n];
             interpolate4(wt, &v[0], &v[1], &v[2], &v[3], &mut c2);
             let mut w = vec![0.0; n];
