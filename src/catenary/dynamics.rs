@@ -585,10 +585,8 @@ impl Catenary {
                 }
             }
         }
-        for (d, &u) in self.dropper_loads.iter().enumerate() {
-            if u != 0.0 {
-                terms.push((u, model.dropper_modes(d)));
-            }
+        for &d in &self.loaded {
+            terms.push((self.dropper_loads[d], model.dropper_modes(d)));
         }
         let mut eta_f = std::mem::take(&mut sc.eta_f);
         let mut vel_f = std::mem::take(&mut sc.vel_f);
@@ -841,7 +839,10 @@ impl Catenary {
         self.contact_heights.resize(contacts.len(), 0.0);
         self.contact_x.clear();
         self.contact_x.extend(contacts.iter().map(|c| c.x_m));
-        self.dropper_loads.iter_mut().for_each(|v| *v = 0.0);
+        for &d in &self.loaded {
+            self.dropper_loads[d] = 0.0;
+        }
+        self.loaded.clear();
         let mut slack = 0;
         let mut added: Vec<(f64, &[f64])> = Vec::with_capacity(unknowns.len());
         for (a, un) in unknowns.iter().enumerate() {
@@ -858,6 +859,7 @@ impl Catenary {
                 Kind::Dropper { d, .. } => {
                     if ua > 0.0 {
                         self.dropper_loads[d] = ua;
+                        self.loaded.push(d);
                         slack += 1;
                     }
                 }
@@ -867,7 +869,8 @@ impl Catenary {
         commit(&eta_f, &sc.vel_f, resp, resp_v, &added, &mut self.eta, &mut self.vel);
         drop(added);
         self.slack_count = slack;
-        self.index_loaded();
+        // ascending, as `index_loaded` lists them (each dropper is an unknown at most once)
+        self.loaded.sort_unstable();
         // This step's contact shapes are the next step's start loads.
         sc.prev_chi.resize_with(contacts.len(), || (0, Vec::new()));
         for (i, c) in contacts.iter().enumerate() {
