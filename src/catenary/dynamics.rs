@@ -522,7 +522,7 @@ impl Catenary {
             }
         }
         if full {
-            sc.screen_ref.pass(screen, eta_f, &sc.eta32, eta_f_norm, &sc.vel_f, &mut sc.m_screen, &mut sc.r_screen);
+            sc.screen_ref.pass(screen, eta_f, &sc.eta32, &sc.vel_f, &mut sc.m_screen, &mut sc.r_screen);
             self.counts.rows += nd as u64;
             taut_mask(model, forces, &sc.m_screen, &sc.r_screen, eta_f_norm, &mut sc.taut0);
         }
@@ -693,7 +693,9 @@ impl Catenary {
                     // mark the droppers near the loads added since the last marking
                     for &xa in &load_x[marked..n_loads] {
                         let (lo, hi) = self.dropper_x.mark_near(xa, &mut sc.near);
-                        (near_lo, near_hi) = if lo < hi { (near_lo.min(lo), near_hi.max(hi)) } else { (near_lo, near_hi) };
+                        if lo < hi {
+                            (near_lo, near_hi) = (near_lo.min(lo), near_hi.max(hi));
+                        }
                     }
                     marked = n_loads;
                 }

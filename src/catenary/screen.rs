@@ -193,9 +193,6 @@ pub struct ScreenReference {
     /// η_r and v_r (empty: no reference yet).
     eta: Vec<f64>,
     vel: Vec<f64>,
-    /// ‖η_r‖₂ and ‖v_r‖₂, rounded up.
-    eta_norm: f64,
-    vel_norm: f64,
     /// Per band: η_r,β·η_r,β, η_r,β·v_r,β and v_r,β·v_r,β (the fit's normal equations), the
     /// inverse of their determinant (NaN where the fit is ill-conditioned: then C = 1 and S = τ,
     /// the linear prediction) and the square roots of the first and last.
@@ -229,12 +226,11 @@ impl ScreenReference {
 
     /// A pass over all rows at the state (`eta`, `vel`): it becomes the reference, and the
     /// screened intervals of χ_d·η go into `center` and `radius` (the band sums added in f64,
-    /// the radius Σ_β E_dβ plus their rounding). `eta32`: η in f32, padded; `eta_norm` ≥ ‖η‖₂.
-    pub fn pass(&mut self, screen: &Screen, eta: &[f64], eta32: &[f32], eta_norm: f64, vel: &[f64], center: &mut Vec<f64>, radius: &mut Vec<f64>) {
+    /// the radius Σ_β E_dβ plus their rounding). `eta32`: η in f32, padded.
+    pub fn pass(&mut self, screen: &Screen, eta: &[f64], eta32: &[f32], vel: &[f64], center: &mut Vec<f64>, radius: &mut Vec<f64>) {
         let n = screen.droppers();
         self.vel32.resize(screen.padded, 0.0);
         super::kernels::to_f32(vel, &mut self.vel32);
-        let vel_norm = round_up(super::kernels::dot(vel, vel).sqrt());
         (self.p.resize(n * BANDS, 0.0), self.q.resize(n * BANDS, 0.0));
         dot16_rows2(&screen.chi16, screen.padded, eta32, &self.vel32, &mut self.p, &mut self.q);
         let (ee, _, ev) = lane_dots3(eta, eta, vel);
@@ -277,7 +273,6 @@ impl ScreenReference {
         (self.eta.clear(), self.vel.clear());
         self.eta.extend_from_slice(eta);
         self.vel.extend_from_slice(vel);
-        (self.eta_norm, self.vel_norm) = (eta_norm, vel_norm);
         self.elapsed_s = 0.0;
     }
 
@@ -289,8 +284,8 @@ impl ScreenReference {
     ///
     /// evaluated in f64 and widened by its rounding and that of the sums: each sum errs by at
     /// most γ_m of the product of its two vectors' norms (m the band's length plus the
-    /// additions), so the whole by at most 4γ_{m+8}(√N + |C|√g₁₁ + |S|√g₂₂)². The centre's sum of
-    /// 2·[`BANDS`] products errs by less than 10⁻¹⁴ of c Σ|P_dβ| + s Σ|Q_dβ| (above γ₃₄).
+    /// additions), so the whole by at most 4γ_{m+8}(√N + |C|√g₁₁ + |S|√g₂₂)². The centres and
+    /// radii then come from [`carry`], which bounds its own rounding.
     pub fn widen_to(&mut self, screen: &Screen, eta: &[f64], center: &mut Vec<f64>, radius: &mut Vec<f64>) {
         let tau = self.elapsed_s;
         let (nn, y1, y2) = lane_dots3(eta, &self.eta, &self.vel);
@@ -802,7 +797,7 @@ mod tests {
             // the pass's own intervals hold the plain check's f64 dot, and so does the refinement
             let mut r = ScreenReference::default();
             let (mut c, mut rad) = (Vec::new(), Vec::new());
-            r.pass(&s, &eta, &e32, norm(&eta), &vel, &mut c, &mut rad);
+            r.pass(&s, &eta, &e32, &vel, &mut c, &mut rad);
             for d in 0..n {
                 let f64_dot = dot(&rows[d * k..(d + 1) * k], &eta);
                 let g = s.g64 * s.chi_norm[d] * norm(&eta);
@@ -847,7 +842,7 @@ mod tests {
         let e32 = padded32(&s, &eta0);
         let mut reference = ScreenReference::default();
         let (mut c, mut r) = (Vec::new(), Vec::new());
-        reference.pass(&s, &eta0, &e32, norm(&eta0), &vel0, &mut c, &mut r);
+        reference.pass(&s, &eta0, &e32, &vel0, &mut c, &mut r);
         let (mut widest, mut widest_linear): (f64, f64) = (0.0, 0.0);
         for step in 1..=20 {
             let dt = 1e-3;
@@ -885,7 +880,7 @@ mod tests {
         let (eta, vel) = (values(k, 1), values(k, 2));
         let mut reference = ScreenReference::default();
         let (mut c, mut r) = (Vec::new(), Vec::new());
-        reference.pass(&s, &eta, &padded32(&s, &eta), norm(&eta), &vel, &mut c, &mut r);
+        reference.pass(&s, &eta, &padded32(&s, &eta), &vel, &mut c, &mut r);
         reference.elapse(1e-3);
         let mut bad = eta.clone();
         bad[7] = f64::NAN;
