@@ -5,15 +5,16 @@
 //! times (best kept, CPU time of this thread where the platform has it, else wall time): µs per
 //! step, real-time factor, and the split — pantograph (predictor and corrector), free modal
 //! update, dropper check, implicit solve (contact and slack-dropper unknowns, the solves, the
-//! commit), recording (wire height under the head, uplift at every steady arm). The modal model
-//! runs with the screened dropper check and with the plain full check, which must give the same
-//! contact forces (checked: the bench fails otherwise). `--cutoffs-hz` adds the cost of a bare
+//! commit), recording (what `contactline run` records: the contact forces and the bounded maximum
+//! of the uplift at the statistics window's steady arms; `run --out`'s full series cost more).
+//! The modal model runs with the screened dropper check and with the plain full check, which must
+//! give the same contact forces (checked: the bench fails otherwise). `--cutoffs-hz` adds the cost of a bare
 //! catenary step (one contact at 300 km/h) against the modal cut-off, `--fe-element-lengths-m`
 //! against the element length. `--spans N` instead builds the benchmark line over N spans (build
 //! time, size, peak memory) and runs the default scenario over it.
 use contactline::catenary::{Catenary, CatenaryModel, CatenarySpec, CatenaryState, CheckMode, FeModel, Formulation, ModalModel, PenaltyContact, StepProfile};
 use contactline::pantograph::PantographSpec;
-use contactline::sim::run::{build_model, Coupled};
+use contactline::sim::run::{build_model, supports_within, Coupled};
 use contactline::sim::Scenario;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -124,18 +125,17 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
     let wall = Instant::now();
     let clock = |p: bool| if p { wall.elapsed().as_secs_f64() } else { thread_time() };
     let counts0 = c.catenary.check_counts();
-    let mut uplifts = vec![0.0; model.support_x_m().len()];
+    let (xa, xb) = s.stats_window_x_m(layout).map_err(anyhow::Error::msg)?;
+    let window = supports_within(model.support_x_m(), xa, xb);
+    let mut uplift_max = 0.0f64;
     let mut forces = Vec::with_capacity(steps);
     let (mut t_step, mut t_rec) = (0.0, 0.0);
-    let mut sink = 0.0;
     let t_all = clock(false);
     for _ in 0..steps {
         let t = if profiled { clock(true) } else { 0.0 };
         c.step(s.dt_s);
         let t1 = if profiled { clock(true) } else { 0.0 };
-        sink += c.catenary.height_m(c.position_m);
-        c.catenary.support_uplifts_into(&mut uplifts);
-        sink += uplifts.iter().sum::<f64>();
+        uplift_max = c.catenary.support_uplift_max(&window, uplift_max);
         if profiled {
             t_rec += clock(true) - t1;
             t_step += t1 - t;
@@ -143,7 +143,7 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
         forces.push(c.forces_n().iter().sum::<f64>().to_bits());
     }
     let t_all = clock(false) - t_all;
-    std::hint::black_box(sink);
+    std::hint::black_box(uplift_max);
     let n = steps as f64;
     let prof = c.catenary.step_profile().unwrap_or_default();
     let StepProfile { free_s, check_s, solve_s, .. } = prof;

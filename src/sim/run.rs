@@ -428,6 +428,12 @@ impl Coupled {
     }
 }
 
+/// The supports (indices into `support_x_m`) at or within the statistics window [xa, xb]
+/// (a micrometre of slack at its ends): those whose uplift a run's maximum takes.
+pub fn supports_within(support_x_m: &[f64], xa: f64, xb: f64) -> Vec<usize> {
+    (0..support_x_m.len()).filter(|&j| support_x_m[j] >= xa - 1e-6 && support_x_m[j] <= xb + 1e-6).collect()
+}
+
 /// Run a scenario. `model` may be given to share one catenary between runs (it must be the
 /// scenario's catenary); `progress` is called with the fraction done.
 pub fn run(s: &Scenario, model: Option<Arc<dyn CatenaryModel>>, progress: &mut dyn FnMut(f64)) -> Result<RunResult, RunError> {
@@ -729,7 +735,7 @@ pub fn run_prepared(
     };
     // Uplift at the steady arms bounding and inside the statistics spans.
     let sx = model.support_x_m();
-    let window_supports: Vec<usize> = (0..sx.len()).filter(|&j| sx[j] >= xa - 1e-6 && sx[j] <= xb + 1e-6).collect();
+    let window_supports = supports_within(sx, xa, xb);
     let mut uplift_max = 0.0f64;
     let mut slack_steps = 0u64;
     let mut uplifts = vec![0.0; sx.len()];
