@@ -63,7 +63,10 @@ pub struct Catenary {
 #[derive(Clone, Default)]
 struct DropperPositions {
     x_m: Vec<f64>,
-    /// Whether `x_m` ascends (then the droppers near a point are one range of indices).
+    /// Whether `x_m` ascends (then the droppers near a point are one range of indices). A
+    /// validated description always gives ascending positions (each dropper strictly inside its
+    /// span after the one before it, `CatenarySpec::validate`): the per-dropper scan is kept for
+    /// a layout that breaks that, where bisection would silently miss droppers.
     ascending: bool,
 }
 
