@@ -3,7 +3,8 @@
 //!
 //! Layers, each knowing only the one below it:
 //! - physics: [`catenary`], [`pantograph`], [`vehicle`] (car bodies, track), [`stats`] — no FMI,
-//!   no terminal;
+//!   no terminal; they compute sines, exponentials and the like with [`math`] (the same bits on
+//!   every machine);
 //! - [`sim`]: scenarios, the in-process coupled run and the paper's study;
 //! - [`fmi2`]: the generic FMI 2.0 co-simulation layer, and [`fmu`]: one small adapter per FMU;
 //!   [`fmi2_import`]: the importing side (a master loading .fmu files), used by `contactline cosim`.
@@ -19,4 +20,5 @@ pub mod fmi2_import;
 pub mod csv_out;
 pub mod plot;
 pub mod limits;
+pub mod math;
 pub mod fuzzing;

@@ -4,6 +4,7 @@
 //! description gives them, the top-level ones otherwise), so a formulation iterates the sites
 //! and reads them there ([`DropperSite`], [`SupportSite`], [`Layout::support_stiffness_at`],
 //! [`Layout::support_point_mass_at`]).
+use crate::math;
 use super::series::SineSeries;
 use super::spec::{CatenarySpec, StitchWire, Wire, WireName, GRAVITY_M_PER_S2};
 
@@ -345,7 +346,7 @@ impl Layout {
         for (a, b, d) in self.density_steps(w) {
             for (i, qn) in q.iter_mut().enumerate() {
                 let k = series.wavenumber(i + 1);
-                *qn -= g * d * ((k * a).cos() - (k * b).cos()) / k;
+                *qn -= g * d * (math::cos(k * a) - math::cos(k * b)) / k;
             }
         }
         let mut s = vec![0.0; series.terms];

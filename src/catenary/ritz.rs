@@ -12,6 +12,7 @@
 //! sine terms ([`WireBasis::bare_matrices`]). (A section with its own EI would make the bare
 //! stiffness, and with it the static flexibility every static solve uses, non-diagonal: not
 //! carried.)
+use crate::math;
 use super::layout::{Layout, WireId};
 use super::statics::StaticState;
 use nalgebra::DMatrix;
@@ -169,7 +170,7 @@ impl WireBasis {
                     b - a
                 } else {
                     let k = j as f64 * std::f64::consts::PI / layout.length_m;
-                    ((k * b).sin() - (k * a).sin()) / k
+                    (math::sin(k * b) - math::sin(k * a)) / k
                 }
             })
             .collect();

@@ -44,6 +44,7 @@
 //! interval leaves open get their own row ([`Screen::refine`]); when more than a quarter are
 //! open, the next pass sets a new reference. In the benchmark a pass comes every seventh or
 //! eighth step and the check reads 16 rows per step instead of 90.
+use crate::math;
 use super::kernels::multiversion;
 use half::f16;
 
@@ -125,7 +126,7 @@ impl Screen {
             let r = &rows[d * modes..(d + 1) * modes];
             let max = r.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
             // the largest element scaled into [2¹⁴, 2¹⁵): well inside f16's range (≤ 65504)
-            let s = if max > 0.0 && max.is_finite() { 14 - max.log2().floor() as i32 } else { 0 };
+            let s = if max > 0.0 && max.is_finite() { 14 - math::log2(max).floor() as i32 } else { 0 };
             let scale = 2f64.powi(s);
             unscale[d] = 2f64.powi(-s);
             for (o, &x) in chi16[d * padded..].iter_mut().zip(r) {

@@ -4,6 +4,7 @@
 //! In these coordinates the bare wire is diagonal: mass ρL/2 (eqs. 20, 24) and stiffness
 //! F π² n²/(2L) + EI π⁴ n⁴/(2L³) (eqs. 21, 25); point masses and springs add low-rank terms
 //! sin(iπxⱼ/L) sin(kπxⱼ/L) (eqs. 19, 23) and point forces load the terms by F sin(nπxⱼ/L) (eq. 27).
+use crate::math;
 use super::spec::Wire;
 
 /// The sine series of one wire.
@@ -57,13 +58,13 @@ impl SineSeries {
     /// sin((n+1)θ) = 2cos θ sin(nθ) − sin((n−1)θ), refreshed exactly every 16 terms (the recurrence drifts fastest near θ = 0 and π).
     pub fn sines_into(&self, x_m: f64, out: &mut [f64]) {
         let theta = std::f64::consts::PI * x_m / self.length_m;
-        let two_cos = 2.0 * theta.cos();
-        let (mut prev, mut cur) = (0.0, theta.sin());
+        let two_cos = 2.0 * math::cos(theta);
+        let (mut prev, mut cur) = (0.0, math::sin(theta));
         for (i, o) in out.iter_mut().enumerate() {
             let n = i + 1;
             if n % 16 == 0 {
-                cur = (n as f64 * theta).sin();
-                prev = ((n - 1) as f64 * theta).sin();
+                cur = math::sin(n as f64 * theta);
+                prev = math::sin((n - 1) as f64 * theta);
             }
             *o = cur;
             let next = two_cos * cur - prev;

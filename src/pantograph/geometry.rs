@@ -8,6 +8,7 @@
 //!
 //! The loop O1–O2–O5–O4 is a four-bar with one degree of freedom; H3 = y(O3) selects the
 //! working position. Angles are measured counter-clockwise from x1.
+use crate::math;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::fmt;
@@ -178,9 +179,9 @@ impl FrameParameters {
     /// Upper-frame angle θ20 from the height condition (third line of eq. 30) for a given θ10, on
     /// the branch whose upper frame points forward (|θ20| ≤ 90°); `None` when H3 is out of reach.
     fn theta20_for(&self, theta10: f64) -> Option<f64> {
-        let s = (self.h3_m - self.l1_m * theta10.sin()) / self.l2_m;
+        let s = (self.h3_m - self.l1_m * math::sin(theta10)) / self.l2_m;
         if s.abs() <= 1.0 {
-            Some(s.asin())
+            Some(math::asin(s))
         } else {
             None
         }
@@ -191,9 +192,9 @@ impl FrameParameters {
     fn closure_gap(&self, theta10: f64) -> Option<f64> {
         let t2 = self.theta20_for(theta10)?;
         let t5 = self.theta5_deg.to_radians();
-        let x5 = self.l1_m * theta10.cos() + self.l5_m * (t5 + t2).cos();
-        let y5 = self.l1_m * theta10.sin() + self.l5_m * (t5 + t2).sin();
-        Some((x5 - self.la_m).hypot(y5 - self.lb_m) - self.l4_m)
+        let x5 = self.l1_m * math::cos(theta10) + self.l5_m * math::cos(t5 + t2);
+        let y5 = self.l1_m * math::sin(theta10) + self.l5_m * math::sin(t5 + t2);
+        Some(math::hypot(x5 - self.la_m, y5 - self.lb_m) - self.l4_m)
     }
 
     /// Eq. (30): the working position (θ10, θ20, θ40) with y(O3) = H3, on the branch
@@ -262,9 +263,9 @@ impl FrameParameters {
             .unwrap();
         let theta20 = self.theta20_for(theta10).unwrap();
         let t5 = self.theta5_deg.to_radians();
-        let x5 = self.l1_m * theta10.cos() + self.l5_m * (t5 + theta20).cos();
-        let y5 = self.l1_m * theta10.sin() + self.l5_m * (t5 + theta20).sin();
-        let theta40 = (y5 - self.lb_m).atan2(x5 - self.la_m);
+        let x5 = self.l1_m * math::cos(theta10) + self.l5_m * math::cos(t5 + theta20);
+        let y5 = self.l1_m * math::sin(theta10) + self.l5_m * math::sin(t5 + theta20);
+        let theta40 = math::atan2(y5 - self.lb_m, x5 - self.la_m);
         Ok(FrameGeometry { params: *self, theta10_rad: theta10, theta20_rad: theta20, theta40_rad: theta40 })
     }
 
@@ -344,10 +345,10 @@ impl FrameGeometry {
     /// frame's end when the loop is closed).
     pub fn joints_at(&self, a: &FrameAngles) -> FrameJoints {
         let p = &self.params;
-        let o2 = [p.l1_m * a.theta1_rad.cos(), p.l1_m * a.theta1_rad.sin()];
-        let o3 = [o2[0] + p.l2_m * a.theta2_rad.cos(), o2[1] + p.l2_m * a.theta2_rad.sin()];
+        let o2 = [p.l1_m * math::cos(a.theta1_rad), p.l1_m * math::sin(a.theta1_rad)];
+        let o3 = [o2[0] + p.l2_m * math::cos(a.theta2_rad), o2[1] + p.l2_m * math::sin(a.theta2_rad)];
         let t25 = a.theta2_rad + p.theta5_deg.to_radians();
-        let o5 = [o2[0] + p.l5_m * t25.cos(), o2[1] + p.l5_m * t25.sin()];
+        let o5 = [o2[0] + p.l5_m * math::cos(t25), o2[1] + p.l5_m * math::sin(t25)];
         FrameJoints { o1: [0.0, 0.0], o2, o3, o4: [p.la_m, p.lb_m], o5 }
     }
 
@@ -356,8 +357,8 @@ impl FrameGeometry {
         let p = &self.params;
         let j = self.joints_at(a);
         [
-            j.o5[0] - p.la_m - p.l4_m * a.theta4_rad.cos(),
-            j.o5[1] - p.lb_m - p.l4_m * a.theta4_rad.sin(),
+            j.o5[0] - p.la_m - p.l4_m * math::cos(a.theta4_rad),
+            j.o5[1] - p.lb_m - p.l4_m * math::sin(a.theta4_rad),
         ]
     }
 
@@ -366,8 +367,8 @@ impl FrameGeometry {
     /// `None` when the loop cannot close there.
     pub fn assemble_at_theta4(&self, theta4: f64) -> Option<FrameAngles> {
         let p = &self.params;
-        let (x5, y5) = (p.la_m + p.l4_m * theta4.cos(), p.lb_m + p.l4_m * theta4.sin());
-        let d = x5.hypot(y5);
+        let (x5, y5) = (p.la_m + p.l4_m * math::cos(theta4), p.lb_m + p.l4_m * math::sin(theta4));
+        let d = math::hypot(x5, y5);
         // O2 on the circle of radius L1 about O1 and at distance L5 from O5
         let a = (p.l1_m * p.l1_m - p.l5_m * p.l5_m + d * d) / (2.0 * d);
         let h2 = p.l1_m * p.l1_m - a * a;
@@ -382,8 +383,8 @@ impl FrameGeometry {
         // cross(O5, O2) for O2 = a·u + s·h·n with n = (−uy, ux): = s·h·d
         let s = side0;
         let o2 = [a * ux - s * h * uy, a * uy + s * h * ux];
-        let theta1 = o2[1].atan2(o2[0]);
-        let phi = (y5 - o2[1]).atan2(x5 - o2[0]);
+        let theta1 = math::atan2(o2[1], o2[0]);
+        let phi = math::atan2(y5 - o2[1], x5 - o2[0]);
         let theta2 = phi - p.theta5_deg.to_radians();
         Some(FrameAngles { theta1_rad: theta1, theta2_rad: theta2, theta4_rad: theta4 })
     }

@@ -3,6 +3,7 @@
 //!
 //! Sign of the raising torque: T > 0 turns the lower frame clockwise about O4 in the x1–y1 plane
 //! (θ4 decreasing), which lifts the head of the paper's frame; Table 4 lists T in this sense.
+use crate::math;
 use serde::{Deserialize, Serialize};
 
 use super::geometry::{FrameAngles, FrameGeometry};
@@ -142,7 +143,7 @@ impl FrameGeometry {
     pub fn potential_energy_j(&self, a: &FrameAngles, m: &FrameMasses, g: f64, static_force_n: f64) -> f64 {
         let p = &self.params;
         let j = self.joints_at(a);
-        let y4_end = p.lb_m + p.l4_m * a.theta4_rad.sin();
+        let y4_end = p.lb_m + p.l4_m * math::sin(a.theta4_rad);
         g * (m.link_mass_kg * 0.5 * j.o2[1]
             + m.upper_frame_mass_kg * 0.5 * (j.o2[1] + j.o3[1])
             + m.lower_frame_mass_kg * 0.5 * (p.lb_m + y4_end)

@@ -12,7 +12,7 @@
 //! ulp or two of the correctly rounded value (tested against the C library's).
 
 /// |x| up to this uses the reduction above (n < 2²⁰); beyond it, and for non-finite x, the
-/// standard library's `sin_cos` (never reached by a pantograph's angles).
+/// reduction of [`crate::math::sin_cos`] (never reached by a pantograph's angles).
 const REDUCED_UP_TO: f64 = 1.0e5;
 
 /// π/2 in three parts: the first two with trailing zero bits, so that n times them is exact.
@@ -27,7 +27,7 @@ const ROUNDER: f64 = 6_755_399_441_055_744.0;
 /// (sin x, cos x).
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if !(x.abs() <= REDUCED_UP_TO) {
-        return x.sin_cos();
+        return crate::math::sin_cos(x);
     }
     let n = (x * std::f64::consts::FRAC_2_PI + ROUNDER) - ROUNDER;
     let r = ((x - n * PIO2_HI) - n * PIO2_MID) - n * PIO2_LO;

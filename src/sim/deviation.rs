@@ -21,6 +21,7 @@
 //! documented stream) seeded with `seed` on stream `stream` (Box–Muller), so a seed gives the
 //! same profile bit for bit on any machine and any number of threads; Monte Carlo sample i uses
 //! stream i.
+use crate::math;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -74,7 +75,7 @@ impl Psd {
             return 0.0;
         }
         match self {
-            Psd::PowerLaw { exponent, .. } => k.powf(-exponent),
+            Psd::PowerLaw { exponent, .. } => math::powf(k, -exponent),
             Psd::Table { spatial_frequency_per_m: ks, psd_m2_per_cycle_per_m: s } => {
                 let i = ks.partition_point(|&v| v <= k).clamp(1, ks.len() - 1);
                 let (k0, k1, s0, s1) = (ks[i - 1], ks[i], s[i - 1], s[i]);
@@ -82,8 +83,8 @@ impl Psd {
                     // a zero in the table: linear there
                     return s0 + (s1 - s0) * (k - k0) / (k1 - k0);
                 }
-                let t = (k / k0).ln() / (k1 / k0).ln();
-                (s0.ln() + t * (s1.ln() - s0.ln())).exp()
+                let t = math::ln(k / k0) / math::ln(k1 / k0);
+                math::exp(math::ln(s0) + t * (math::ln(s1) - math::ln(s0)))
             }
         }
     }
@@ -221,8 +222,8 @@ impl DeviationProfile {
             .map(|&sj| {
                 // Box–Muller: two independent standard normals from two uniforms in (0, 1)
                 let (u1, u2) = (unit(&mut rng), unit(&mut rng));
-                let r = (-2.0 * u1.ln()).sqrt();
-                let (sn, cs) = (std::f64::consts::TAU * u2).sin_cos();
+                let r = (-2.0 * math::ln(u1)).sqrt();
+                let (sn, cs) = math::sin_cos(std::f64::consts::TAU * u2);
                 let sd = (sj * dk).sqrt();
                 (sd * r * cs, sd * r * sn)
             })
@@ -236,11 +237,11 @@ impl DeviationProfile {
         // every 64 samples (fixed order: the same bits every time).
         for (&k, &(a, b)) in ks.iter().zip(&coeffs) {
             let step = std::f64::consts::TAU * k * dx;
-            let (rs, rc) = step.sin_cos();
+            let (rs, rc) = math::sin_cos(step);
             let (mut c, mut sn) = (1.0, 0.0);
             for (i, d) in d_m.iter_mut().enumerate() {
                 if i % 64 == 0 {
-                    (sn, c) = (std::f64::consts::TAU * k * x_m[i]).sin_cos();
+                    (sn, c) = math::sin_cos(std::f64::consts::TAU * k * x_m[i]);
                 }
                 *d += a * c + b * sn;
                 let c2 = c * rc - sn * rs;

@@ -28,6 +28,7 @@
 //! starts in its steady state for the first (extended) sample, so a constant record is returned
 //! unchanged and a linear trend passes without an edge transient. Statistics are taken over the
 //! central spans anyway, well away from the ends.
+use crate::math;
 use super::StatsError;
 
 /// The cutoff the standards prescribe for contact-force statistics, Hz.
@@ -76,13 +77,13 @@ impl Biquad {
     /// |H(e^{iω})| at ω = 2π f dt.
     fn magnitude(&self, w: f64) -> f64 {
         // numerator and denominator evaluated at z⁻¹ = e^{−iω}
-        let (c1, s1) = (w.cos(), -w.sin());
-        let (c2, s2) = ((2.0 * w).cos(), -(2.0 * w).sin());
+        let (c1, s1) = (math::cos(w), -math::sin(w));
+        let (c2, s2) = (math::cos(2.0 * w), -math::sin(2.0 * w));
         let nr = self.b0 + self.b1 * c1 + self.b2 * c2;
         let ni = self.b1 * s1 + self.b2 * s2;
         let dr = 1.0 + self.a1 * c1 + self.a2 * c2;
         let di = self.a1 * s1 + self.a2 * s2;
-        (nr.hypot(ni)) / (dr.hypot(di))
+        math::hypot(nr, ni) / math::hypot(dr, di)
     }
 }
 
@@ -111,8 +112,8 @@ impl LowPass {
         if !(cutoff_hz.is_finite() && cutoff_hz > 0.0 && cutoff_hz < nyquist_hz) {
             return Err(StatsError::CutoffAboveNyquist { cutoff_hz, nyquist_hz });
         }
-        let k = (std::f64::consts::PI * cutoff_hz * dt).tan();
-        let q = |i: f64| 1.0 / (2.0 * ((2.0 * i - 1.0) * std::f64::consts::PI / 8.0).cos());
+        let k = math::tan(std::f64::consts::PI * cutoff_hz * dt);
+        let q = |i: f64| 1.0 / (2.0 * math::cos((2.0 * i - 1.0) * std::f64::consts::PI / 8.0));
         Ok(LowPass { cutoff_hz, dt, sections: [Biquad::lowpass(k, q(1.0)), Biquad::lowpass(k, q(2.0))] })
     }
 
@@ -177,7 +178,7 @@ pub fn butterworth4_gain(f_hz: f64, cutoff_hz: f64, dt: f64) -> Result<f64, Stat
         return Ok(0.0);
     }
     let pi = std::f64::consts::PI;
-    let r = (pi * f_hz * dt).tan() / (pi * cutoff_hz * dt).tan();
+    let r = math::tan(pi * f_hz * dt) / math::tan(pi * cutoff_hz * dt);
     Ok(1.0 / (1.0 + r.powi(8)))
 }
 

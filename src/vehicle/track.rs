@@ -15,6 +15,8 @@
 //! ([`TrackProfile::bogie_m`]), a geometric filter of the short wavelengths.
 
 /// Shortest and longest wavelength of the built-in profile, m.
+use crate::math;
+
 pub const BUILTIN_WAVELENGTHS_M: [f64; 2] = [3.0, 120.0];
 /// Number of sines of the built-in profile.
 pub const BUILTIN_COMPONENTS: usize = 48;
@@ -45,11 +47,11 @@ impl TrackProfile {
         let [l0, l1] = BUILTIN_WAVELENGTHS_M;
         let n = BUILTIN_COMPONENTS;
         // Wavenumbers evenly spaced in log, each standing for a band of relative width r.
-        let r = (l1 / l0).ln() / (n - 1) as f64;
+        let r = math::ln(l1 / l0) / (n - 1) as f64;
         let golden = 0.618_033_988_749_894_9;
         let mut comps: Vec<(f64, f64, f64)> = (0..n)
             .map(|i| {
-                let lambda = l0 * (r * i as f64).exp();
+                let lambda = l0 * math::exp(r * i as f64);
                 let om = 2.0 * std::f64::consts::PI / lambda;
                 let s = omega_c * omega_c / ((om * om + omega_r * omega_r) * (om * om + omega_c * omega_c));
                 let band = om * r; // dΩ = Ω d(ln Ω)
@@ -99,7 +101,7 @@ impl TrackProfile {
     pub fn height_m(&self, x_m: f64) -> f64 {
         match self {
             TrackProfile::Flat => 0.0,
-            TrackProfile::Sines(c) => c.iter().map(|&(om, a, ph)| a * (om * x_m + ph).sin()).sum(),
+            TrackProfile::Sines(c) => c.iter().map(|&(om, a, ph)| a * math::sin(om * x_m + ph)).sum(),
             TrackProfile::Points(p) => {
                 if x_m <= p[0].0 {
                     return p[0].1;
