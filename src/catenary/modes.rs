@@ -429,8 +429,8 @@ impl ModalModel {
 /// Version of the layout of [`ModalModel::to_bytes`] and of the numerics that fill it: bump it
 /// whenever either changes (a cached model of another version is rebuilt). 2: per-site support
 /// and dropper data, stitch wires in the statics (the real-lines merge). 3: the modes stored
-/// interleaved by band ([`interleaved_by_band`]). 4: sines and cosines by [`crate::math`], not the
-/// C library (the last bits of a model built on some machines move).
+/// interleaved by band ([`interleaved_by_band`]). 4: the elementary functions by [`crate::math`],
+/// not the C library (the last bits of a model built on some machines move).
 pub const MODEL_FORMAT_VERSION: u32 = 4;
 
 /// The order the kept modes are stored in: position p holds mode `order[p]` of the ascending

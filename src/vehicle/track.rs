@@ -14,9 +14,9 @@
 //! A bogie does not see the rail at one point: it follows the mean of its two wheelsets
 //! ([`TrackProfile::bogie_m`]), a geometric filter of the short wavelengths.
 
-/// Shortest and longest wavelength of the built-in profile, m.
 use crate::math;
 
+/// Shortest and longest wavelength of the built-in profile, m.
 pub const BUILTIN_WAVELENGTHS_M: [f64; 2] = [3.0, 120.0];
 /// Number of sines of the built-in profile.
 pub const BUILTIN_COMPONENTS: usize = 48;
