@@ -71,20 +71,24 @@ fn c_library_sines() {
     }
 }
 
+/// glibc picks FMA variants where the CPU has FMA and AVX2.
+#[cfg(target_arch = "x86_64")]
+fn glibc_has_fma_variants() -> bool {
+    cfg!(target_env = "gnu") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2")
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn glibc_has_fma_variants() -> bool {
+    false
+}
+
 /// The check below is not empty: on a glibc machine with FMA, the tunables do change what the C
 /// library computes (so a result that used it would move).
 #[test]
 fn switching_off_the_c_librarys_variants_changes_its_results() {
     let (usual, plain) = (sines_of_the_c_library(None), sines_of_the_c_library(Some(PLAIN_LIBM)));
     assert_eq!(usual.lines().count(), 2000);
-    let fma = cfg!(target_arch = "x86_64") && {
-        #[cfg(target_arch = "x86_64")]
-        let f = std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2");
-        #[cfg(not(target_arch = "x86_64"))]
-        let f = false;
-        f
-    };
-    if fma && cfg!(target_env = "gnu") {
+    if glibc_has_fma_variants() {
         assert_ne!(usual, plain, "GLIBC_TUNABLES={PLAIN_LIBM} changed nothing: the checks below would prove nothing");
     } else {
         eprintln!("no glibc with FMA variants here: the checks below compare a run with itself");
