@@ -1,12 +1,12 @@
 //! The elementary functions every model computes with, in plain IEEE arithmetic: the same bits
-//! on every x86-64 (and every other) machine, whatever C library it runs.
+//! whatever CPU the program runs on and whatever variant its C library would pick.
 //!
 //! `f64::sin` and its kin call the C library, and glibc picks a variant of sin, cos, tan, exp,
 //! log, pow, atan and asin by the CPU it finds (one with fused multiply-adds where the CPU has
 //! them). Their last bits differ, and a model built from them carries the difference into every
 //! result: the default run's σ moved by 3·10⁻¹² between two machines. These functions are the
 //! `libm` crate's (a port of musl's), compiled into this program, so they give one answer for
-//! one input everywhere. `tests/machine_independence.rs` runs the default scenario with glibc's
+//! one input everywhere. `tests/machine_independence.rs` runs three scenarios with glibc's
 //! CPU-specific variants switched off and checks that not one bit moves.
 //!
 //! The pantograph's per-step bar directions have their own cheaper [`crate::pantograph::trig`].

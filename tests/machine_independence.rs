@@ -15,17 +15,21 @@ use std::process::Command;
 const BIN: &str = env!("CARGO_BIN_EXE_contactline");
 const PLAIN_LIBM: &str = "glibc.cpu.hwcaps=-AVX2,-FMA";
 
+/// `c` with glibc's tunables set to `tunables`, or with none.
+fn with_tunables<'a>(c: &'a mut Command, tunables: Option<&str>) -> &'a mut Command {
+    match tunables {
+        Some(t) => c.env("GLIBC_TUNABLES", t),
+        None => c.env_remove("GLIBC_TUNABLES"),
+    }
+}
+
 /// `contactline run --json --out dir` with the model built anew (the cache would hide the build),
 /// its JSON without the wall-clock figures, and the time-series CSV.
 fn run(args: &[&str], tunables: Option<&str>, dir: &Path) -> (serde_json::Value, String) {
     let _ = std::fs::remove_dir_all(dir);
     let mut c = Command::new(BIN);
     c.args(["run", "--json", "--no-cache", "--out"]).arg(dir).args(args);
-    match tunables {
-        Some(t) => c.env("GLIBC_TUNABLES", t),
-        None => c.env_remove("GLIBC_TUNABLES"),
-    };
-    let out = c.output().expect("contactline runs");
+    let out = with_tunables(&mut c, tunables).output().expect("contactline runs");
     assert!(out.status.success(), "contactline run {args:?} fails: {}", String::from_utf8_lossy(&out.stderr));
     let mut json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
     for k in ["wall_s", "real_time_factor"] {
@@ -52,11 +56,7 @@ fn same_bits_with_the_plain_c_library(what: &str, args: &[&str]) {
 fn sines_of_the_c_library(tunables: Option<&str>) -> String {
     let mut c = Command::new(std::env::current_exe().expect("this test binary"));
     c.args(["c_library_sines", "--exact", "--ignored", "--nocapture", "--test-threads=1"]);
-    match tunables {
-        Some(t) => c.env("GLIBC_TUNABLES", t),
-        None => c.env_remove("GLIBC_TUNABLES"),
-    };
-    let out = c.output().expect("the test binary runs");
+    let out = with_tunables(&mut c, tunables).output().expect("the test binary runs");
     let text = String::from_utf8_lossy(&out.stdout);
     // the harness may print its own words before the first line
     text.lines().filter_map(|l| l.find("sin ").map(|k| &l[k..])).collect::<Vec<_>>().join("\n")
