@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Oscillator" guid="{32b72c52-8f5e-e37c-f026-adfde46893a3}" description="Test FMU of the contactline FMI layer: damped mass-spring oscillator m x&apos;&apos; + d x&apos; + k x = F" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Oscillator" guid="{f0e1a827-138d-0b20-165a-6774dd93db79}" description="Test FMU of the contactline FMI layer: damped mass-spring oscillator m x&apos;&apos; + d x&apos; + k x = F" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Oscillator" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -35,19 +35,19 @@
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
     <ScalarVariable name="mass_kg" valueReference="0" description="Moving mass (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="1"/>
+      <Real quantity="Mass" unit="kg" min="0" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="stiffness_n_per_m" valueReference="1" description="Spring stiffness" causality="parameter" variability="tunable" initial="exact">
-      <Real unit="N/m" min="0" start="100"/>
+      <Real quantity="TranslationalSpringConstant" unit="N/m" min="0" start="100"/>
     </ScalarVariable>
     <ScalarVariable name="damping_n_s_per_m" valueReference="2" description="Viscous damping" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.s/m" min="0" start="0.5"/>
+      <Real quantity="TranslationalDampingConstant" unit="N.s/m" min="0" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="x0_m" valueReference="3" description="Initial position" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0.01"/>
+      <Real quantity="Length" unit="m" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="max_substep_s" valueReference="4" description="Largest internal time step (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.0001"/>
+      <Real quantity="Time" unit="s" start="0.0001"/>
     </ScalarVariable>
     <ScalarVariable name="label" valueReference="5" description="Free text, copied to label_out" causality="parameter" variability="fixed" initial="exact">
       <String start="osc"/>
@@ -56,13 +56,13 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="force_n" valueReference="10" description="External force on the mass" causality="input" variability="continuous">
-      <Real unit="N" start="0"/>
+      <Real quantity="Force" unit="N" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="position_m" valueReference="20" description="Position of the mass" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real quantity="Length" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="velocity_m_per_s" valueReference="21" description="Velocity of the mass" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m/s"/>
+      <Real quantity="Velocity" unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="step_count" valueReference="22" description="Number of fmi2DoStep calls" causality="output" variability="discrete" initial="calculated">
       <Integer/>

@@ -1,21 +1,28 @@
 #!/usr/bin/env python3
-"""Co-simulation of Pantograph.fmu and Catenary.fmu with fmpy: the default scenario of
-`contactline run` (benchmark catenary, multibody pantograph, 300 km/h, EN 50367 uplift).
+"""Co-simulation of Pantograph.fmu and Catenary.fmu with fmpy, as any FMI master would run them:
+the default scenario of `contactline run` (benchmark catenary, multibody pantograph, 300 km/h,
+EN 50367 uplift), every output wired to the input of the same name of the other FMU.
 
-Coupling (Gauss-Seidel with a pantograph corrector, as the in-process run): each communication
-step the pantograph advances under the contact forces of the last step (its state saved first),
-then the catenary advances with the strips' new heights and returns the new contact forces (it
-solves the penalty contact implicitly with its own compliance), and the pantograph is rolled back
-and advanced again under the mean of the old and new forces.
+Start: in initialization mode the master exchanges the values --init-passes times (3 by default);
+each exchange is one iteration of the joint static equilibrium `contactline run` starts from
+(the FMUs' `start` parameter, `equilibrium` by default; --start at-rest for the line and the
+pantograph each in its own static state).
 
-With --jacobi, libcosim's order instead (its fixed-step algorithm; scripts/cosim_libcosim.py):
-both FMUs advance from the same communication point with each other's outputs of the last step
-(the first step sees the outputs after initialization). With --ns-clock, libcosim's clock:
-communication points are whole nanoseconds, each converted to seconds (t_i = i*step_ns/1e9) and
-the step passed to fmi2DoStep is t_(i+1) - t_i, which differs from --step-s by an ulp now and
-then. Both options together reproduce libcosim's run.
+Coupling (--coupling):
+- gauss-seidel (default): per step the pantograph advances, then the catenary with the
+  pantograph's new outputs (--catenary-first: the other way round). The Pantograph FMU applies
+  the predictor-corrector of `contactline run` itself, so this plain master gets the same result.
+- jacobi: libcosim's fixed-step order: both advance from the same communication point with each
+  other's outputs of the last step.
+- rollback: the master does the predictor-corrector (the pantograph's `coupling` = plain, its
+  state saved with fmi2GetFMUstate, the step redone under the mean of the old and new forces).
+With --ns-clock, libcosim's clock: communication points are whole nanoseconds, each converted to
+seconds (t_i = i*step_ns/1e9) and the step passed to fmi2DoStep is t_(i+1) - t_i.
 
-    python scripts/cosim.py [--speed-kmh 300] [--step-s 0.001] [--jacobi] [--ns-clock] [--fmus DIR] [--out DIR] [--json]
+    python scripts/cosim.py [--speed-kmh 300] [--step-s 0.001] [--coupling gauss-seidel|jacobi|rollback]
+                            [--catenary-first] [--pantograph-coupling predictor-corrector|plain]
+                            [--start equilibrium|at-rest] [--init-passes 3] [--init-order gauss-seidel|jacobi]
+                            [--ns-clock] [--fmus DIR] [--out DIR] [--json]
 """
 import argparse
 import json
@@ -36,8 +43,9 @@ def load(name, instance, fmu_dir=FMU_DIR):
     md = read_model_description(path)
     slave = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
                       instanceName=instance)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    return slave, vr
+    slave.vars = {v.name: v for v in md.modelVariables}
+    slave.vr = {n: v.valueReference for n, v in slave.vars.items()}
+    return slave, slave.vr
 
 
 def lowpass_20hz(x, dt):
@@ -98,36 +106,67 @@ def summary_line(master, res):
             f"min {res['min_n']:.1f} N, loss {res['loss_pct']:.2f} %, {res['real_time_factor']:.1f}x real time")
 
 
+def links(src, dst):
+    """(output vr of src, input vr of dst) for every Real output of src with an input of the same name in dst."""
+    return [(src.vars[n].valueReference, dst.vars[n].valueReference) for n in src.vars
+            if src.vars[n].causality == "output" and src.vars[n].type == "Real"
+            and n in dst.vars and dst.vars[n].causality == "input"]
+
+
+def exchange(src, dst, pairs):
+    if pairs:
+        dst.setReal([d for _, d in pairs], src.getReal([s for s, _ in pairs]))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--speed-kmh", type=float, default=300.0)
     ap.add_argument("--step-s", type=float, default=1e-3)
-    ap.add_argument("--jacobi", action="store_true", help="libcosim's Jacobi coupling order instead of Gauss-Seidel")
+    ap.add_argument("--coupling", choices=["gauss-seidel", "jacobi", "rollback"], default="gauss-seidel")
+    ap.add_argument("--jacobi", action="store_true", help="the same as --coupling jacobi")
+    ap.add_argument("--catenary-first", action="store_true", help="Gauss-Seidel with the catenary first")
+    ap.add_argument("--pantograph-coupling", choices=["predictor-corrector", "plain"], default=None,
+                    help="the Pantograph FMU's coupling parameter (default: its own, predictor-corrector; plain with rollback)")
+    ap.add_argument("--start", choices=["equilibrium", "at-rest"], default="equilibrium")
+    ap.add_argument("--init-passes", type=int, default=3, help="exchanges of values in initialization mode")
+    ap.add_argument("--init-order", choices=["gauss-seidel", "jacobi"], default="gauss-seidel",
+                    help="jacobi: each pass reads both FMUs' outputs, then sets both "
+                         "(libcosim's initialization: --init-order jacobi --init-passes 2)")
     ap.add_argument("--ns-clock", action="store_true", help="libcosim's clock: communication points in whole ns")
     ap.add_argument("--fmus", default=FMU_DIR, help="directory holding Pantograph.fmu and Catenary.fmu")
     ap.add_argument("--out", default=None, help="directory for cosim.csv and cosim.png")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
+    coupling = "jacobi" if a.jacobi else a.coupling
 
-    uplift = 70.0 + 0.00097 * a.speed_kmh ** 2  # EN 50367
+    uplift = 70.0 + 0.00097 * a.speed_kmh ** 2  # EN 50367, the Pantograph FMU's default law
     panto, pv = load("Pantograph", "pantograph", a.fmus)
     cat, cv = load("Catenary", "catenary", a.fmus)
+    p2c, c2p = links(panto, cat), links(cat, panto)
     for s in (panto, cat):
         s.instantiate()
         s.setupExperiment(startTime=0.0)
-    panto.setReal([pv["uplift_n"]], [uplift])
-    panto.setReal([pv["speed_kmh"]], [a.speed_kmh])  # its uplift follows the speed (EN 50367)
-    cat.setReal([cv["pantograph_uplift_n"]], [uplift])
-    cat.setReal([cv["speed_kmh"]], [a.speed_kmh])
+        s.setString([s.vr["start"]], [a.start])
+        s.setReal([s.vr["speed_kmh"]], [a.speed_kmh])
+    if coupling == "rollback" or a.pantograph_coupling:
+        panto.setString([pv["coupling"]], [a.pantograph_coupling or "plain"])
     for s in (panto, cat):
         s.enterInitializationMode()
+    for _ in range(a.init_passes):
+        if a.init_order == "jacobi":
+            outs = [(dst, pairs, src.getReal([s for s, _ in pairs])) for src, dst, pairs in ((panto, cat, p2c), (cat, panto, c2p))]
+            for dst, pairs, values in outs:
+                dst.setReal([d for _, d in pairs], values)
+        else:
+            exchange(panto, cat, p2c)
+            exchange(cat, panto, c2p)
+    for s in (panto, cat):
         s.exitInitializationMode()
 
     h, v = a.step_s, a.speed_kmh / 3.6
     x0, x_end = 5.0, 548.0
     steps = int(np.floor((x_end - x0) / (v * h)))
-    forces = cat.getReal([cv["strip1_contact_force_n"], cv["strip2_contact_force_n"]])
-    heights = panto.getReal([pv["strip1_height_m"], pv["strip2_height_m"]])
+    force_vr = [cv["strip1_contact_force_n"], cv["strip2_contact_force_n"]]
     t, x, f = np.zeros(steps), np.zeros(steps), np.zeros((steps, 2))
     wall0 = time.perf_counter()
     step_ns = round(h * 1e9)
@@ -139,30 +178,37 @@ def main():
         if a.ns_clock:
             ti = i * step_ns / 1e9
             hi = (i + 1) * step_ns / 1e9 - ti
-        if a.jacobi:
-            panto.setReal([pv["strip1_contact_force_n"], pv["strip2_contact_force_n"]], forces)
-            cat.setReal([cv["strip1_height_m"], cv["strip2_height_m"]], heights)
+        if coupling == "jacobi":
+            exchange(panto, cat, p2c)
+            exchange(cat, panto, c2p)
             panto.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
             cat.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-            heights = panto.getReal([pv["strip1_height_m"], pv["strip2_height_m"]])
-            forces = cat.getReal([cv["strip1_contact_force_n"], cv["strip2_contact_force_n"]])
+        elif coupling == "gauss-seidel" and a.catenary_first:
+            exchange(panto, cat, p2c)
+            cat.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+            exchange(cat, panto, c2p)
+            panto.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+        elif coupling == "gauss-seidel":
+            exchange(cat, panto, c2p)
+            panto.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+            exchange(panto, cat, p2c)
+            cat.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
         else:
-            # Staggered predictor-corrector, as `contactline run`: predict the strips under the
-            # last forces, solve the contact, then redo the pantograph's step under the mean force.
+            # The master's predictor-corrector: predict the strips under the last forces, solve
+            # the contact, then redo the pantograph's step under the mean force.
+            forces = cat.getReal(force_vr)
             saved = panto.getFMUstate()
-            panto.setReal([pv["strip1_contact_force_n"], pv["strip2_contact_force_n"]], forces)
+            exchange(cat, panto, c2p)
             panto.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-            heights = panto.getReal([pv["strip1_height_m"], pv["strip2_height_m"]])
-            cat.setReal([cv["strip1_height_m"], cv["strip2_height_m"]], heights)
+            exchange(panto, cat, p2c)
             cat.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-            new = cat.getReal([cv["strip1_contact_force_n"], cv["strip2_contact_force_n"]])
+            new = cat.getReal(force_vr)
             panto.setFMUstate(saved)
             panto.freeFMUstate(saved)
             panto.setReal([pv["strip1_contact_force_n"], pv["strip2_contact_force_n"]],
                           [0.5 * (forces[0] + new[0]), 0.5 * (forces[1] + new[1])])
             panto.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-            forces = new
-        t[i], x[i], f[i] = ti + hi, cat.getReal([cv["position_m"]])[0], forces
+        t[i], x[i], f[i] = ti + hi, cat.getReal([cv["position_m"]])[0], cat.getReal(force_vr)
     wall = time.perf_counter() - wall0
     uplift_max = cat.getReal([cv["max_support_uplift_m"]])[0]
     for s in (panto, cat):
@@ -170,7 +216,10 @@ def main():
         s.freeInstance()
 
     filtered, res = statistics(f, x, h, a.speed_kmh, uplift, uplift_max, steps, wall)
-    res = dict(master="fmpy", coupling="jacobi" if a.jacobi else "gauss-seidel", **res)
+    name = coupling + (" (catenary first)" if coupling == "gauss-seidel" and a.catenary_first else "")
+    if a.pantograph_coupling and coupling != "rollback":
+        name += f", pantograph {a.pantograph_coupling}"
+    res = dict(master="fmpy", coupling=name, start=a.start, **res)
     total = f.sum(axis=1)
     if a.out:
         os.makedirs(a.out, exist_ok=True)

@@ -3,12 +3,13 @@
 scripts/cosim.py, with the same parameters, step count, statistics and JSON keys.
 
 Coupling: libcosim's fixed-step algorithm is Jacobi. Each communication step every slave
-advances from the same point with the inputs transferred after the previous step (catenary
-forces -> pantograph inputs, pantograph heights -> catenary inputs); the first step sees the
-outputs after initialization. `scripts/cosim.py --jacobi` and `contactline cosim --jacobi` run
-the same order. libcosim's time is integer nanoseconds: the step must be a whole number of ns.
+advances from the same point with the inputs transferred after the previous step (every Real
+output to the Real input of the same name); the first step sees the outputs after
+initialization, where libcosim exchanges the values too (the FMUs' equilibrium start).
+`scripts/cosim.py --jacobi` and `contactline cosim --jacobi` run the same order. libcosim's
+time is integer nanoseconds: the step must be a whole number of ns.
 
-    python scripts/cosim_libcosim.py [--speed-kmh 300] [--step-s 0.001] [--fmus DIR] [--json]
+    python scripts/cosim_libcosim.py [--speed-kmh 300] [--step-s 0.001] [--start equilibrium|at-rest] [--fmus DIR] [--json]
 """
 import argparse
 import json
@@ -21,7 +22,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from cosim import FMU_DIR, statistics, summary_line  # noqa: E402  (the filter and statistics of cosim.py)
 
-from libcosimpy.CosimEnums import CosimVariableType  # noqa: E402
+from libcosimpy.CosimEnums import CosimVariableCausality, CosimVariableType  # noqa: E402
 from libcosimpy.CosimExecution import CosimExecution  # noqa: E402
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: E402
 from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
@@ -38,6 +39,7 @@ def main():
     ap.add_argument("--speed-kmh", type=float, default=300.0)
     ap.add_argument("--step-s", type=float, default=1e-3)
     ap.add_argument("--fmus", default=FMU_DIR, help="directory holding Pantograph.fmu and Catenary.fmu")
+    ap.add_argument("--start", choices=["equilibrium", "at-rest"], default="equilibrium")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     step_ns = round(a.step_s * 1e9)
@@ -59,16 +61,18 @@ def main():
     check(pan >= 0 and cat >= 0, "loading the FMUs")
     pv = {v.name.decode(): v.reference for v in ex.slave_variables(pan)}
     cv = {v.name.decode(): v.reference for v in ex.slave_variables(cat)}
-    check(ex.real_initial_value(pan, pv["uplift_n"], uplift), "initial value uplift_n")
     check(ex.real_initial_value(pan, pv["speed_kmh"], a.speed_kmh), "initial value speed_kmh (pantograph)")
-    check(ex.real_initial_value(cat, cv["pantograph_uplift_n"], uplift), "initial value pantograph_uplift_n")
-    check(ex.real_initial_value(cat, cv["speed_kmh"], a.speed_kmh), "initial value speed_kmh")
-    for i in (1, 2):
-        # libcosimc status codes: 0 = success
-        check(ex.connect_real_variables(cat, cv[f"strip{i}_contact_force_n"], pan, pv[f"strip{i}_contact_force_n"]) == 0,
-              f"connecting strip{i}_contact_force_n")
-        check(ex.connect_real_variables(pan, pv[f"strip{i}_height_m"], cat, cv[f"strip{i}_height_m"]) == 0,
-              f"connecting strip{i}_height_m")
+    check(ex.real_initial_value(cat, cv["speed_kmh"], a.speed_kmh), "initial value speed_kmh (catenary)")
+    for slave in (pan, cat):
+        variables = pv if slave == pan else cv
+        check(ex.string_initial_value(slave, variables["start"], a.start), "initial value start")
+    # Every Real output to the Real input of the same name of the other FMU.
+    kinds = {s: {v.name.decode(): (v.causality, v.type) for v in ex.slave_variables(s)} for s in (pan, cat)}
+    for src, dst, sv, dv in ((pan, cat, pv, cv), (cat, pan, cv, pv)):
+        for name, (causality, kind) in kinds[src].items():
+            if causality == CosimVariableCausality.OUTPUT.value and kind == CosimVariableType.REAL.value \
+                    and kinds[dst].get(name, (None, None))[0] == CosimVariableCausality.INPUT.value:
+                check(ex.connect_real_variables(src, sv[name], dst, dv[name]) == 0, f"connecting {name}")
     # Every step's forces and position, recorded by a time-series observer inside libcosim.
     recorded = ["strip1_contact_force_n", "strip2_contact_force_n", "position_m"]
     series = CosimObserver.create_time_series(buffer_size=steps + 16)
@@ -95,7 +99,7 @@ def main():
     x = cols["position_m"]
     uplift_max = last.last_real_values(cat, [cv["max_support_uplift_m"]])[0]
     _, res = statistics(f, x, h, a.speed_kmh, uplift, uplift_max, steps, wall)
-    res = dict(master="libcosimpy", coupling="jacobi", **res)
+    res = dict(master="libcosimpy", coupling="jacobi", start=a.start, **res)
     res["real_time_factor"] = (steps - 1) * h / wall  # the timed steps only
     if a.json:
         print(json.dumps(res))

@@ -1,19 +1,20 @@
 #!/usr/bin/env python3
-"""The vehicle system (two car bodies, two pantographs, one catenary) run by a plain fmpy master.
+"""The vehicle system (car bodies and one ContactLine FMU with the catenary, the pantographs and
+their contacts) run by a plain fmpy master.
 
 The system comes from an SSP file: target/fmu/vehicle.ssp by default (built by
 `cargo run --release -p fmu-build`), or systems/vehicle.ssd (the same system with the FMUs in
 target/fmu). Its components, parameter bindings, connections and default experiment are read
 from the SystemStructure.ssd; each component's role follows from its FMU (TrainBody,
-Pantograph, Catenary).
+ContactLine).
 
-Coupling (Gauss-Seidel with the pantograph corrector, as scripts/cosim.py and `contactline run`):
-each communication step the car bodies advance under the pantographs' last roof forces; the
-pantographs (their states saved first) advance with the roof's new motion under the last contact
-forces; the catenary advances with all strips' new heights and returns the new contact forces;
-each pantograph is rolled back and advanced again under the mean of its old and new forces, and
-its roof force goes to its car for the next step. Everything starts at rest (the strips meet the
-undeflected wire), as in `contactline run --start at-rest`.
+The stiff pantograph-catenary contact is solved inside ContactLine.fmu (the in-process run's
+predictor-corrector); the master couples only the roofs. Gauss-Seidel (default, the order of
+`contactline run --train-body`): each communication step the car bodies advance under the
+pantographs' last roof forces, then the contact line advances on the roofs' new motion and gives
+the new roof forces. Everything starts as `contactline run` does: the contact line in the joint
+static equilibrium of pantographs and catenary, each car at rest under its pantograph's static
+roof force (passed at initialization, as libcosim does).
 
 With --jacobi --ns-clock: libcosim's order and clock instead (every FMU advances from the same
 communication point with the others' outputs of the last step; whole-nanosecond time points),
@@ -21,14 +22,14 @@ which reproduces libcosim running the same SSP file (scripts/vehicle_ssp.py).
 
 Statistics (EN 50317, 20 Hz low-pass as `contactline run`) are taken for every pantograph over
 the same time: the last pantograph over spans 4-9 of the line, each other one over as many
-metres shifted by its distance ahead of the last, so that both run on fully developed line.
+metres shifted by its distance ahead of the last, so that all run on fully developed line.
 
     python scripts/vehicle.py [--ssp FILE] [--jacobi] [--ns-clock] [--speed-profile T:V,T:V...]
                               [--set COMPONENT.VARIABLE=VALUE ...] [--out DIR] [--json]
 
-Prints each pantograph's statistics, the last line a one-line summary of both; writes
-DIR/vehicle.csv and a plot of both contact forces (DIR/vehicle.svg, and vehicle.png if matplotlib
-is installed); DIR defaults to target/vehicle.
+Prints each pantograph's statistics, the last line a one-line summary of all; writes
+DIR/vehicle.csv and a plot of the contact forces (DIR/vehicle.svg, and vehicle.png if matplotlib
+is installed); without --out DIR is a new temporary directory (never inside the repository).
 """
 import argparse
 import json
@@ -191,7 +192,7 @@ def main():
                          "the run goes on until the lead reaches where the default experiment's run ends")
     ap.add_argument("--set", action="append", default=[], metavar="COMPONENT.VARIABLE=VALUE",
                     help="override a parameter binding or start value (repeatable), e.g. car1.irregularity_std_m=0")
-    ap.add_argument("--out", default=os.path.join(TARGET, "vehicle"), help="directory for vehicle.csv and the plot")
+    ap.add_argument("--out", default=None, help="directory for vehicle.csv and the plot (default: a new temporary directory)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args()
     if not os.path.isfile(a.ssp):
@@ -205,33 +206,40 @@ def main():
         if cname not in comps or var not in comps[cname].vr:
             sys.exit(f"error: --set {item}: no variable {var!r} in component {cname!r}")
         comps[cname].params[var] = (comps[cname].type[var], value)
+    contact = [c for c in comps.values() if c.model == "ContactLine"]
+    if len(contact) != 1:
+        sys.exit(f"error: {a.ssp}: the vehicle system needs one ContactLine component, found {len(contact)}")
+    (cl,) = contact
+    cars = [c for c in comps.values() if c.model == "TrainBody"]
+    # the default experiment's speed (where the constant-speed run ends) and its parameter binding
+    nominal = float(cl.params.get("speed_kmh", ("Real", "300"))[1])
     if profile:
-        # The system starts at the profile's first speed: every speed input, and the uplift the
-        # catenary places the strips' working position for (EN 50367 at that speed, as `contactline run`).
+        # The system starts at the profile's first speed: every speed input (the contact line
+        # sets the strips' working position for EN 50367's uplift at it, as `contactline run`).
         v0 = speed_at(profile, 0.0, None)
         for c in comps.values():
-            if "speed_kmh" in c.params:
-                nominal = float(c.params["speed_kmh"][1]) if c.model == "Catenary" else None
+            if "speed_kmh" in c.vr:
                 c.params["speed_kmh"] = ("Real", repr(v0))
-                if nominal is not None:
-                    c.params["nominal_speed_kmh"] = nominal
-            if c.model == "Catenary":
-                c.params["pantograph_uplift_n"] = ("Real", repr(70.0 + 0.00097 * v0 * v0))
-    cars = [c for c in comps.values() if c.model == "TrainBody"]
-    pans = sorted((c for c in comps.values() if c.model == "Pantograph"), key=lambda c: c.name)
-    (cat,) = [c for c in comps.values() if c.model == "Catenary"]
-    nominal = cat.params.pop("nominal_speed_kmh", None)
-    speed = float(cat.params["speed_kmh"][1])
-    nominal = speed if nominal is None else nominal  # the default experiment's speed
-    npan = int(cat.params.get("pantograph_count", ("Integer", "1"))[1])
-    behind = [0.0] + [float(cat.params.get(f"pantograph{k}_offset_m", ("Real", 200.0 * (k - 1)))[1]) for k in range(2, npan + 1)]
-    x_lead0 = float(cat.params["start_position_m"][1])
-    # Which catenary outputs belong to which pantograph (from the connections).
-    force_src = {p.name: [p.inputs[f"strip{i}_contact_force_n"][1] for i in (1, 2)] for p in pans}
-    order = {p.name: next(k for k in range(npan) if force_src[p.name][0] == ("strip1_contact_force_n" if k == 0 else f"pantograph{k + 1}_strip1_contact_force_n")) for p in pans}
-    pans.sort(key=lambda p: order[p.name])
-    pos_names = ["position_m"] + [f"pantograph{k}_position_m" for k in range(2, npan + 1)]
-    speed_inputs = {c.name: "speed_kmh" for c in comps.values() if "speed_kmh" in c.vr}
+    speed = float(cl.params.get("speed_kmh", ("Real", "300"))[1])
+    npan = int(cl.params.get("pantograph_count", ("Integer", "1"))[1])
+    spacing = float(cl.params.get("spacing_m", ("Real", "200"))[1])
+    behind = [k * spacing for k in range(npan)]
+    pos_names = [f"pantograph{k}_position_m" for k in range(1, npan + 1)]
+    force_names = [f"pantograph{k}_contact_force_n" for k in range(1, npan + 1)]
+    roof_force_names = [f"roof{k}_force_n" for k in range(1, npan + 1)]
+    speed_inputs = [c for c in comps.values() if "speed_kmh" in c.vr]
+    # Which car carries pantograph k, and through which of its mounts (from the connections).
+    mount_of = {}  # k -> (car component, its mount number)
+    for k in range(1, npan + 1):
+        src = cl.inputs.get(f"roof{k}_displacement_m")
+        if src is None:
+            continue  # a rigid roof under pantograph k
+        car = comps[src[0]]
+        m = int(src[1][len("roof"):-len("_displacement_m")])
+        mount_of[k] = (car, m)
+    motion_in = {k: [f"roof{k}_displacement_m", f"roof{k}_velocity_m_per_s"] for k in mount_of}
+    motion_out = {k: [f"roof{m}_displacement_m", f"roof{m}_velocity_m_per_s"] for k, (car, m) in mount_of.items()}
+    force_in = {c.name: [n for n in c.inputs if c.inputs[n][0] == cl.name] for c in cars}
 
     # Initialization, as libcosim's: parameters before initialization mode, then the outputs
     # passed to the connected inputs (so each car starts under its pantograph's static roof force).
@@ -261,14 +269,15 @@ def main():
     step_ns = round(h * 1e9)
     if a.ns_clock and abs(step_ns * 1e-9 - h) > 1e-15 * h:
         sys.exit(f"error: the step {h} s is not a whole number of nanoseconds")
+    x_lead0 = cl.get(pos_names[:1])[0]
     x_end = x_lead0 + (nominal / 3.6) * h * steps + 1e-9
-    car_of = {p.name: comps[p.inputs["roof_displacement_m"][0]] for p in pans}
-    pan_of_car = {c.name: comps[c.inputs["roof1_force_n"][0]] for c in cars}
-    forces = {p.name: cat.get(force_src[p.name]) for p in pans}
-    heights = {p.name: p.get(["strip1_height_m", "strip2_height_m"]) for p in pans}
-    roof_force = {p.name: p.get(["roof_force_n"])[0] for p in pans}
-    roof_motion = {p.name: car_of[p.name].get(["roof1_displacement_m", "roof1_velocity_m_per_s"]) for p in pans}
-    cat_heights = {p.name: [next(n for n, (s, o) in cat.inputs.items() if s == p.name and o == f"strip{i}_height_m") for i in (1, 2)] for p in pans}
+    roof_force = cl.get(roof_force_names)
+    motion = {k: car.get(motion_out[k]) for k, (car, m) in mount_of.items()}
+
+    def to_cars():
+        for c in cars:
+            if force_in[c.name]:
+                c.set(force_in[c.name], [cl.get([cl_out])[0] for cl_out in (c.inputs[n][1] for n in force_in[c.name])])
 
     rows = []
     wall0 = time.perf_counter()
@@ -283,54 +292,35 @@ def main():
             v = speed_at(profile, ti, speed)
             if x_now + v / 3.6 * hi > x_end:
                 break
-            for c in everything:
-                c.set([speed_inputs[c.name]], [v])
+            for c in speed_inputs:
+                c.set(["speed_kmh"], [v])
         elif i >= steps:
             break
+        # the cars get the roof forces of the last step (both orders)
+        to_cars()
         if a.jacobi:
-            for p in pans:
-                p.set(["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s"],
-                      list(forces[p.name]) + list(roof_motion[p.name]))
-            for c in cars:
-                c.set(["roof1_force_n"], [roof_force[pan_of_car[c.name].name]])
-            cat.set([n for p in pans for n in cat_heights[p.name]], [z for p in pans for z in heights[p.name]])
+            # the contact line gets the roof motion of the last step; everything steps from ti
+            for k in mount_of:
+                cl.set(motion_in[k], motion[k])
             for c in everything:
                 c.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-            for p in pans:
-                heights[p.name] = p.get(["strip1_height_m", "strip2_height_m"])
-                roof_force[p.name] = p.get(["roof_force_n"])[0]
-                roof_motion[p.name] = car_of[p.name].get(["roof1_displacement_m", "roof1_velocity_m_per_s"])
-                forces[p.name] = cat.get(force_src[p.name])
+            for k, (car, m) in mount_of.items():
+                motion[k] = car.get(motion_out[k])
         else:
+            # the cars first, then the contact line on the roofs' new motion
             for c in cars:
-                c.set(["roof1_force_n"], [roof_force[pan_of_car[c.name].name]])
                 c.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-            saved = {}
-            for p in pans:
-                roof_motion[p.name] = car_of[p.name].get(["roof1_displacement_m", "roof1_velocity_m_per_s"])
-                saved[p.name] = p.fmu.getFMUstate()
-                p.set(["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s"],
-                      list(forces[p.name]) + list(roof_motion[p.name]))
-                p.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-                heights[p.name] = p.get(["strip1_height_m", "strip2_height_m"])
-            cat.set([n for p in pans for n in cat_heights[p.name]], [z for p in pans for z in heights[p.name]])
-            cat.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-            for p in pans:
-                new = cat.get(force_src[p.name])
-                p.fmu.setFMUstate(saved[p.name])
-                p.fmu.freeFMUstate(saved[p.name])
-                old = forces[p.name]
-                # (the restored state holds the inputs of the save: set the roof motion again)
-                p.set(["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s"],
-                      [0.5 * (old[0] + new[0]), 0.5 * (old[1] + new[1])] + list(roof_motion[p.name]))
-                p.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
-                forces[p.name] = new
-                roof_force[p.name] = p.get(["roof_force_n"])[0]
-        x = cat.get(pos_names)
+            for k, (car, m) in mount_of.items():
+                motion[k] = car.get(motion_out[k])
+                cl.set(motion_in[k], motion[k])
+            cl.fmu.doStep(currentCommunicationPoint=ti, communicationStepSize=hi)
+        x = cl.get(pos_names)
+        f = cl.get(force_names)
+        roof_force = cl.get(roof_force_names)
         x_now = x[0]
         row = [ti + hi]
-        for k, p in enumerate(pans):
-            row += [x[k], forces[p.name][0] + forces[p.name][1], roof_force[p.name], roof_motion[p.name][0]]
+        for k in range(npan):
+            row += [x[k], f[k], roof_force[k], motion[k + 1][0] if k + 1 in motion else 0.0]
         rows.append(row)
         i += 1
     wall = time.perf_counter() - wall0
@@ -340,6 +330,7 @@ def main():
         shutil.rmtree(c.dir, ignore_errors=True)
     if tmp:
         shutil.rmtree(tmp, ignore_errors=True)
+    pans = [dict(name=f"{cl.name}.pantograph{k + 1}") for k in range(npan)]
 
     data = np.array(rows)
     steps = len(rows)
@@ -351,11 +342,13 @@ def main():
         f = lowpass_20hz(raw, h)
         filtered.append(f)
         ahead = tail - behind[k]
-        per.append(dict(pantograph=k + 1, component=p.name, behind_m=behind[k], **stats(raw, f, x, a0 + ahead, a1 + ahead),
+        per.append(dict(pantograph=k + 1, component=p["name"], behind_m=behind[k], **stats(raw, f, x, a0 + ahead, a1 + ahead),
                         roof_force_mean_n=float(np.mean(data[:, 3 + 4 * k]))))
-    res = dict(master="fmpy", coupling="jacobi" if a.jacobi else "gauss-seidel", speed_kmh=speed, spacing_m=behind[-1],
+    res = dict(master="fmpy", coupling="jacobi" if a.jacobi else "gauss-seidel", speed_kmh=speed, spacing_m=spacing,
                pantographs=per, simulated_s=steps * h, wall_s=wall, real_time_factor=steps * h / wall, dt_s=h, steps=steps)
 
+    if a.out is None:
+        a.out = tempfile.mkdtemp(prefix="vehicle-")
     os.makedirs(a.out, exist_ok=True)
     header = ["time_s"]
     cols = [data[:, 0]]
@@ -366,7 +359,7 @@ def main():
         cols += [data[:, 1 + 4 * k], data[:, 2 + 4 * k], filtered[k], data[:, 3 + 4 * k], data[:, 4 + 4 * k]]
     np.savetxt(os.path.join(a.out, "vehicle.csv"), np.column_stack(cols), delimiter=",", header=",".join(header), comments="")
     colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"]
-    title = f"Contact force of both pantographs at {speed:g} km/h, {behind[-1]:g} m apart (20 Hz low-pass)"
+    title = f"Contact force of the pantographs at {speed:g} km/h, {spacing:g} m apart (20 Hz low-pass)"
     series = [(f"pantograph {k + 1} (std {per[k]['std_n']:.1f} N)", data[:, 1 + 4 * k], filtered[k], colours[k]) for k in range(len(pans))]
     write_svg(os.path.join(a.out, "vehicle.svg"), series, title)
     try:

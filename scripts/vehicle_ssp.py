@@ -2,6 +2,9 @@
 """The vehicle system's SSP file run by the masters that read SSP themselves: libcosim
 (libcosimpy, default) or fmpy's SSP support (--fmpy), with the statistics of scripts/vehicle.py.
 
+The system is car bodies (TrainBody.fmu) under one ContactLine.fmu, which solves the stiff
+pantograph-catenary contact inside; the masters couple only the roofs.
+
 libcosim reads the .ssp (or the .ssd): components, parameter bindings, connections and the
 default experiment's fixed-step algorithm; it initializes the FMUs passing the connected
 outputs to the inputs, then steps Jacobi-style (every FMU from the same point with the others'
@@ -10,10 +13,9 @@ runs the same order and clock; --step-s runs libcosim at another base step.
 
 fmpy's `fmpy.ssp.simulation.simulate_ssp` (fmpy 0.3.32) reads and validates the .ssp (zip
 only) and its connections, but applies no parameter bindings of the SSD (they are passed here as
-its `parameter_set`), sets no String variables (so it cannot give the pantographs their preset
-nor the catenary its line file: it stops with "Unsupported type: String"), starts every
-connected input at 0 and steps all components one after the other with the values of the last
-step; it keeps no FMU state (no corrector).
+its `parameter_set`) and sets no String variables (the system binds none), starts every
+connected input at 0 (so each car starts unloaded and sags under its pantograph's roof force in
+the first steps) and steps all components one after the other with the values of the last step.
 
     python scripts/vehicle_ssp.py [--ssp FILE] [--step-s H] [--fmpy] [--json]
 """
@@ -36,16 +38,17 @@ def check(ok, what):
 
 
 def system_facts(path):
-    """Speed, pantograph offsets, steps and step of the system (read as scripts/vehicle.py does)."""
+    """Name of the contact line, speed, pantograph offsets, stop time and step of the system."""
     comps, stop, h, tmp = read_system(path)
-    (cat,) = [c for c in comps.values() if c.model == "Catenary"]
-    speed = float(cat.params["speed_kmh"][1])
-    npan = int(cat.params["pantograph_count"][1])
-    behind = [0.0] + [float(cat.params[f"pantograph{k}_offset_m"][1]) for k in range(2, npan + 1)]
+    (cl,) = [c for c in comps.values() if c.model == "ContactLine"]
+    speed = float(cl.params.get("speed_kmh", ("Real", "300"))[1])
+    npan = int(cl.params.get("pantograph_count", ("Integer", "1"))[1])
+    spacing = float(cl.params.get("spacing_m", ("Real", "200"))[1])
+    behind = [k * spacing for k in range(npan)]
     if tmp:
         import shutil
         shutil.rmtree(tmp, ignore_errors=True)
-    return cat.name, speed, behind, stop, h
+    return cl.name, speed, behind, stop, h
 
 
 def result(master, coupling, x, f, h, speed, behind, steps, wall):
@@ -66,26 +69,23 @@ def run_libcosim(path, step_s):
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
-    cat_name, speed, behind, stop, h = system_facts(path)
+    cl_name, speed, behind, stop, h = system_facts(path)
     if step_s:
         h = step_s
     step_ns = round(h * 1e9)
     steps = int(round(stop / h))
     log_output_level(CosimLogLevel.WARNING)
     ex = CosimExecution.from_ssp_file(path, step_size=step_ns) if step_s else CosimExecution.from_ssp_file(path)
-    cat = ex.slave_index_from_instance_name(cat_name)
-    check(cat >= 0, "finding the catenary")
-    cv = {v.name.decode(): v.reference for v in ex.slave_variables(cat)}
-    names = []
-    for k in range(1, len(behind) + 1):
-        pre = "" if k == 1 else f"pantograph{k}_"
-        names.append([pre + "position_m", pre + "strip1_contact_force_n", pre + "strip2_contact_force_n"])
+    cl = ex.slave_index_from_instance_name(cl_name)
+    check(cl >= 0, "finding the contact line")
+    cv = {v.name.decode(): v.reference for v in ex.slave_variables(cl)}
+    names = [[f"pantograph{k}_position_m", f"pantograph{k}_contact_force_n"] for k in range(1, len(behind) + 1)]
     series = CosimObserver.create_time_series(buffer_size=steps + 16)
     ex.add_observer(series)
     for group in names:
         for n in group:
-            check(series.start_time_series(cat, cv[n], CosimVariableType.REAL), f"observing {n}")
-    # libcosim initializes the FMUs inside its first step (the catenary builds its modal model
+            check(series.start_time_series(cl, cv[n], CosimVariableType.REAL), f"observing {n}")
+    # libcosim initializes the FMUs inside its first step (the contact line builds its modal model
     # there): that step is left out of the timing, as in scripts/cosim_libcosim.py.
     check(ex.step(1), "initialization and the first step")
     wall0 = time.perf_counter()
@@ -95,11 +95,11 @@ def run_libcosim(path, step_s):
     for group in names:
         cols = []
         for n in group:
-            _, step_numbers, values = series.time_series_real_samples(cat, cv[n], from_step=1, sample_count=steps)
+            _, step_numbers, values = series.time_series_real_samples(cl, cv[n], from_step=1, sample_count=steps)
             check(list(step_numbers) == list(range(1, steps + 1)), f"reading the samples of {n}")
             cols.append(np.array(values))
         x.append(cols[0])
-        f.append(cols[1] + cols[2])
+        f.append(cols[1])
     res = result("libcosimpy", "jacobi", x, f, h, speed, behind, steps, wall)
     res["real_time_factor"] = (steps - 1) * h / wall
     return res
@@ -119,34 +119,21 @@ def run_fmpy(path):
             for ps in b.parameterValues:
                 for p in ps.parameters:
                     pset.parameters.append(Parameter(name=f"{comp.name}.{p.name}", type=p.type, value=p.value))
-    cat_name, speed, behind, stop, h = system_facts(path)
+    cl_name, speed, behind, stop, h = system_facts(path)
     steps = int(round(stop / h))
     wall0 = time.perf_counter()
     try:
         r = simulate_ssp(path, stop_time=steps * h - 0.5 * h, step_size=h, parameter_set=pset)
-    except Exception as e:  # fmpy 0.3.32: "Unsupported type: String" for preset, catenary_file
-        strings = [p.name for p in pset.parameters if p.type == "String"]
-        raise SystemExit(f"error: fmpy's simulate_ssp cannot run this system: {e} (it sets no String variables: {', '.join(strings)})")
+    except Exception as e:
+        raise SystemExit(f"error: fmpy's simulate_ssp cannot run this system: {e}")
     wall = time.perf_counter() - wall0
     x, f = [], []
     for k in range(1, len(behind) + 1):
-        pre = f"{cat_name}." + ("" if k == 1 else f"pantograph{k}_")
-        # simulate_ssp records the connectors: the positions are not connected, so integrate the speed
-        n = len(r)
-        x.append(float(ssd_param(ssd, cat_name, "start_position_m")) - behind[k - 1] + speed / 3.6 * h * np.arange(1, n + 1))
-        f.append(np.asarray(r[pre + "strip1_contact_force_n"]) + np.asarray(r[pre + "strip2_contact_force_n"]))
+        pre = f"{cl_name}.pantograph{k}_"
+        # simulate_ssp records the connectors (the contact line names its outputs as connectors)
+        x.append(np.asarray(r[pre + "position_m"]))
+        f.append(np.asarray(r[pre + "contact_force_n"]))
     return result("fmpy-ssp", "jacobi (fmpy.ssp, inputs start at 0)", x, f, h, speed, behind, len(r), wall)
-
-
-def ssd_param(ssd, comp_name, name):
-    for comp in ssd.system.elements:
-        if comp.name == comp_name:
-            for b in comp.parameterBindings:
-                for ps in b.parameterValues:
-                    for p in ps.parameters:
-                        if p.name == name:
-                            return p.value
-    raise KeyError(name)
 
 
 def main():

@@ -210,6 +210,9 @@ pub struct Fmu {
     pub model_identifier: String,
     pub guid: String,
     vrs: BTreeMap<String, u32>,
+    /// Names of the Real variables with causality input, and of those with causality output.
+    real_inputs: Vec<String>,
+    real_outputs: Vec<String>,
     resources: PathBuf,
     unzipped: TempDir,
 }
@@ -241,6 +244,15 @@ impl Fmu {
         let cs = md.co_simulation.as_ref().ok_or_else(|| desc("no <CoSimulation> element: not a co-simulation FMU".into()))?;
         let model_identifier = cs.model_identifier.clone();
         let vrs = md.model_variables.variables.iter().map(|v| (v.name.clone(), v.value_reference)).collect();
+        let reals = |c: fmi_schema::fmi2::Causality| -> Vec<String> {
+            md.model_variables
+                .variables
+                .iter()
+                .filter(|v| v.causality == c && matches!(v.elem, fmi_schema::fmi2::ScalarVariableElement::Real(_)))
+                .map(|v| v.name.clone())
+                .collect()
+        };
+        let (real_inputs, real_outputs) = (reals(fmi_schema::fmi2::Causality::Input), reals(fmi_schema::fmi2::Causality::Output));
 
         let (platform, ext) = PLATFORM.ok_or(ImportError::Platform)?;
         let so = unzipped.0.join("binaries").join(platform).join(format!("{model_identifier}.{ext}"));
@@ -293,6 +305,8 @@ impl Fmu {
             model_identifier,
             guid: md.guid.clone(),
             vrs,
+            real_inputs,
+            real_outputs,
             resources: unzipped.0.join("resources"),
             unzipped,
         })
@@ -311,6 +325,12 @@ impl Fmu {
     /// Value reference of the variable called `name`.
     pub fn vr(&self, name: &str) -> Result<u32, ImportError> {
         self.vrs.get(name).copied().ok_or_else(|| ImportError::NoVariable { fmu: self.path.display().to_string(), name: name.into() })
+    }
+
+    /// The connections by equal names from this FMU to `to`: (output value reference here,
+    /// input value reference there) for every Real output with a Real input of the same name.
+    pub fn links_to(&self, to: &Fmu) -> Vec<(u32, u32)> {
+        self.real_outputs.iter().filter(|n| to.real_inputs.contains(n)).map(|n| (self.vrs[n], to.vrs[n])).collect()
     }
 
     /// Value references of several variables, in order.

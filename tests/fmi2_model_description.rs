@@ -41,10 +41,11 @@ fn committed_model_descriptions_are_current() {
 #[test]
 fn guid_is_pinned_to_the_committed_xml() {
     use contactline::fmi2::guid;
-    use contactline::fmu::{catenary::Catenary, pantograph::Pantograph, train_body::TrainBody};
+    use contactline::fmu::{catenary::Catenary, contact_line::ContactLine, pantograph::Pantograph, train_body::TrainBody};
     for (name, g) in [
         ("Pantograph", guid::<Pantograph>()),
         ("Catenary", guid::<Catenary>()),
+        ("ContactLine", guid::<ContactLine>()),
         ("TrainBody", guid::<TrainBody>()),
         ("Oscillator", guid::<contactline::fmi2::test_model::Oscillator>()),
     ] {
@@ -89,55 +90,66 @@ fn generated_xml_reads_back_with_fmi_schema() {
 
 #[test]
 fn planned_interfaces_are_present() {
+    // The names the split FMUs are connected by (every output to the other FMU's input of the
+    // same name, src/fmu/guide/*.html), and the roof interface TrainBody and ContactLine share.
     use contactline::fmi2::Fmi2Model;
-    use contactline::fmu::{catenary::Catenary, pantograph::Pantograph};
+    use contactline::fmu::{catenary::Catenary, contact_line::ContactLine, pantograph::Pantograph, train_body::TrainBody};
+    let has = |who: &str, t: &Table, c: Causality, want: &[&str]| {
+        for n in want {
+            let v = t.variables.iter().find(|v| v.name == *n).unwrap_or_else(|| panic!("{who} has no {n}"));
+            assert_eq!(v.causality, c, "{who}.{n}");
+        }
+    };
     let p = Table::new(Pantograph::variables()).unwrap();
-    let names = |t: &Table, c: Causality| t.variables.iter().filter(|v| v.causality == c).map(|v| v.name.clone()).collect::<Vec<_>>();
-    assert_eq!(
-        names(&p, Causality::Parameter),
-        ["preset", "working_height_m", "uplift_n", "aerodynamic_uplift", "uplift_static_n", "uplift_aero_n_per_kmh2", "contact_stiffness_n_per_m"]
-    );
-    assert_eq!(
-        names(&p, Causality::Input),
-        ["strip1_contact_force_n", "strip2_contact_force_n", "roof_displacement_m", "roof_velocity_m_per_s", "speed_kmh"]
-    );
-    assert_eq!(
-        names(&p, Causality::Output),
-        ["strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s", "strip_count", "roof_force_n"]
-    );
+    has("Pantograph", &p, Causality::Parameter, &["preset", "start", "coupling"]);
+    #[rustfmt::skip]
+    has("Pantograph", &p, Causality::Input, &[
+        "strip1_contact_force_n", "strip2_contact_force_n", "wire1_height_m", "wire2_height_m",
+        "strip1_contact_stiffness_n_per_m", "strip2_contact_stiffness_n_per_m", "contact_time_s", "catenary_speed_kmh",
+        "roof_displacement_m", "roof_velocity_m_per_s", "speed_kmh",
+    ]);
+    #[rustfmt::skip]
+    has("Pantograph", &p, Causality::Output, &[
+        "strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s", "strip_time_s",
+        "pantograph_uplift_n", "roof_force_n",
+    ]);
     let c = Table::new(Catenary::variables()).unwrap();
-    assert_eq!(
-        names(&c, Causality::Parameter),
-        [
-            "catenary_file", "contact_stiffness_n_per_m", "start_position_m", "strip_offset_m", "use_position_input", "pantograph_uplift_n",
-            "contact_wire_height_m", "use_model_cache", "pantograph_count", "pantograph2_offset_m", "pantograph3_offset_m", "pantograph4_offset_m"
-        ]
-    );
-    let inputs = names(&c, Causality::Input);
-    assert_eq!(inputs[..4], ["speed_kmh", "pantograph_position_m", "strip1_height_m", "strip2_height_m"]);
-    assert_eq!(inputs.len(), 4 + 3 * 2);
-    let outputs = names(&c, Causality::Output);
-    assert_eq!(
-        outputs[..6],
-        ["strip1_contact_force_n", "strip2_contact_force_n", "wire1_height_m", "wire2_height_m", "position_m", "max_support_uplift_m"]
-    );
-    assert_eq!(outputs.len(), 6 + 3 * 5);
+    has("Catenary", &c, Causality::Parameter, &["catenary_file", "catenary_model", "start", "pantograph_count"]);
+    #[rustfmt::skip]
+    has("Catenary", &c, Causality::Input, &[
+        "strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s", "strip_time_s",
+        "pantograph_uplift_n", "speed_kmh",
+    ]);
+    #[rustfmt::skip]
+    has("Catenary", &c, Causality::Output, &[
+        "strip1_contact_force_n", "strip2_contact_force_n", "wire1_height_m", "wire2_height_m",
+        "strip1_contact_stiffness_n_per_m", "strip2_contact_stiffness_n_per_m", "contact_time_s", "position_m",
+        "max_support_uplift_m", "catenary_speed_kmh",
+    ]);
+    // Every Real output of one has an input of the same name in the other, or is for the record.
+    for (from, to, record) in [(&p, &c, &["roof_force_n"][..]), (&c, &p, &["position_m", "max_support_uplift_m"][..])] {
+        for v in from.variables.iter().filter(|v| v.causality == Causality::Output && v.ty() == Type::Real) {
+            let linked = to.variables.iter().any(|w| w.name == v.name && w.causality == Causality::Input);
+            let multi = v.name.starts_with("pantograph") && v.name.as_bytes().get(10).is_some_and(u8::is_ascii_digit);
+            assert!(linked || multi || record.contains(&v.name.as_str()), "output {} has no input of the same name", v.name);
+        }
+    }
     assert_eq!(c.get(100).unwrap().unit, Some(Unit::KmPerH));
-    // Pantograph 2 at the value references reserved for it: inputs 110–111, outputs 210–214.
-    let name = |vr: u32| c.get(vr).unwrap().name.clone();
-    assert_eq!(
-        [110, 111, 210, 211, 212, 213, 214].map(name),
-        [
-            "pantograph2_strip1_height_m", "pantograph2_strip2_height_m", "pantograph2_strip1_contact_force_n", "pantograph2_strip2_contact_force_n",
-            "pantograph2_wire1_height_m", "pantograph2_wire2_height_m", "pantograph2_position_m"
-        ]
-        .map(String::from)
-    );
-    let t = Table::new(contactline::fmu::train_body::TrainBody::variables()).unwrap();
-    let inputs = names(&t, Causality::Input);
-    assert_eq!(inputs, ["speed_kmh", "roof1_force_n", "roof2_force_n", "roof3_force_n", "roof4_force_n"]);
+    let t = Table::new(TrainBody::variables()).unwrap();
+    let names = |t: &Table, c: Causality| t.variables.iter().filter(|v| v.causality == c).map(|v| v.name.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&t, Causality::Input), ["speed_kmh", "roof1_force_n", "roof2_force_n", "roof3_force_n", "roof4_force_n"]);
     let outputs = names(&t, Causality::Output);
     assert!(outputs.starts_with(&["roof1_displacement_m".to_string(), "roof1_velocity_m_per_s".to_string()]), "{outputs:?}");
+    // ContactLine's roof interface is TrainBody's, name to name.
+    let l = Table::new(ContactLine::variables()).unwrap();
+    has("ContactLine", &l, Causality::Parameter, &["pantograph", "catenary_file", "catenary_model", "pantograph_count", "spacing_m", "start"]);
+    has("ContactLine", &l, Causality::Input, &["speed_kmh"]);
+    for k in 1..=4 {
+        has("ContactLine", &l, Causality::Input, &[&format!("roof{k}_displacement_m"), &format!("roof{k}_velocity_m_per_s")]);
+        has("ContactLine", &l, Causality::Output, &[&format!("roof{k}_force_n")]);
+        has("TrainBody", &t, Causality::Output, &[&format!("roof{k}_displacement_m"), &format!("roof{k}_velocity_m_per_s")]);
+        has("TrainBody", &t, Causality::Input, &[&format!("roof{k}_force_n")]);
+    }
 }
 
 #[test]
@@ -170,4 +182,99 @@ fn bad_tables_are_rejected() {
     let mut v = Variable::parameter(1, "p", 1.0, "");
     v.variability = contactline::fmi2::Variability::Continuous;
     assert!(Table::new(vec![v]).is_err());
+}
+
+#[test]
+fn every_real_with_a_unit_has_its_quantity() {
+    // FMI 2.0 §2.2.7 `quantity`, from Unit::quantity (one place for every adapter).
+    let expected = [
+        (Unit::M, "m", "Length"),
+        (Unit::MPerS, "m/s", "Velocity"),
+        (Unit::MPerS2, "m/s2", "Acceleration"),
+        (Unit::KmPerH, "km/h", "Velocity"),
+        (Unit::S, "s", "Time"),
+        (Unit::Kg, "kg", "Mass"),
+        (Unit::KgM2, "kg.m2", "MomentOfInertia"),
+        (Unit::N, "N", "Force"),
+        (Unit::NPerM, "N/m", "TranslationalSpringConstant"),
+        (Unit::NSPerM, "N.s/m", "TranslationalDampingConstant"),
+        (Unit::NM, "N.m", "Torque"),
+        (Unit::Rad, "rad", "Angle"),
+        (Unit::RadPerS, "rad/s", "AngularVelocity"),
+        (Unit::Hz, "Hz", "Frequency"),
+    ];
+    for (u, name, q) in expected {
+        assert_eq!((u.name(), u.quantity()), (name, q));
+    }
+    let attr = |line: &str, a: &str| line.split(&format!(" {a}=\"")).nth(1).map(|r| r.split('"').next().unwrap().to_owned());
+    for f in contactline::fmu::all() {
+        let xml = (f.model_description)();
+        let mut reals = 0;
+        for line in xml.lines().filter(|l| l.trim_start().starts_with("<Real")) {
+            let Some(unit) = attr(line, "unit") else {
+                assert!(attr(line, "quantity").is_none(), "{}: quantity without unit: {line}", f.model_name);
+                continue;
+            };
+            let q = expected.iter().find(|e| e.1 == unit).unwrap_or_else(|| panic!("{}: unit {unit} not in this test's list", f.model_name)).2;
+            assert_eq!(attr(line, "quantity").as_deref(), Some(q), "{}: {line}", f.model_name);
+            reals += 1;
+        }
+        assert!(reals > 0, "{}", f.model_name);
+    }
+}
+
+#[test]
+fn default_experiment_runs_under_fmpy_defaults() {
+    // `fmpy.simulate_fmu(path)` with no arguments steps a Co-Simulation FMU at the
+    // DefaultExperiment's stepSize, doubled while the run has more than 1000 intervals. The split
+    // contact FMUs refuse a communication step beyond 5 ms, so for them stopTime <= 1000 x (a
+    // power-of-two multiple of stepSize that is <= 5 ms): with stepSize = 1 ms, stopTime <= 4 s.
+    // (ContactLine splits a longer step into internal steps; TrainBody and Oscillator take any
+    // step; tests/python/test_simulate_fmu.py runs all of them.)
+    for f in contactline::fmu::all().into_iter().filter(|f| ["Pantograph", "Catenary"].contains(&f.model_name)) {
+        let md = Fmi2ModelDescription::from_str(&(f.model_description)()).unwrap();
+        let de = md.default_experiment.unwrap_or_else(|| panic!("{}: no DefaultExperiment", f.model_name));
+        let (t0, t1, h) = (de.start_time.unwrap_or(0.0), de.stop_time.expect("stopTime"), de.step_size.expect("stepSize"));
+        assert!(t1 > t0 && h > 0.0, "{}", f.model_name);
+        let mut interval = h;
+        while (t1 - t0) / interval > 1000.0 {
+            interval *= 2.0;
+        }
+        assert!(
+            interval <= 0.005 + 1e-12,
+            "{}: fmpy.simulate_fmu with its defaults would step at {interval} s (> 5 ms) for stopTime {t1} s, stepSize {h} s; use stopTime <= {} s",
+            f.model_name,
+            1000.0 * h * 2f64.powi((0.005 / h).log2().floor() as i32)
+        );
+    }
+}
+
+#[test]
+fn documentation_page_has_the_guide_above_the_variables() {
+    use contactline::fmi2::{documentation_html, Fmi2Model};
+    use contactline::fmu::train_body::TrainBody;
+    use contactline::fmi2::test_model::Oscillator;
+    for (name, page, guide) in [
+        ("TrainBody", documentation_html::<TrainBody>(), TrainBody::guide()),
+        ("Oscillator", documentation_html::<Oscillator>(), Oscillator::guide()),
+    ] {
+        assert!(!guide.trim().is_empty(), "{name} has a guide");
+        let g = page.find(guide.trim()).unwrap_or_else(|| panic!("{name}: guide missing in the page"));
+        let v = page.find("<h2>Variables</h2>").unwrap();
+        assert!(g < v, "{name}: guide above the variable tables");
+        assert!(page.contains("<h3>Parameters</h3>"), "{name}");
+    }
+    // The guides (also those the adapters of Pantograph, Catenary and ContactLine include) are
+    // short plain-HTML fragments: no document wrapper, no external assets, a fmpy snippet.
+    for name in ["TrainBody", "Oscillator", "Pantograph", "Catenary", "ContactLine"] {
+        let text = std::fs::read_to_string(root().join(format!("src/fmu/guide/{name}.html"))).unwrap();
+        for bad in ["<html", "<body", "<script", "<link", "<img", "src=", "http://", "https://"] {
+            assert!(!text.contains(bad), "{name}.html contains {bad}");
+        }
+        assert!(text.lines().count() <= 70, "{name}.html is longer than a short guide");
+        for need in ["FMU2Slave", "doStep", "<h2>"] {
+            assert!(text.contains(need), "{name}.html lacks {need}");
+        }
+        assert_eq!(text.matches("<pre>").count(), text.matches("</pre>").count(), "{name}.html");
+    }
 }

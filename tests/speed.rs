@@ -52,11 +52,12 @@ fn the_screened_check_gives_the_full_checks_run_on_the_default_scenario() {
     let (a, b) = screened_vs_full(Scenario::default());
     assert_same_run(&a, &b, "default scenario");
     assert!(a.slack_dropper_steps > 1000, "only {} slack-dropper steps", a.slack_dropper_steps);
-    // and the statistics are still those the README gives, to 10⁻¹² (the same bits with either
-    // of glibc's variants, tests/machine_independence.rs, and with AVX-512 hidden; the margin is
-    // for a CPU without fused multiply-adds, whose matrix products would take another kernel)
+    // and the statistics are still those the docs give, to 10⁻¹⁰: the same bits with either of
+    // glibc's variants (tests/machine_independence.rs) and with AVX-512 hidden on the machine
+    // they were pinned on; an AMD EPYC without AVX-512 gives σ 60.37776964824053 N (1.3·10⁻¹¹
+    // off: its matrix products take another kernel). Any change of the physics moves them far more.
     for (what, got, then) in [("σ", a.stats.std_n, 60.37776964816209), ("mean", a.stats.mean_n, 156.6356004679139)] {
-        assert!(((got - then) / then).abs() < 1e-12, "{what} {got} N against {then} N");
+        assert!(((got - then) / then).abs() < 1e-10, "{what} {got} N against {then} N");
     }
     assert_eq!(a.slack_dropper_steps, 7176);
 }

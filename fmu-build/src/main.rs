@@ -16,7 +16,9 @@
 //!
 //! An FMU (FMI 2.0 §2.3) is a zip with:
 //! `modelDescription.xml`, `binaries/linux64/<modelIdentifier>.so`, `documentation/index.html`
-//! and `resources/` (files from `fmu-build/resources/<Name>/`, if that folder exists).
+//! and `resources/` (files from `fmu-build/resources/<Name>/`, if that folder exists; for
+//! Catenary and ContactLine also every catenary line `data/*.json`, copied from `data/` at packaging rather
+//! than committed twice, see [`data_resources`]).
 //! The zips are deterministic: sorted entries, fixed timestamps (1980-01-01) and permissions.
 
 use std::io::Write;
@@ -95,31 +97,81 @@ fn files_below(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
     Ok(out)
 }
 
-fn package(root: &Path, spec: &FmuSpec, platform: &str) -> Result<PathBuf> {
+/// Largest shared library an FMU may carry (bytes). The release profile keeps debug info for
+/// profiling the `contactline` binary (~40 MB when linked into a cdylib); the FMU packages strip
+/// it (`[profile.release.package.<name>-fmu]` in the root Cargo.toml: ~1–4 MB).
+const MAX_LIBRARY_BYTES: usize = 15 * 1024 * 1024;
+
+/// What `package` wrote: the FMU and its shared library's size, unzipped and zipped.
+struct Packaged {
+    path: PathBuf,
+    library_bytes: u64,
+    library_zipped_bytes: u64,
+}
+
+fn package(root: &Path, spec: &FmuSpec, platform: &str) -> Result<Packaged> {
     let target = target_dir(root);
     let lib = target.join("release").join(format!("lib{}.so", spec.package.replace('-', "_")));
     let so = std::fs::read(&lib).with_context(|| format!("reading {}", lib.display()))?;
+    if so.len() > MAX_LIBRARY_BYTES {
+        bail!(
+            "{} is {} bytes, more than the {MAX_LIBRARY_BYTES} an FMU may ship: is its debug info stripped? \
+             (the root Cargo.toml needs `[profile.release.package.{}]` with `debug = 0`, `strip = \"debuginfo\"`)",
+            lib.display(),
+            so.len(),
+            spec.package
+        );
+    }
     let resources = root.join("fmu-build/resources").join(spec.model_name);
-    let bytes = fmu_zip(spec, so, &resources, platform)?;
+    let bytes = fmu_zip(spec, so, &resources, &data_resources(root, spec.model_name)?, platform)?;
+    let (library_bytes, library_zipped_bytes) = {
+        let mut z = zip::ZipArchive::new(std::io::Cursor::new(&bytes))?;
+        let e = z.by_name(&format!("binaries/{platform}/{}.so", spec.model_identifier))?;
+        (e.size(), e.compressed_size())
+    };
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(&out_dir)?;
     let out = out_dir.join(format!("{}.fmu", spec.model_name));
     let tmp = out.with_extension("fmu.tmp");
     std::fs::write(&tmp, bytes)?;
     std::fs::rename(&tmp, &out)?;
+    Ok(Packaged { path: out, library_bytes, library_zipped_bytes })
+}
+
+/// Files of the project's `data/` an FMU carries in its resources besides
+/// `fmu-build/resources/<Name>/`, as (path inside resources, file): Catenary and ContactLine get
+/// every catenary line, `data/*.json` (each must read as one: a file that does not fails the build
+/// rather than going missing from the FMU).
+fn data_resources(root: &Path, model_name: &str) -> Result<Vec<(String, PathBuf)>> {
+    if !matches!(model_name, "ContactLine" | "Catenary") {
+        return Ok(Vec::new());
+    }
+    let mut out = Vec::new();
+    for (rel, p) in files_below(&root.join("data"))? {
+        if rel.contains('/') || !rel.ends_with(".json") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
+        if let Err(e) = contactline::catenary::CatenarySpec::from_json_str(&text) {
+            bail!("data/{rel} does not read as a catenary line ({e}); the Catenary and ContactLine FMUs carry every data/*.json");
+        }
+        out.push((rel, p));
+    }
     Ok(out)
 }
 
 /// The FMU archive: every entry (with its parent directories) in sorted order, deflated, with
 /// the fixed timestamp 1980-01-01 00:00 and fixed permissions, so equal inputs give equal bytes.
-fn fmu_zip(spec: &FmuSpec, so: Vec<u8>, resources: &Path, platform: &str) -> Result<Vec<u8>> {
+/// `extra` are further resources (path inside resources, file); `resources/` wins on a clash.
+fn fmu_zip(spec: &FmuSpec, so: Vec<u8>, resources: &Path, extra: &[(String, PathBuf)], platform: &str) -> Result<Vec<u8>> {
     let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
         ("modelDescription.xml".into(), (spec.model_description)().into_bytes(), 0o644),
         (format!("binaries/{platform}/{}.so", spec.model_identifier), so, 0o755),
         ("documentation/index.html".into(), (spec.documentation)().into_bytes(), 0o644),
     ];
-    for (rel, p) in files_below(resources)? {
-        entries.push((format!("resources/{rel}"), std::fs::read(&p)?, 0o644));
+    let own = files_below(resources)?;
+    for (rel, p) in extra.iter().filter(|(r, _)| !own.iter().any(|(o, _)| o == r)).chain(&own) {
+        entries.push((format!("resources/{rel}"), std::fs::read(p)?, 0o644));
     }
     deterministic_zip(entries)
 }
@@ -194,8 +246,15 @@ fn main() -> Result<()> {
     build_libraries(&root, &specs)?;
     for s in &specs {
         let p = package(&root, s, platform)?;
-        let size = std::fs::metadata(&p)?.len();
-        println!("{} ({} bytes)", p.strip_prefix(&root).unwrap_or(&p).display(), size);
+        let size = std::fs::metadata(&p.path)?.len();
+        println!(
+            "{} ({} bytes; {}.so: {} bytes, {} zipped)",
+            p.path.strip_prefix(&root).unwrap_or(&p.path).display(),
+            size,
+            s.model_identifier,
+            p.library_bytes,
+            p.library_zipped_bytes
+        );
     }
     let p = package_ssp(&root)?;
     println!("{} ({} bytes)", p.strip_prefix(&root).unwrap_or(&p).display(), std::fs::metadata(&p)?.len());
@@ -213,8 +272,8 @@ mod tests {
         std::fs::create_dir_all(dir.join("sub")).unwrap();
         std::fs::write(dir.join("sub/b.json"), "{}").unwrap();
         std::fs::write(dir.join("a.txt"), "a").unwrap();
-        let a = fmu_zip(&spec, vec![1, 2, 3], &dir, "linux64").unwrap();
-        let b = fmu_zip(&spec, vec![1, 2, 3], &dir, "linux64").unwrap();
+        let a = fmu_zip(&spec, vec![1, 2, 3], &dir, &[], "linux64").unwrap();
+        let b = fmu_zip(&spec, vec![1, 2, 3], &dir, &[], "linux64").unwrap();
         assert_eq!(a, b);
         let mut z = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
         let names: Vec<String> =
@@ -236,5 +295,16 @@ mod tests {
             assert!(names.iter().any(|n| n == need), "{need} missing in {names:?}");
         }
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn contact_line_carries_every_line_of_data() {
+        let root = workspace_root();
+        let names: Vec<String> = data_resources(&root, "ContactLine").unwrap().into_iter().map(|(r, _)| r).collect();
+        for need in ["benchmark-catenary.json", "benchmark-20-spans.json", "highspeed-stitched-c350-like.json"] {
+            assert!(names.iter().any(|n| n == need), "{need} missing in {names:?}");
+        }
+        assert!(names.iter().all(|n| n.ends_with(".json")), "{names:?}");
+        assert!(data_resources(&root, "TrainBody").unwrap().is_empty());
     }
 }

@@ -1,15 +1,20 @@
 //! `contactline cosim`: the Rust co-simulation master. Loads Pantograph.fmu and Catenary.fmu
-//! through [`contactline::fmi2_import`] and runs the coupling of `scripts/cosim.py` (fmpy) over the
-//! default scenario, with the statistics of `contactline run`.
+//! through [`contactline::fmi2_import`], wires every output to the input of the same name of the
+//! other FMU (as `scripts/cosim.py` does with fmpy) and runs the default scenario, with the
+//! statistics of `contactline run`.
 //!
-//! Coupling orders (`--jacobi`):
-//! - Gauss–Seidel (default; cosim.py, `contactline run`): per step the pantograph advances under
-//!   the contact forces of the last step, then the catenary advances with the strips' new heights,
-//!   then the pantograph is rolled back (fmi2SetFMUstate) and advanced again under the mean of
-//!   the old and new forces.
-//! - Jacobi (libcosim's fixed-step algorithm, `scripts/cosim_libcosim.py`): both advance from the
-//!   same communication point with each other's outputs of the last step; the first step sees
-//!   the outputs after initialization.
+//! Start: in initialization mode the values are exchanged `--init-passes` times (3); each
+//! exchange is one iteration of the joint static equilibrium (`--start equilibrium`, the FMUs'
+//! default), or the FMUs start each in its own static state (`--start at-rest`).
+//!
+//! Couplings (`--coupling`):
+//! - `gauss-seidel` (default): per step the pantograph advances, then the catenary with its new
+//!   outputs (`--catenary-first`: the other way round); the Pantograph FMU applies the run's
+//!   predictor–corrector itself.
+//! - `jacobi` (libcosim's fixed-step algorithm, `scripts/cosim_libcosim.py`; also `--jacobi`):
+//!   both advance from the same communication point with each other's outputs of the last step.
+//! - `rollback`: the master's predictor–corrector (the pantograph's `coupling` = plain; its
+//!   state saved, its step redone under the mean of the old and new forces).
 //!
 //! `--ns-clock` takes libcosim's clock as well: communication points are whole nanoseconds,
 //! each converted to seconds (tᵢ = i·step_ns/10⁹), and the step passed to fmi2DoStep is
@@ -36,9 +41,26 @@ pub struct Args {
     /// Communication step, s.
     #[arg(long = "step-s", default_value_t = 1e-3)]
     step_s: f64,
-    /// Jacobi coupling (libcosim's order) instead of Gauss–Seidel.
+    /// The coupling: gauss-seidel, jacobi or rollback.
+    #[arg(long, value_enum, default_value_t = Coupling::GaussSeidel)]
+    coupling: Coupling,
+    /// The same as `--coupling jacobi` (libcosim's order).
     #[arg(long)]
     jacobi: bool,
+    /// Gauss–Seidel with the catenary first.
+    #[arg(long = "catenary-first")]
+    catenary_first: bool,
+    /// The FMUs' start: equilibrium or at-rest.
+    #[arg(long, default_value = "equilibrium", value_parser = ["equilibrium", "at-rest"])]
+    start: String,
+    /// Exchanges of values in initialization mode.
+    #[arg(long = "init-passes", default_value_t = 3)]
+    init_passes: usize,
+    /// The order of each exchange in initialization mode: gauss-seidel (the pantograph's outputs
+    /// to the catenary, then back) or jacobi (both FMUs' outputs read, then both set: libcosim's
+    /// initialization is `--init-order jacobi --init-passes 2`).
+    #[arg(long = "init-order", default_value = "gauss-seidel", value_parser = ["gauss-seidel", "jacobi"])]
+    init_order: String,
     /// libcosim's clock: communication points in whole nanoseconds, converted to seconds each step.
     #[arg(long = "ns-clock")]
     ns_clock: bool,
@@ -53,11 +75,20 @@ pub struct Args {
     force: bool,
 }
 
+/// How the master couples the two FMUs.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Coupling {
+    GaussSeidel,
+    Jacobi,
+    Rollback,
+}
+
 /// The statistics, with the keys of scripts/cosim.py's JSON.
 #[derive(Serialize)]
 pub struct CosimResult {
     pub master: &'static str,
     pub coupling: &'static str,
+    pub start: String,
     pub speed_kmh: f64,
     pub applied_mean_force_n: f64,
     /// mean_n, std_n, stat_max_n, stat_min_n, max_n, min_n, loss_pct, samples.
@@ -113,30 +144,41 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
 
     let pan_fmu = Fmu::open(a.fmus.join("Pantograph.fmu")).context("Pantograph FMU")?;
     let cat_fmu = Fmu::open(a.fmus.join("Catenary.fmu")).context("Catenary FMU")?;
-    let p_uplift = pan_fmu.vr("uplift_n")?;
-    let p_speed = pan_fmu.vr("speed_kmh")?;
+    let coupling = if a.jacobi { Coupling::Jacobi } else { a.coupling };
     let p_force = pan_fmu.vrs(["strip1_contact_force_n", "strip2_contact_force_n"])?;
-    let p_height = pan_fmu.vrs(["strip1_height_m", "strip2_height_m"])?;
-    let c_uplift = cat_fmu.vr("pantograph_uplift_n")?;
-    let c_speed = cat_fmu.vr("speed_kmh")?;
     let c_start = cat_fmu.vr("start_position_m")?;
-    let c_height = cat_fmu.vrs(["strip1_height_m", "strip2_height_m"])?;
     let c_force = cat_fmu.vrs(["strip1_contact_force_n", "strip2_contact_force_n"])?;
     let c_position = cat_fmu.vr("position_m")?;
     let c_uplift_max = cat_fmu.vr("max_support_uplift_m")?;
+    let (p2c, c2p) = (pan_fmu.links_to(&cat_fmu), cat_fmu.links_to(&pan_fmu));
 
     // Instances borrow their FMUs: they are freed before the libraries are unloaded.
     let mut pan = pan_fmu.instantiate("pantograph", false)?;
     let mut cat = cat_fmu.instantiate("catenary", false)?;
-    pan.setup_experiment(0.0, None)?;
-    cat.setup_experiment(0.0, None)?;
-    pan.set_real(&[p_uplift], &[uplift])?;
-    // the pantograph's uplift follows its speed input (EN 50367, as `contactline run`)
-    pan.set_real(&[p_speed], &[a.speed_kmh])?;
-    cat.set_real(&[c_uplift], &[uplift])?;
-    cat.set_real(&[c_speed], &[a.speed_kmh])?;
+    for (s, f) in [(&mut pan, &pan_fmu), (&mut cat, &cat_fmu)] {
+        s.setup_experiment(0.0, None)?;
+        s.set_string(f.vr("start")?, &a.start)?;
+        // the pantograph's uplift follows its speed input (EN 50367, as `contactline run`)
+        s.set_real(&[f.vr("speed_kmh")?], &[a.speed_kmh])?;
+    }
+    if coupling == Coupling::Rollback {
+        pan.set_string(pan_fmu.vr("coupling")?, "plain")?;
+    }
     for s in [&mut pan, &mut cat] {
         s.enter_initialization_mode()?;
+    }
+    for _ in 0..a.init_passes {
+        if a.init_order == "jacobi" {
+            let to_cat = outputs(&pan, &p2c)?;
+            let to_pan = outputs(&cat, &c2p)?;
+            set_inputs(&mut cat, &p2c, &to_cat)?;
+            set_inputs(&mut pan, &c2p, &to_pan)?;
+        } else {
+            exchange(&pan, &mut cat, &p2c)?;
+            exchange(&cat, &mut pan, &c2p)?;
+        }
+    }
+    for s in [&mut pan, &mut cat] {
         s.exit_initialization_mode()?;
     }
     let [start] = cat.get_reals(&[c_start])?;
@@ -145,34 +187,45 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     }
 
     let mut rec = Record::default();
-    let mut forces = cat.get_reals(&c_force)?;
-    let mut heights = pan.get_reals(&p_height)?;
     let t0 = Instant::now();
     for i in 0..steps {
         let (t, hi) = clock(i);
-        if a.jacobi {
-            pan.set_real(&p_force, &forces)?;
-            cat.set_real(&c_height, &heights)?;
-            pan.do_step(t, hi)?;
-            cat.do_step(t, hi)?;
-            heights = pan.get_reals(&p_height)?;
-            forces = cat.get_reals(&c_force)?;
-        } else {
-            // Staggered predictor–corrector, as `contactline run`: predict the strips under the
-            // last forces, solve the contact, then redo the pantograph's step under the mean force.
-            pan.save_state()?;
-            pan.set_real(&p_force, &forces)?;
-            pan.do_step(t, hi)?;
-            heights = pan.get_reals(&p_height)?;
-            cat.set_real(&c_height, &heights)?;
-            cat.do_step(t, hi)?;
-            let new = cat.get_reals(&c_force)?;
-            pan.restore_state()?;
-            pan.set_real(&p_force, &[0.5 * (forces[0] + new[0]), 0.5 * (forces[1] + new[1])])?;
-            pan.do_step(t, hi)?;
-            forces = new;
+        match coupling {
+            Coupling::Jacobi => {
+                exchange(&pan, &mut cat, &p2c)?;
+                exchange(&cat, &mut pan, &c2p)?;
+                pan.do_step(t, hi)?;
+                cat.do_step(t, hi)?;
+            }
+            Coupling::GaussSeidel if a.catenary_first => {
+                exchange(&pan, &mut cat, &p2c)?;
+                cat.do_step(t, hi)?;
+                exchange(&cat, &mut pan, &c2p)?;
+                pan.do_step(t, hi)?;
+            }
+            Coupling::GaussSeidel => {
+                exchange(&cat, &mut pan, &c2p)?;
+                pan.do_step(t, hi)?;
+                exchange(&pan, &mut cat, &p2c)?;
+                cat.do_step(t, hi)?;
+            }
+            Coupling::Rollback => {
+                // The master's predictor–corrector: predict the strips under the last forces,
+                // solve the contact, then redo the pantograph's step under the mean force.
+                let old = cat.get_reals(&c_force)?;
+                pan.save_state()?;
+                exchange(&cat, &mut pan, &c2p)?;
+                pan.do_step(t, hi)?;
+                exchange(&pan, &mut cat, &p2c)?;
+                cat.do_step(t, hi)?;
+                let new = cat.get_reals(&c_force)?;
+                pan.restore_state()?;
+                pan.set_real(&p_force, &[0.5 * (old[0] + new[0]), 0.5 * (old[1] + new[1])])?;
+                pan.do_step(t, hi)?;
+            }
         }
         let [x] = cat.get_reals(&[c_position])?;
+        let forces = cat.get_reals(&c_force)?;
         rec.time_s.push(t + hi);
         rec.position_m.push(x);
         rec.strip_force_n[0].push(forces[0]);
@@ -191,7 +244,13 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let simulated_s = steps as f64 * h;
     let r = CosimResult {
         master: "contactline cosim",
-        coupling: if a.jacobi { "jacobi" } else { "gauss-seidel" },
+        coupling: match coupling {
+            Coupling::Jacobi => "jacobi",
+            Coupling::GaussSeidel if a.catenary_first => "gauss-seidel (catenary first)",
+            Coupling::GaussSeidel => "gauss-seidel",
+            Coupling::Rollback => "rollback",
+        },
+        start: a.start.clone(),
         speed_kmh: a.speed_kmh,
         applied_mean_force_n: uplift,
         stats: st,
@@ -232,4 +291,31 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         println!("  {:.1} s simulated in {:.2} s of stepping: {:.0}× real time", r.simulated_s, r.wall_s, r.real_time_factor);
     }
     Ok(ExitCode::SUCCESS)
+}
+
+use contactline::fmi2_import::Instance;
+
+/// Copies the outputs of `from` to the inputs of `to` along `links` (value-reference pairs).
+fn exchange(from: &Instance<'_>, to: &mut Instance<'_>, links: &[(u32, u32)]) -> anyhow::Result<()> {
+    let values = outputs(from, links)?;
+    set_inputs(to, links, &values)
+}
+
+/// The values of the outputs of `links` (their first value references) in `from`.
+fn outputs(from: &Instance<'_>, links: &[(u32, u32)]) -> anyhow::Result<Vec<f64>> {
+    let src: Vec<u32> = links.iter().map(|l| l.0).collect();
+    let mut values = vec![0.0; src.len()];
+    if !src.is_empty() {
+        from.get_real(&src, &mut values)?;
+    }
+    Ok(values)
+}
+
+/// Sets the inputs of `links` (their second value references) in `to`.
+fn set_inputs(to: &mut Instance<'_>, links: &[(u32, u32)], values: &[f64]) -> anyhow::Result<()> {
+    let dst: Vec<u32> = links.iter().map(|l| l.1).collect();
+    if !dst.is_empty() {
+        to.set_real(&dst, values)?;
+    }
+    Ok(())
 }

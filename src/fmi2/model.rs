@@ -76,6 +76,14 @@ pub trait Fmi2Model: Send + Sized + 'static {
     /// Name, description, capabilities, default experiment.
     fn info() -> ModelInfo;
 
+    /// A short user's guide for `documentation/index.html`: an HTML fragment (no `<html>` or
+    /// `<body>`, headings from `<h2>`, no external assets) that the generated page puts between
+    /// the header and the variable tables. Adapters keep it in `src/fmu/guide/<Name>.html`:
+    /// `fn guide() -> &'static str { include_str!("guide/<Name>.html") }`. Default: none.
+    fn guide() -> &'static str {
+        ""
+    }
+
     /// The variable table, THE single source of truth for the modelDescription, the value store
     /// and the set rules. The `guid` is a fingerprint of the generated XML, so any change here
     /// changes the GUID (and fails the test that compares with the committed XML).
@@ -95,7 +103,9 @@ pub trait Fmi2Model: Send + Sized + 'static {
     /// Builds the physics from the current parameter and input values and writes the initial
     /// outputs into `values`. Called in initialization mode, before the first `fmi2Get*` that
     /// follows a change and at `fmi2ExitInitializationMode`; it may therefore run more than once
-    /// and must start from scratch each time.
+    /// and builds the physics from the values each time; what it keeps from one call to the next
+    /// is an iteration over the master's exchanges of values (the equilibrium start of the
+    /// Pantograph and Catenary FMUs), never a half-built model.
     fn initialize(&mut self, values: &mut Values) -> Result<(), String>;
 
     /// Advances from `t` to `t + h` with the inputs in `values`, then writes the outputs

@@ -43,6 +43,10 @@ impl Fmi2Model for Oscillator {
         ModelInfo::contactline("Oscillator", "Test FMU of the contactline FMI layer: damped mass-spring oscillator m x'' + d x' + k x = F", 1.0)
     }
 
+    fn guide() -> &'static str {
+        include_str!("../fmu/guide/Oscillator.html")
+    }
+
     fn variables() -> Vec<Variable> {
         use vr::*;
         vec![

@@ -142,6 +142,8 @@ pub enum Unit {
     S,
     /// kilogram
     Kg,
+    /// kilogram square metre (moment of inertia)
+    KgM2,
     /// newton = kg·m/s²
     N,
     /// newton per metre (stiffness) = kg/s²
@@ -178,6 +180,7 @@ impl Unit {
             Unit::KmPerH => "km/h",
             Unit::S => "s",
             Unit::Kg => "kg",
+            Unit::KgM2 => "kg.m2",
             Unit::N => "N",
             Unit::NPerM => "N/m",
             Unit::NSPerM => "N.s/m",
@@ -185,6 +188,26 @@ impl Unit {
             Unit::Rad => "rad",
             Unit::RadPerS => "rad/s",
             Unit::Hz => "Hz",
+        }
+    }
+    /// The physical quantity, written as `quantity="…"` on every `<Real>` with this unit
+    /// (FMI 2.0 §2.2.7; the names of the Modelica Standard Library's `SI` types), so that a
+    /// tool can tell a velocity in km/h from one in m/s and a stiffness from a force.
+    pub fn quantity(self) -> &'static str {
+        match self {
+            Unit::M => "Length",
+            Unit::MPerS | Unit::KmPerH => "Velocity",
+            Unit::MPerS2 => "Acceleration",
+            Unit::S => "Time",
+            Unit::Kg => "Mass",
+            Unit::KgM2 => "MomentOfInertia",
+            Unit::N => "Force",
+            Unit::NPerM => "TranslationalSpringConstant",
+            Unit::NSPerM => "TranslationalDampingConstant",
+            Unit::NM => "Torque",
+            Unit::Rad => "Angle",
+            Unit::RadPerS => "AngularVelocity",
+            Unit::Hz => "Frequency",
         }
     }
     /// Exponents of kg, m, s, rad and the factor to SI.
@@ -197,6 +220,7 @@ impl Unit {
             Unit::KmPerH => BaseUnitExponents { factor: 1.0 / 3.6, ..b(0, 1, -1, 0) },
             Unit::S => b(0, 0, 1, 0),
             Unit::Kg => b(1, 0, 0, 0),
+            Unit::KgM2 => b(1, 2, 0, 0),
             Unit::N => b(1, 1, -2, 0),
             Unit::NPerM => b(1, 0, -2, 0),
             Unit::NSPerM => b(1, 0, -1, 0),

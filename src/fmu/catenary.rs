@@ -9,8 +9,20 @@
 //! and the strips' working position (their height when the pantograph's outputs read
 //! `contact_wire_height_m`) is put at the wire's mean height under `pantograph_uplift_n`, as the
 //! in-process run does ([`crate::sim::run::working_height_m`]). Strip 1 is `strip_offset_m`/2
-//! ahead of `position_m`, strip 2 as far behind. The physics is [`crate::catenary::Catenary`]; its
-//! modal model is built once per catenary description and process, and shared by instances.
+//! ahead of `position_m`, strip 2 as far behind. The physics is either formulation behind
+//! [`crate::catenary::CatenaryModel`] (`catenary_model`: modal or fe), built once per catenary
+//! description and process and shared by instances ([`super::models`]).
+//!
+//! **Start** (`start` = `equilibrium`, the default): the joint static state of `contactline run`,
+//! found with the Pantograph FMU through the exchange of values in initialization mode, one
+//! Newton iteration per exchange ([`settle_start`]). `at-rest`: the line in its static state
+//! under each strip's share of the uplift.
+//!
+//! **Strip times**: the strip heights hold at `strip_time_s`, from the Pantograph FMU: at the end
+//! of the step under Gauss–Seidel with the pantograph first (then the pair is the in-process
+//! run), at its start under Jacobi, when each height is extrapolated over the step with its
+//! velocity. A step beyond 5 ms or one whose contact force would pass
+//! [`MAX_CONTACT_FORCE_N`] is refused with a message.
 //!
 //! Several pantographs (`pantograph_count`, 1–4) run under the one catenary, pantograph k
 //! `pantographk_offset_m` behind pantograph 1 (the reference of `position_m`), all with the same
@@ -42,11 +54,17 @@ pub mod vr {
     /// pantograph k's distance behind pantograph 1: `PANTOGRAPH_OFFSET_M + k − 2` (k = 2…4)
     pub const PANTOGRAPH_OFFSET_M: u32 = 8;
     pub const USE_MODEL_CACHE: u32 = 20;
+    pub const START: u32 = 21;
+    pub const CATENARY_MODEL: u32 = 22;
     // inputs 100.. (pantograph 1)
     pub const SPEED_KMH: u32 = 100;
     pub const PANTOGRAPH_POSITION_M: u32 = 101;
     pub const STRIP1_HEIGHT_M: u32 = 102;
     pub const STRIP2_HEIGHT_M: u32 = 103;
+    pub const STRIP1_VELOCITY_M_PER_S: u32 = 104;
+    pub const STRIP2_VELOCITY_M_PER_S: u32 = 105;
+    pub const STRIP_TIME_S: u32 = 106;
+    pub const START_ITERATION_ANSWERED: u32 = 107;
     // outputs 200.. (pantograph 1)
     pub const STRIP1_CONTACT_FORCE_N: u32 = 200;
     pub const STRIP2_CONTACT_FORCE_N: u32 = 201;
@@ -54,6 +72,11 @@ pub mod vr {
     pub const WIRE2_HEIGHT_M: u32 = 203;
     pub const POSITION_M: u32 = 204;
     pub const MAX_SUPPORT_UPLIFT_M: u32 = 205;
+    pub const STRIP1_CONTACT_STIFFNESS_N_PER_M: u32 = 206;
+    pub const STRIP2_CONTACT_STIFFNESS_N_PER_M: u32 = 207;
+    pub const CONTACT_TIME_S: u32 = 208;
+    pub const CATENARY_SPEED_KMH: u32 = 209;
+    pub const START_ITERATION: u32 = 250;
     /// Pantograph k (1-based, k ≥ 2): inputs from 100 + 10(k − 1), outputs from 200 + 10(k − 1).
     pub const fn strip_height_m(k: u32, strip: u32) -> u32 {
         if k == 1 { STRIP1_HEIGHT_M + strip - 1 } else { 100 + 10 * (k - 1) + strip - 1 }
@@ -67,6 +90,16 @@ pub mod vr {
     pub const fn position_m(k: u32) -> u32 {
         if k == 1 { POSITION_M } else { 200 + 10 * (k - 1) + 4 }
     }
+    /// ∂(force of pantograph k's strip i)/∂(wire height over its strip j), input.
+    pub const fn start_stiffness_n_per_m(k: u32, i: u32, j: u32) -> u32 {
+        300 + 10 * (k - 1) + 2 * (i - 1) + (j - 1)
+    }
+    pub const fn strip_velocity_m_per_s(k: u32, strip: u32) -> u32 {
+        if k == 1 { STRIP1_VELOCITY_M_PER_S + strip - 1 } else { 100 + 10 * (k - 1) + 2 + strip - 1 }
+    }
+    pub const fn contact_stiffness_n_per_m(k: u32, strip: u32) -> u32 {
+        if k == 1 { STRIP1_CONTACT_STIFFNESS_N_PER_M + strip - 1 } else { 200 + 10 * (k - 1) + 5 + strip - 1 }
+    }
 }
 
 /// Most pantographs the Catenary FMU serves.
@@ -76,13 +109,20 @@ pub const MAX_PANTOGRAPHS: usize = crate::sim::scenario::MAX_PANTOGRAPHS;
 pub struct Catenary {
     resource_dir: Option<PathBuf>,
     physics: Option<Physics>,
+    /// The equilibrium start's iteration so far (kept across the initializations of one
+    /// initialization mode: each exchange of values with the pantograph is one iteration).
+    start: Option<StartIteration>,
 }
 
 impl Fmi2Model for Catenary {
     const MODEL_IDENTIFIER: &'static str = "Catenary";
 
     fn info() -> ModelInfo {
-        ModelInfo::contactline("Catenary", "Two-wire overhead catenary with implicit penalty contact at the pantograph's collector strips", 10.0)
+        ModelInfo::contactline("Catenary", "Two-wire overhead catenary with implicit penalty contact at the pantograph's collector strips", 4.0)
+    }
+
+    fn guide() -> &'static str {
+        include_str!("guide/Catenary.html")
     }
 
     fn variables() -> Vec<Variable> {
@@ -108,9 +148,16 @@ impl Fmi2Model for Catenary {
                 false,
                 "If true the position is the input pantograph_position_m, else speed_kmh is integrated",
             ),
-            Variable::parameter(PANTOGRAPH_UPLIFT_N, "pantograph_uplift_n", 157.3, "Mean uplift the pantograph is set for (places the strips' working position)")
-                .unit(Unit::N)
-                .min(0.0),
+            Variable::input(
+                PANTOGRAPH_UPLIFT_N,
+                "pantograph_uplift_n",
+                157.3,
+                "Mean uplift of the pantograph, from the Pantograph FMU (read at initialization: places the strips' working position and the equilibrium start's first guess)",
+            )
+            .unit(Unit::N)
+            .min(0.0),
+            Variable::parameter(START, "start", "equilibrium", "Start state: equilibrium (the joint static state with the pantograph, found through the exchange of values in initialization mode) or at-rest (the line in its static state, the strips' forces their static share of the uplift)"),
+            Variable::parameter(CATENARY_MODEL, "catenary_model", "modal", "Formulation of the catenary's dynamics: modal (sine series reduced to its modes, fast) or fe (finite elements; every line file, stitched and with wire changes)"),
             Variable::parameter(CONTACT_WIRE_HEIGHT_M, "contact_wire_height_m", 5.3, "Height of the contact wire's support level above rail level")
                 .unit(Unit::M),
             Variable::parameter(
@@ -125,6 +172,21 @@ impl Fmi2Model for Catenary {
                 .unit(Unit::M),
             Variable::input(STRIP1_HEIGHT_M, "strip1_height_m", 5.3, "Height of collector strip 1 (its working position is at contact_wire_height_m)").unit(Unit::M),
             Variable::input(STRIP2_HEIGHT_M, "strip2_height_m", 5.3, "Height of collector strip 2 (its working position is at contact_wire_height_m)").unit(Unit::M),
+            Variable::input(STRIP1_VELOCITY_M_PER_S, "strip1_velocity_m_per_s", 0.0, "Vertical velocity of strip 1 (extrapolates its height when it is one step old)").unit(Unit::MPerS),
+            Variable::input(STRIP2_VELOCITY_M_PER_S, "strip2_velocity_m_per_s", 0.0, "Vertical velocity of strip 2").unit(Unit::MPerS),
+            Variable::input(
+                STRIP_TIME_S,
+                "strip_time_s",
+                -1.0,
+                "Time at which the strip inputs hold, from the Pantograph FMU: the end of the step (Gauss-Seidel, pantograph first) or its start (Jacobi), when the heights are extrapolated over the step with the velocities; -1: not connected, they hold at the end",
+            )
+            .unit(Unit::S),
+            Variable::input(
+                START_ITERATION_ANSWERED,
+                "start_iteration_answered",
+                0.0,
+                "The start_iteration the Pantograph FMU's strip heights answer (relaxed against its wire heights); the equilibrium start advances only on an answer to its latest iteration",
+            ),
             Variable::output(STRIP1_CONTACT_FORCE_N, "strip1_contact_force_n", Type::Real, "Contact force on strip 1 (>= 0, pushes it down)")
                 .unit(Unit::N),
             Variable::output(STRIP2_CONTACT_FORCE_N, "strip2_contact_force_n", Type::Real, "Contact force on strip 2 (>= 0, pushes it down)")
@@ -134,7 +196,31 @@ impl Fmi2Model for Catenary {
             Variable::output(POSITION_M, "position_m", Type::Real, "Position of strip 1 along the line").unit(Unit::M),
             Variable::output(MAX_SUPPORT_UPLIFT_M, "max_support_uplift_m", Type::Real, "Largest uplift of the contact wire at a support so far")
                 .unit(Unit::M),
+            Variable::output(STRIP1_CONTACT_STIFFNESS_N_PER_M, "strip1_contact_stiffness_n_per_m", Type::Real, "Derivative of strip 1's contact force with its height at a fixed wire: the penalty stiffness in contact, 0 out of it")
+                .unit(Unit::NPerM),
+            Variable::output(STRIP2_CONTACT_STIFFNESS_N_PER_M, "strip2_contact_stiffness_n_per_m", Type::Real, "The same for strip 2")
+                .unit(Unit::NPerM),
+            Variable::output(START_ITERATION, "start_iteration", Type::Real, "Iterations of the equilibrium start done in initialization mode (the wire-height outputs belong to the last)"),
+            Variable::output(CONTACT_TIME_S, "contact_time_s", Type::Real, "Time at which the contact-force outputs hold (the end of the last step)").unit(Unit::S),
+            Variable::output(CATENARY_SPEED_KMH, "catenary_speed_kmh", Type::Real, "The speed the pantograph is moved at (the Pantograph FMU checks it against its own speed_kmh)")
+                .unit(Unit::KmPerH),
         ];
+        for k in 1..=MAX_PANTOGRAPHS as u32 {
+            let prefix = if k == 1 { String::new() } else { format!("pantograph{k}_") };
+            for i in 1..=2u32 {
+                for j in 1..=2u32 {
+                    vars.push(
+                        Variable::input(
+                            start_stiffness_n_per_m(k, i, j),
+                            &format!("{prefix}start_stiffness_{i}{j}_n_per_m"),
+                            0.0,
+                            &format!("From the Pantograph FMU (pantograph {k}): change of its strip {i}'s static force per metre the wire over its strip {j} rises (the equilibrium start's Newton step; 0: a plain fixed-point step)"),
+                        )
+                        .unit(Unit::NPerM),
+                    );
+                }
+            }
+        }
         vars.push(
             Variable::parameter(PANTOGRAPH_COUNT, "pantograph_count", 1, "Number of pantographs under the catenary (1-4), pantograph 1 leading")
                 .min(1.0)
@@ -155,6 +241,18 @@ impl Fmi2Model for Catenary {
             }
             for i in 1..=2 {
                 vars.push(
+                    Variable::input(strip_velocity_m_per_s(k, i), &p(&format!("strip{i}_velocity_m_per_s")), 0.0, &format!("Vertical velocity of pantograph {k}'s collector strip {i}"))
+                        .unit(Unit::MPerS),
+                );
+            }
+            for i in 1..=2 {
+                vars.push(
+                    Variable::output(contact_stiffness_n_per_m(k, i), &p(&format!("strip{i}_contact_stiffness_n_per_m")), Type::Real, &format!("Penalty stiffness of pantograph {k}'s strip {i} in contact, 0 out of it"))
+                        .unit(Unit::NPerM),
+                );
+            }
+            for i in 1..=2 {
+                vars.push(
                     Variable::output(contact_force_n(k, i), &p(&format!("strip{i}_contact_force_n")), Type::Real, &format!("Contact force on pantograph {k}'s strip {i} (>= 0, pushes it down)"))
                         .unit(Unit::N),
                 );
@@ -171,7 +269,7 @@ impl Fmi2Model for Catenary {
     }
 
     fn instantiate(ctx: &InstantiateContext<'_>) -> Result<Self, String> {
-        Ok(Catenary { resource_dir: ctx.resource_dir.map(Path::to_path_buf), physics: None })
+        Ok(Catenary { resource_dir: ctx.resource_dir.map(Path::to_path_buf), physics: None, start: None })
     }
 
     fn check(&self, var: &Variable, value: &Value) -> Result<(), String> {
@@ -181,20 +279,34 @@ impl Fmi2Model for Catenary {
             (vr::CATENARY_FILE, Value::String(f)) if f.len() > super::limits::MAX_PATH_BYTES => {
                 Err(format!("a path of {} bytes is longer than the limit of {}", f.len(), super::limits::MAX_PATH_BYTES))
             }
+            (vr::START, Value::String(s)) if !super::pantograph::STARTS.contains(&s.as_str()) => {
+                Err(format!("unknown start (known: {})", super::pantograph::STARTS.join(", ")))
+            }
+            (vr::CATENARY_MODEL, Value::String(s)) => s.parse::<Formulation>().map(|_| ()),
             _ => Ok(()),
         }
     }
 
     fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
-        let p = build(v, self.resource_dir.as_deref())?;
-        publish_initial(&p, v);
+        let mut p = build(v, self.resource_dir.as_deref())?;
+        if v.string(vr::START) == "equilibrium" {
+            let it = settle_start(&mut p, v, self.start.take())?;
+            publish_contacts(&p, v, &it.forces, 0.0);
+            v.set_real(vr::START_ITERATION, it.count as f64);
+
+            self.start = Some(it);
+        } else {
+            self.start = None;
+            publish_initial(&p, v);
+            v.set_real(vr::START_ITERATION, 0.0);
+        }
         self.physics = Some(p);
         Ok(())
     }
 
-    fn do_step(&mut self, v: &mut Values, _t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
         let p = self.physics.as_mut().ok_or("not initialized")?;
-        step(p, v, h)
+        step(p, v, t, h)
     }
 
     fn save_state(&self) -> Vec<u8> {
@@ -228,45 +340,16 @@ pub fn resolve_catenary_file(name: &str, resource_dir: Option<&Path>) -> Result<
 
 // ----- the mapping to physics -----
 
-use crate::catenary::{CatenaryModel, CatenarySpec, CatenaryState, Formulation, PenaltyContact};
-use std::sync::{Arc, Mutex, OnceLock};
+use crate::catenary::{CatenarySpec, CatenaryState, Formulation, PenaltyContact, PointForce};
 
-/// Catenary models by catenary description (JSON), built once per process. The cache keeps the
-/// [`MODEL_CACHE`] most recently built descriptions (instances hold their own reference, so an
-/// evicted model lives on while it is used): a master that loads many catenaries one after the
-/// other does not accumulate their models.
-///
-/// With `disk_cache` a model not built yet in this process comes from the user's model cache
-/// ([`crate::sim::ModelCache`]) when a valid file is there, and is stored there otherwise.
-fn modal_model(spec_json: &str, disk_cache: bool) -> Result<Arc<dyn CatenaryModel>, String> {
-    type Cache = Vec<(String, Arc<dyn CatenaryModel>)>;
-    static CACHE: OnceLock<Mutex<Cache>> = OnceLock::new();
-    let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
-    // The lock is held while a model is built: instances initialized at once in several threads
-    // build it once, not once each (a benchmark model is ~230 MB and seconds of work).
-    let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((_, m)) = c.iter().find(|(k, _)| k == spec_json) {
-        return Ok(m.clone());
-    }
-    let spec = CatenarySpec::from_json_str(spec_json).map_err(|e| e.to_string())?;
-    let m = if disk_cache {
-        crate::sim::ModelCache::from_options(None, false).build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?.0
-    } else {
-        crate::sim::run::build_model(&spec, Formulation::Modal).map_err(|e| e.to_string())?
-    };
-    if c.len() >= MODEL_CACHE {
-        c.remove(0);
-    }
-    c.push((spec_json.to_string(), m.clone()));
-    Ok(m)
-}
-
-/// Catenary models kept built per process (see `modal_model`).
-pub const MODEL_CACHE: usize = 4;
+/// Largest contact force a step may produce before it is refused, N (see
+/// [`super::pantograph::MAX_CONTACT_FORCE_N`]).
+pub const MAX_CONTACT_FORCE_N: f64 = super::pantograph::MAX_CONTACT_FORCE_N;
 
 /// The catenary, the moving pantograph positions and the contact settings.
 pub struct Physics {
     spec_json: String,
+    formulation: Formulation,
     cat: Box<dyn CatenaryState>,
     /// Length of the line, m, and its number of interior supports.
     line_m: f64,
@@ -290,10 +373,20 @@ impl Physics {
         }
         out
     }
+    /// Everything the physics was built from, as text (the equilibrium start's iteration
+    /// continues only while this stays the same).
+    fn key(&self, speed_kmh: f64) -> String {
+        let bits: Vec<u64> = self.scalars.iter().chain(&self.behind_m).chain([&speed_kmh]).map(|x| x.to_bits()).collect();
+        format!("{} {:?} {}", self.formulation.name(), bits, self.spec_json)
+    }
     fn state(&self) -> Vec<u8> {
         let mut f = self.scalars.to_vec();
         f.push(self.behind_m.len() as f64);
         f.extend(&self.behind_m);
+        f.push(match self.formulation {
+            Formulation::Modal => 0.0,
+            Formulation::Fe => 1.0,
+        });
         f.extend(self.cat.state());
         let mut out = (self.spec_json.len() as u64).to_le_bytes().to_vec();
         out.extend(self.spec_json.as_bytes());
@@ -309,15 +402,21 @@ impl Physics {
             return Err(bad());
         }
         let np = f[6];
-        if !(np >= 1.0 && np <= MAX_PANTOGRAPHS as f64 && np.fract() == 0.0) || f.len() < 7 + np as usize {
+        if !(np >= 1.0 && np <= MAX_PANTOGRAPHS as f64 && np.fract() == 0.0) || f.len() < 8 + np as usize {
             return Err(bad());
         }
         let np = np as usize;
-        let model = modal_model(json, true)?;
+        let formulation = match f[7 + np] {
+            x if x == 0.0 => Formulation::Modal,
+            x if x == 1.0 => Formulation::Fe,
+            _ => return Err(bad()),
+        };
+        let model = super::models::catenary_model(json, formulation, true)?;
         let mut cat = model.clone().start();
-        cat.restore(&f[7 + np..])?;
+        cat.restore(&f[8 + np..])?;
         Ok(Physics {
             spec_json: json.to_string(),
+            formulation,
             cat,
             line_m: model.layout().length_m,
             supports: model.support_x_m().len(),
@@ -336,8 +435,9 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
             CatenarySpec::from_json_str(&text).map_err(|e| format!("catenary_file {}: {e}", p.display()))?
         }
     };
+    let formulation: Formulation = v.string(vr::CATENARY_MODEL).parse().map_err(|e| format!("catenary_model: {e}"))?;
     let json = serde_json::to_string(&spec).map_err(|e| e.to_string())?;
-    let model = modal_model(&json, v.boolean(vr::USE_MODEL_CACHE))?;
+    let model = super::models::catenary_model(&json, formulation, v.boolean(vr::USE_MODEL_CACHE)).map_err(|e| format!("catenary_model = {}: {e}", formulation.name()))?;
     let kc = v.real(vr::CONTACT_STIFFNESS_N_PER_M);
     let uplift = v.real(vr::PANTOGRAPH_UPLIFT_N);
     let offset = crate::sim::run::working_height_m(model.as_ref(), uplift, 2, kc);
@@ -359,11 +459,25 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
         }
     }
     let scalars = [x0, kc, v.real(vr::STRIP_OFFSET_M), offset, v.real(vr::CONTACT_WIRE_HEIGHT_M), 0.0];
-    let p = Physics { spec_json: json, line_m: model.layout().length_m, supports: model.support_x_m().len(), cat: model.clone().start(), scalars, behind_m };
+    let p = Physics {
+        spec_json: json,
+        formulation,
+        line_m: model.layout().length_m,
+        supports: model.support_x_m().len(),
+        cat: model.clone().start(),
+        scalars,
+        behind_m,
+    };
     Ok(p)
 }
 
-/// Outputs at initialization: each pantograph's static uplift shared by its strips.
+/// The strip-height inputs of every pantograph.
+fn strip_heights(p: &Physics, v: &Values) -> Vec<[f64; 2]> {
+    (1..=p.behind_m.len() as u32).map(|k| [v.real(vr::strip_height_m(k, 1)), v.real(vr::strip_height_m(k, 2))]).collect()
+}
+
+/// Outputs at initialization (`start` = at-rest): each pantograph's static uplift shared by
+/// its strips, the line in its static state.
 fn publish_initial(p: &Physics, v: &mut Values) {
     let f = 0.5 * v.real(vr::PANTOGRAPH_UPLIFT_N);
     let h0 = p.scalars[4];
@@ -376,11 +490,127 @@ fn publish_initial(p: &Physics, v: &mut Values) {
         v.set_real(vr::wire_height_m(k, 2), h0 - p.scalars[3] + p.cat.height_m(xk - 0.5 * p.scalars[2]));
         v.set_real(vr::position_m(k), xk);
     }
+    publish_common(p, v, &vec![f; 2 * p.behind_m.len()], 0.0);
     v.set_real(vr::MAX_SUPPORT_UPLIFT_M, 0.0);
 }
 
+/// The equilibrium start so far: its iteration count, the forces the line is settled under,
+/// the wire heights under the strips that gives (relative to the support level) and the line's
+/// static compliance there.
+pub struct StartIteration {
+    key: String,
+    count: u32,
+    forces: Vec<f64>,
+    wire: Vec<f64>,
+    /// Per pantograph, ∂(wire height over strip i)/∂(force on strip j) of the settled line, m/N
+    /// (row-major 2×2).
+    compliance: Vec<[f64; 4]>,
+}
+
+/// One iteration of the joint static equilibrium of [`crate::sim::run::Coupled::settle`], the
+/// catenary's half. Each iteration settles the line under forces F, giving the wire heights w
+/// over the strips and the line's static compliance C = ∂w/∂F there. When the Pantograph FMU's
+/// strip heights answer the latest iteration (`start_iteration_answered` = `start_iteration`),
+/// it has relaxed against w exactly as the run's start does, and its strips' penalty forces
+/// against that wire are G(F), the run's fixed-point map. With the pantograph's static
+/// stiffness K = ∂G/∂w (`start_stiffness_ij_n_per_m`) the next forces are Newton's step for
+/// F = G(F): F + (I − K·C)⁻¹·(G − F) (K = 0 gives the run's plain step G). Newton's step lands
+/// on the run's fixed point to the map's slight nonlinearity in one answer, whatever order the
+/// master exchanges the values in. The first iteration (or after a parameter change) settles
+/// the line under each strip's share of the uplift, as the run's does; strip heights that
+/// answer no iteration, or an older one, repeat the last.
+fn settle_start(p: &mut Physics, v: &Values, last: Option<StartIteration>) -> Result<StartIteration, String> {
+    let speed = v.real(vr::SPEED_KMH);
+    let key = p.key(speed);
+    let contacts = p.contacts(&strip_heights(p, v));
+    let answered = v.real(vr::START_ITERATION_ANSWERED);
+    let (count, forces) = match last {
+        Some(it) if it.key == key && answered == it.count as f64 => {
+            let mut next = Vec::with_capacity(contacts.len());
+            for (k, c) in (1..).zip(&it.compliance) {
+                let s = 2 * (k as usize - 1);
+                let g: Vec<f64> = (s..s + 2).map(|j| contacts[j].stiffness_n_per_m * (contacts[j].z_m - it.wire[j]).max(0.0)).collect();
+                let stiff = |i: u32, j: u32| v.real(vr::start_stiffness_n_per_m(k, i, j));
+                // J = K·C, then (I − J) d = G − F by Cramer's rule
+                let kk = [stiff(1, 1), stiff(1, 2), stiff(2, 1), stiff(2, 2)];
+                let j = [kk[0] * c[0] + kk[1] * c[2], kk[0] * c[1] + kk[1] * c[3], kk[2] * c[0] + kk[3] * c[2], kk[2] * c[1] + kk[3] * c[3]];
+                let (a, b, cc, d) = (1.0 - j[0], -j[1], -j[2], 1.0 - j[3]);
+                let det = a * d - b * cc;
+                let r = [g[0] - it.forces[s], g[1] - it.forces[s + 1]];
+                let step = if det.is_finite() && det.abs() > 1e-6 { [(d * r[0] - b * r[1]) / det, (a * r[1] - cc * r[0]) / det] } else { r };
+                next.extend([(it.forces[s] + step[0]).max(0.0), (it.forces[s + 1] + step[1]).max(0.0)]);
+            }
+            (it.count + 1, next)
+        }
+        Some(it) if it.key == key => (it.count, it.forces),
+        _ => (1, vec![0.5 * v.real(vr::PANTOGRAPH_UPLIFT_N); contacts.len()]),
+    };
+    let settle = |cat: &mut dyn CatenaryState, forces: &[f64]| -> Result<Vec<f64>, String> {
+        let loads: Vec<PointForce> = contacts.iter().zip(forces).map(|(c, &f)| PointForce { x_m: c.x_m, force_n: f }).collect();
+        cat.settle(&loads, speed / 3.6);
+        let wire = cat.contact_heights_m().to_vec();
+        if wire.len() != forces.len() || wire.iter().any(|w| !w.is_finite()) {
+            return Err("the line did not settle under the strips' forces".into());
+        }
+        Ok(wire)
+    };
+    // the compliance by a newton more on each strip, on a copy of the line
+    let mut probe = p.cat.clone_box();
+    let wire = settle(p.cat.as_mut(), &forces)?;
+    let mut compliance = vec![[0.0; 4]; p.behind_m.len()];
+    for (k, ck) in compliance.iter_mut().enumerate() {
+        for j in 0..2 {
+            let mut f = forces.clone();
+            f[2 * k + j] += 1.0;
+            let w = settle(probe.as_mut(), &f)?;
+            for i in 0..2 {
+                ck[2 * i + j] = w[2 * k + i] - wire[2 * k + i];
+            }
+        }
+    }
+    Ok(StartIteration { key, count, forces, wire, compliance })
+}
+
+/// The outputs of the contacts after a step or a settle: each strip's force, the wire height over
+/// it (on the strips' footing: a strip at its working position reads `contact_wire_height_m`),
+/// each pantograph's position, the time they hold at and the largest support uplift so far.
+fn publish_contacts(p: &Physics, v: &mut Values, forces: &[f64], time_s: f64) {
+    let (h0, offset) = (p.scalars[4], p.scalars[3]);
+    let wire = p.cat.contact_heights_m();
+    for (k, b) in (1..).zip(&p.behind_m) {
+        let j = 2 * (k as usize - 1);
+        v.set_real(vr::contact_force_n(k, 1), forces[j]);
+        v.set_real(vr::contact_force_n(k, 2), forces[j + 1]);
+        v.set_real(vr::wire_height_m(k, 1), wire[j] + h0 - offset);
+        v.set_real(vr::wire_height_m(k, 2), wire[j + 1] + h0 - offset);
+        v.set_real(vr::position_m(k), p.scalars[0] - b);
+    }
+    publish_common(p, v, forces, time_s);
+    v.set_real(vr::MAX_SUPPORT_UPLIFT_M, p.scalars[5]);
+}
+
+/// The outputs every call writes: each strip's contact stiffness, the time the outputs hold,
+/// the speed.
+fn publish_common(p: &Physics, v: &mut Values, forces: &[f64], time_s: f64) {
+    let kc = p.scalars[1];
+    for k in 1..=p.behind_m.len() as u32 {
+        for i in 1..=2u32 {
+            let f = forces[2 * (k as usize - 1) + i as usize - 1];
+            v.set_real(vr::contact_stiffness_n_per_m(k, i), if f > 0.0 { kc } else { 0.0 });
+        }
+    }
+    v.set_real(vr::CONTACT_TIME_S, time_s);
+    v.set_real(vr::CATENARY_SPEED_KMH, v.real(vr::SPEED_KMH));
+}
+
 /// Inputs → one communication step of the physics → outputs.
-fn step(p: &mut Physics, v: &mut Values, h: f64) -> Result<(), String> {
+///
+/// The strips' heights hold at `strip_time_s`: at the end of the step when the pantograph has
+/// run first, else at its start, and then each is extrapolated to the end with its velocity.
+fn step(p: &mut Physics, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
+    if h > crate::sim::run::MAX_DT_S {
+        return Err(format!("communicationStepSize {h} s is beyond the {} s the contact is stable at", crate::sim::run::MAX_DT_S));
+    }
     let line = p.line_m;
     let x = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { p.scalars[0] + v.real(vr::SPEED_KMH) / 3.6 * h };
     let half = 0.5 * p.scalars[2];
@@ -392,22 +622,27 @@ fn step(p: &mut Physics, v: &mut Values, h: f64) -> Result<(), String> {
         }
     }
     p.scalars[0] = x;
-    let z: Vec<[f64; 2]> = (1..=p.behind_m.len() as u32).map(|k| [v.real(vr::strip_height_m(k, 1)), v.real(vr::strip_height_m(k, 2))]).collect();
+    let ts = v.real(vr::STRIP_TIME_S);
+    let lag = if ts >= 0.0 { ((t + h) - ts).clamp(0.0, h) } else { 0.0 };
+    let mut z = strip_heights(p, v);
+    if lag > 0.0 {
+        for (k, zk) in (1..).zip(z.iter_mut()) {
+            for (i, zi) in (1..).zip(zk.iter_mut()) {
+                *zi += lag * v.real(vr::strip_velocity_m_per_s(k, i));
+            }
+        }
+    }
     let contacts = p.contacts(&z);
     let f = p.cat.step_with_contacts(h, &[], &contacts).to_vec();
-    let up = (0..p.supports).map(|j| p.cat.support_uplift_at_m(j)).fold(p.scalars[5], f64::max);
-    p.scalars[5] = up;
-    let (h0, offset) = (p.scalars[4], p.scalars[3]);
-    // Wire heights on the strips' footing: a strip at its working position reads contact_wire_height_m.
-    let wire = p.cat.contact_heights_m().to_vec();
-    for (k, b) in (1..).zip(&p.behind_m) {
-        let j = 2 * (k as usize - 1);
-        v.set_real(vr::contact_force_n(k, 1), f[j]);
-        v.set_real(vr::contact_force_n(k, 2), f[j + 1]);
-        v.set_real(vr::wire_height_m(k, 1), wire[j] + h0 - offset);
-        v.set_real(vr::wire_height_m(k, 2), wire[j + 1] + h0 - offset);
-        v.set_real(vr::position_m(k), x - b);
+    if let Some((j, fj)) = f.iter().enumerate().find(|(_, fj)| !(fj.abs() <= MAX_CONTACT_FORCE_N)) {
+        return Err(format!(
+            "the contact force on pantograph {} strip {} would be {fj} N, beyond the physical bound of {MAX_CONTACT_FORCE_N} N (strip height {} m: is the coupling unstable?)",
+            j / 2 + 1,
+            j % 2 + 1,
+            z[j / 2][j % 2]
+        ));
     }
-    v.set_real(vr::MAX_SUPPORT_UPLIFT_M, up);
+    p.scalars[5] = (0..p.supports).map(|j| p.cat.support_uplift_at_m(j)).fold(p.scalars[5], f64::max);
+    publish_contacts(p, v, &f, t + h);
     Ok(())
 }

@@ -6,6 +6,7 @@
 //! | --- | --- | --- |
 //! | Pantograph | [`pantograph::Pantograph`] | `fmu-build/pantograph-fmu` |
 //! | Catenary | [`catenary::Catenary`] | `fmu-build/catenary-fmu` |
+//! | ContactLine (catenary, pantographs and contacts coupled) | [`contact_line::ContactLine`] | `fmu-build/contact-line-fmu` |
 //! | TrainBody | [`train_body::TrainBody`] | `fmu-build/train-body-fmu` |
 //! | Oscillator (test FMU of the layer) | [`crate::fmi2::test_model::Oscillator`] | `fmu-build/oscillator-fmu` |
 //!
@@ -13,7 +14,9 @@
 //! at initialization) and `step` (inputs → one communication step → outputs).
 
 pub mod catenary;
+pub mod contact_line;
 pub mod limits;
+pub mod models;
 pub mod pantograph;
 pub mod system;
 pub mod train_body;
@@ -44,6 +47,7 @@ pub fn all() -> Vec<FmuSpec> {
         spec::<pantograph::Pantograph>("pantograph-fmu"),
         spec::<catenary::Catenary>("catenary-fmu"),
         spec::<train_body::TrainBody>("train-body-fmu"),
+        spec::<contact_line::ContactLine>("contact-line-fmu"),
         spec::<crate::fmi2::test_model::Oscillator>("oscillator-fmu"),
     ]
 }

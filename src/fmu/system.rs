@@ -1,36 +1,43 @@
 //! The vehicle system as an SSP 1.0 System Structure Description (SystemStructure.ssd): two
-//! car bodies (TrainBody.fmu, one pantograph on each), two pantographs (Pantograph.fmu) and one
-//! catenary serving both (Catenary.fmu), with every connection, the parameter bindings and a
-//! default experiment — the system `contactline run --pantographs 2 --spacing-m 200
-//! --train-body --start at-rest` runs in process.
+//! car bodies (TrainBody.fmu, one pantograph on each) and one ContactLine.fmu holding the
+//! catenary, both pantographs and their contacts, with every connection, the parameter
+//! bindings and a default experiment — the system `contactline run --pantographs 2 --spacing-m
+//! 200 --train-body` runs in process. The stiff contact stays inside ContactLine; the master
+//! couples only the roofs, where the coupling is soft.
 //!
-//! `fmu-build` packs it as `target/fmu/vehicle.ssp` (the SSD and the three FMUs under
+//! `fmu-build` packs it as `target/fmu/vehicle.ssp` (the SSD and the two FMUs under
 //! `resources/`); `systems/vehicle.ssd` is the same description with the FMUs referenced in
 //! `../target/fmu/` (libcosim loads it as it is; a test keeps it current).
 //!
-//! Connections (k = 1, 2; pantograph k stands on car k):
-//! - car k `roof1_displacement_m`, `roof1_velocity_m_per_s` → pantograph k's roof inputs;
-//! - pantograph k `roof_force_n` → car k `roof1_force_n`;
-//! - pantograph k `strip{1,2}_height_m` → the catenary's strip heights of pantograph k;
-//! - the catenary's contact forces of pantograph k → pantograph k `strip{1,2}_contact_force_n`.
+//! Connections (k = 1, 2; pantograph k stands on car k, as mount 1 of its TrainBody):
+//! - car k `roof1_displacement_m`, `roof1_velocity_m_per_s` → contact line `roofk_displacement_m`,
+//!   `roofk_velocity_m_per_s`;
+//! - contact line `roofk_force_n` → car k `roof1_force_n`.
 //!
 //! The speed is a parameter binding of every component's `speed_kmh` input (a master that ramps
-//! it sets those inputs).
+//! it sets those inputs). Only parameters that differ from the FMUs' defaults are bound: the
+//! contact line's String parameters (pantograph preset, line, start) keep their defaults
+//! (multibody; the benchmark line, over 20 spans for two pantographs; the equilibrium start),
+//! so that a master that sets no String variables (fmpy's `simulate_ssp`) runs the same system.
 use std::fmt::Write as _;
 
-use crate::sim::scenario::{en50367_mean_force_n, LONG_LINE_SPANS, LONG_LINE_STATS_SPANS};
+use crate::sim::scenario::{LONG_LINE_SPANS, LONG_LINE_STATS_SPANS};
 use crate::vehicle::{track::DEFAULT_STD_M, DEFAULT_PANTOGRAPH_POSITION_M};
 
 /// The vehicle system's data (the defaults are `contactline run`'s for two pantographs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct VehicleSystem {
     pub speed_kmh: f64,
+    /// number of pantographs, each on its own car (1–4)
+    pub pantographs: usize,
     pub spacing_m: f64,
-    /// where the trailing pantograph starts, m (the lead starts `spacing_m` ahead)
+    /// where the trailing pantograph starts, m (the lead starts `(pantographs − 1)·spacing_m` ahead)
     pub start_m: f64,
     pub step_s: f64,
+    /// the contact line's `pantograph` (bound only if not the FMU's default, multibody)
     pub preset: String,
-    /// the catenary's JSON file in Catenary.fmu's resources
+    /// the contact line's `catenary_file` in ContactLine.fmu's resources; empty (default, not
+    /// bound): the benchmark over 20 spans, the default line of `contactline run --pantographs 2`
     pub catenary_file: String,
     /// length of that line, m (the run ends 2 m before its end)
     pub line_m: f64,
@@ -44,11 +51,12 @@ impl Default for VehicleSystem {
     fn default() -> Self {
         VehicleSystem {
             speed_kmh: 300.0,
+            pantographs: 2,
             spacing_m: 200.0,
             start_m: 5.0,
             step_s: 1e-3,
             preset: "multibody".into(),
-            catenary_file: "benchmark-20-spans.json".into(),
+            catenary_file: String::new(),
             line_m: LONG_LINE_SPANS as f64 * 55.0,
             span_m: 55.0,
             stats_spans: LONG_LINE_STATS_SPANS,
@@ -61,7 +69,7 @@ impl Default for VehicleSystem {
 impl VehicleSystem {
     /// Where the lead pantograph starts, m.
     pub fn lead_start_m(&self) -> f64 {
-        self.start_m + self.spacing_m
+        self.start_m + (self.pantographs - 1) as f64 * self.spacing_m
     }
     /// Number of steps: the lead runs until 2 m before the end of the line (as `contactline run`).
     pub fn steps(&self) -> usize {
@@ -78,15 +86,14 @@ fn num(x: f64) -> String {
 enum P {
     R(f64),
     I(i32),
-    B(bool),
     S(String),
 }
 
 /// The SSD. `fmu_prefix` is prepended to the FMU file names (`resources/` inside the .ssp,
 /// `../target/fmu/` beside it).
 pub fn vehicle_ssd(sys: &VehicleSystem, fmu_prefix: &str) -> String {
-    let uplift = en50367_mean_force_n(sys.speed_kmh);
     let lead = sys.lead_start_m();
+    let n = sys.pantographs;
     let stop = sys.steps() as f64 * sys.step_s;
     let mut x = String::new();
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
@@ -97,18 +104,18 @@ pub fn vehicle_ssd(sys: &VehicleSystem, fmu_prefix: &str) -> String {
          xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
          xmlns:osp=\"http://opensimulationplatform.com/SSP/OSPAnnotations\" \
          version=\"1.0\" name=\"vehicle\" generationTool=\"contactline {}\" \
-         description=\"Two pantographs {} m apart on two car bodies under one catenary at {} km/h (contactline run --pantographs 2 --spacing-m {} --train-body --start at-rest)\">",
+         description=\"{n} pantographs {} m apart on {n} car bodies under one catenary at {} km/h, the contacts inside ContactLine.fmu (contactline run --pantographs {n} --spacing-m {} --train-body)\">",
         env!("CARGO_PKG_VERSION"),
         num(sys.spacing_m),
         num(sys.speed_kmh),
         num(sys.spacing_m)
     );
     x.push_str("  <ssd:System name=\"vehicle\" description=\"car k carries pantograph k; pantograph 1 leads\">\n    <ssd:Elements>\n");
-    let component = |x: &mut String, name: &str, fmu: &str, conns: &[(&str, &str, &str)], params: &[(&str, P)]| {
+    let component = |x: &mut String, name: &str, fmu: &str, conns: &[(String, &str)], params: &[(String, P)]| {
         let _ = writeln!(x, "      <ssd:Component name=\"{name}\" type=\"application/x-fmu-sharedlibrary\" source=\"{fmu_prefix}{fmu}.fmu\">");
         x.push_str("        <ssd:Connectors>\n");
-        for (c, kind, ty) in conns {
-            let _ = writeln!(x, "          <ssd:Connector name=\"{c}\" kind=\"{kind}\"><ssc:{ty}/></ssd:Connector>");
+        for (c, kind) in conns {
+            let _ = writeln!(x, "          <ssd:Connector name=\"{c}\" kind=\"{kind}\"><ssc:Real/></ssd:Connector>");
         }
         x.push_str("        </ssd:Connectors>\n");
         x.push_str("        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n");
@@ -117,7 +124,6 @@ pub fn vehicle_ssd(sys: &VehicleSystem, fmu_prefix: &str) -> String {
             let val = match v {
                 P::R(r) => format!("<ssv:Real value=\"{}\"/>", num(*r)),
                 P::I(i) => format!("<ssv:Integer value=\"{i}\"/>"),
-                P::B(b) => format!("<ssv:Boolean value=\"{b}\"/>"),
                 P::S(s) => format!("<ssv:String value=\"{s}\"/>"),
             };
             let _ = writeln!(x, "                  <ssv:Parameter name=\"{pname}\">{val}</ssv:Parameter>");
@@ -126,77 +132,56 @@ pub fn vehicle_ssd(sys: &VehicleSystem, fmu_prefix: &str) -> String {
         x.push_str("            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n");
         x.push_str("      </ssd:Component>\n");
     };
-    for k in 1..=2 {
-        let behind = if k == 1 { 0.0 } else { sys.spacing_m };
+    let s = |v: &str| v.to_string();
+    for k in 1..=n {
+        let behind = (k - 1) as f64 * sys.spacing_m;
         let centre = lead - behind - sys.pantograph_position_m;
         component(
             &mut x,
             &format!("car{k}"),
             "TrainBody",
-            &[("roof1_force_n", "input", "Real"), ("roof1_displacement_m", "output", "Real"), ("roof1_velocity_m_per_s", "output", "Real")],
+            &[(s("roof1_force_n"), "input"), (s("roof1_displacement_m"), "output"), (s("roof1_velocity_m_per_s"), "output")],
             &[
-                ("start_position_m", P::R(centre)),
-                ("pantograph_count", P::I(1)),
-                ("pantograph1_position_m", P::R(sys.pantograph_position_m)),
-                ("irregularity_std_m", P::R(sys.irregularity_std_m)),
-                ("speed_kmh", P::R(sys.speed_kmh)),
+                (s("start_position_m"), P::R(centre)),
+                (s("pantograph_count"), P::I(1)),
+                (s("pantograph1_position_m"), P::R(sys.pantograph_position_m)),
+                (s("irregularity_std_m"), P::R(sys.irregularity_std_m)),
+                (s("speed_kmh"), P::R(sys.speed_kmh)),
             ],
         );
     }
-    for k in 1..=2 {
-        component(
-            &mut x,
-            &format!("pantograph{k}"),
-            "Pantograph",
-            &[
-                ("strip1_contact_force_n", "input", "Real"),
-                ("strip2_contact_force_n", "input", "Real"),
-                ("roof_displacement_m", "input", "Real"),
-                ("roof_velocity_m_per_s", "input", "Real"),
-                ("strip1_height_m", "output", "Real"),
-                ("strip2_height_m", "output", "Real"),
-                ("roof_force_n", "output", "Real"),
-            ],
-            &[("preset", P::S(sys.preset.clone())), ("aerodynamic_uplift", P::B(true)), ("speed_kmh", P::R(sys.speed_kmh))],
-        );
+    let mut conns = Vec::new();
+    for k in 1..=n {
+        conns.push((format!("roof{k}_displacement_m"), "input"));
+        conns.push((format!("roof{k}_velocity_m_per_s"), "input"));
+        conns.push((format!("roof{k}_force_n"), "output"));
     }
-    let cat = |k: u32, what: &str| if k == 1 { what.to_string() } else { format!("pantograph{k}_{what}") };
-    let mut cconns: Vec<(String, &str)> = Vec::new();
-    for k in 1..=2 {
-        for i in 1..=2 {
-            cconns.push((cat(k, &format!("strip{i}_height_m")), "input"));
-            cconns.push((cat(k, &format!("strip{i}_contact_force_n")), "output"));
-        }
-        cconns.push((cat(k, "position_m"), "output"));
+    for k in 1..=n {
+        conns.push((format!("pantograph{k}_contact_force_n"), "output"));
+        conns.push((format!("pantograph{k}_position_m"), "output"));
     }
-    let cconns_ref: Vec<(&str, &str, &str)> = cconns.iter().map(|(n, k)| (n.as_str(), *k, "Real")).collect();
-    component(
-        &mut x,
-        "catenary",
-        "Catenary",
-        &cconns_ref,
-        &[
-            ("catenary_file", P::S(sys.catenary_file.clone())),
-            ("pantograph_count", P::I(2)),
-            ("pantograph2_offset_m", P::R(sys.spacing_m)),
-            ("start_position_m", P::R(lead)),
-            ("pantograph_uplift_n", P::R(uplift)),
-            ("speed_kmh", P::R(sys.speed_kmh)),
-        ],
-    );
+    let mut params = vec![
+        (s("pantograph_count"), P::I(n as i32)),
+        (s("spacing_m"), P::R(sys.spacing_m)),
+        (s("start_m"), P::R(sys.start_m)),
+        (s("speed_kmh"), P::R(sys.speed_kmh)),
+    ];
+    if sys.preset != "multibody" {
+        params.push((s("pantograph"), P::S(sys.preset.clone())));
+    }
+    if !sys.catenary_file.is_empty() {
+        params.push((s("catenary_file"), P::S(sys.catenary_file.clone())));
+    }
+    component(&mut x, "contact_line", "ContactLine", &conns, &params);
     x.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
     let conn = |x: &mut String, a: &str, ac: &str, b: &str, bc: &str| {
         let _ = writeln!(x, "      <ssd:Connection startElement=\"{a}\" startConnector=\"{ac}\" endElement=\"{b}\" endConnector=\"{bc}\"/>");
     };
-    for k in 1..=2u32 {
-        let (car, pan) = (format!("car{k}"), format!("pantograph{k}"));
-        conn(&mut x, &car, "roof1_displacement_m", &pan, "roof_displacement_m");
-        conn(&mut x, &car, "roof1_velocity_m_per_s", &pan, "roof_velocity_m_per_s");
-        conn(&mut x, &pan, "roof_force_n", &car, "roof1_force_n");
-        for i in 1..=2 {
-            conn(&mut x, &pan, &format!("strip{i}_height_m"), "catenary", &cat(k, &format!("strip{i}_height_m")));
-            conn(&mut x, "catenary", &cat(k, &format!("strip{i}_contact_force_n")), &pan, &format!("strip{i}_contact_force_n"));
-        }
+    for k in 1..=n {
+        let car = format!("car{k}");
+        conn(&mut x, &car, "roof1_displacement_m", "contact_line", &format!("roof{k}_displacement_m"));
+        conn(&mut x, &car, "roof1_velocity_m_per_s", "contact_line", &format!("roof{k}_velocity_m_per_s"));
+        conn(&mut x, "contact_line", &format!("roof{k}_force_n"), &car, "roof1_force_n");
     }
     x.push_str("    </ssd:Connections>\n  </ssd:System>\n");
     let _ = writeln!(x, "  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{}\">", num(stop));
@@ -218,4 +203,4 @@ pub fn packaged_vehicle_ssd() -> String {
 }
 
 /// The FMUs the vehicle system uses (model names).
-pub const VEHICLE_FMUS: [&str; 3] = ["TrainBody", "Pantograph", "Catenary"];
+pub const VEHICLE_FMUS: [&str; 2] = ["TrainBody", "ContactLine"];

@@ -63,8 +63,13 @@ impl Fmi2Model for TrainBody {
         ModelInfo::contactline(
             "TrainBody",
             "Car body (bounce and pitch on the secondary suspension) excited by the vertical track irregularity, carrying up to four pantographs on its roof",
+            // any step: fmpy.simulate_fmu with its defaults steps it at 16 ms
             10.0,
         )
+    }
+
+    fn guide() -> &'static str {
+        include_str!("guide/TrainBody.html")
     }
 
     fn variables() -> Vec<Variable> {
@@ -72,7 +77,7 @@ impl Fmi2Model for TrainBody {
         let d = CarBodySpec::default();
         let mut v = vec![
             Variable::parameter(MASS_KG, "mass_kg", d.mass_kg, "Car body mass").unit(Unit::Kg).min(0.0),
-            Variable::parameter(PITCH_INERTIA_KG_M2, "pitch_inertia_kg_m2", d.pitch_inertia_kg_m2, "Car body pitch moment of inertia about its centre of mass (kg.m2)").min(0.0),
+            Variable::parameter(PITCH_INERTIA_KG_M2, "pitch_inertia_kg_m2", d.pitch_inertia_kg_m2, "Car body pitch moment of inertia about its centre of mass").unit(Unit::KgM2).min(0.0),
             Variable::parameter(BOGIE_SPACING_M, "bogie_spacing_m", d.bogie_spacing_m, "Distance between the two bogie centres").unit(Unit::M).min(0.0),
             Variable::parameter(SECONDARY_STIFFNESS_N_PER_M, "secondary_stiffness_n_per_m", d.secondary_stiffness_n_per_m, "Vertical secondary suspension stiffness of one bogie (both air springs)")
                 .unit(Unit::NPerM)

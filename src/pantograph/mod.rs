@@ -10,6 +10,7 @@
 pub mod geometry;
 pub mod lumped;
 pub mod multibody;
+pub mod relax;
 pub mod spec;
 pub mod torque;
 pub mod trig;
@@ -17,6 +18,7 @@ pub mod trig;
 pub use geometry::{FrameAngles, FrameGeometry, FrameJoints, FrameParameter, FrameParameters, Infeasible};
 pub use lumped::{LumpedPantograph, LumpedStage};
 pub use multibody::{EquivalentLumped, Linearized, MultibodyOptions, MultibodyPantograph};
+pub use relax::{relax_against_wire, relax_with_stiffness};
 pub use spec::{LumpedSpec, MultibodySpec, PantographSpec, PRESETS};
 pub use torque::{FrameMasses, StaticForces};
 

@@ -7,7 +7,7 @@
 //! own flexibility ([`crate::catenary::Catenary::step_with_contacts`]); the pantograph redoes its
 //! step under the mean of the old and new forces ([`Coupled::step`]).
 use crate::catenary::{CatenaryModel, CatenaryState, FeModel, ModalModel, PenaltyContact, PointForce};
-use crate::pantograph::{Pantograph, PantographSpec, RoofMotion};
+use crate::pantograph::{relax_against_wire, Pantograph, PantographSpec, RoofMotion};
 use crate::stats::{lowpass_20hz, window_by_position, ContactStats};
 use serde::Serialize;
 use std::sync::Arc;
@@ -315,13 +315,9 @@ impl Coupled {
     /// springs. Returns the number of iterations. (Call it before [`Coupled::put_on_cars`]: the
     /// roof stays at rest here.)
     pub fn settle(&mut self) -> Result<usize, RunError> {
-        const RELAX_DT_S: f64 = 1.0e-4;
-        const RELAX_STEPS: usize = 40_000;
         let kc = self.contact_stiffness_n_per_m;
         let total: f64 = self.forces[0].iter().sum();
         let starts: Vec<Vec<f64>> = self.pantographs.iter().map(|p| p.state()).collect();
-        let strip_mass_kg = 3.5;
-        let damper = 2.0 * (kc * strip_mass_kg).sqrt();
         for iter in 1..=50 {
             let loads = self.loads();
             self.catenary.settle(&loads, self.speed_m_per_s);
@@ -337,17 +333,7 @@ impl Coupled {
                 let n = self.pantographs[k].strip_count();
                 let wire = &wire_all[first..first + n];
                 first += n;
-                // Relax the pantograph against the settled wire.
-                let wh = self.working_height_m;
-                let p = &mut self.pantographs[k];
-                p.restore(&starts[k]).map_err(invalid)?;
-                let penalty = |p: &dyn Pantograph, i: usize| kc * (wh + p.strip_displacement_m(i) - wire[i]).max(0.0);
-                let mut f: Vec<f64> = (0..n).map(|i| penalty(p.as_ref(), i)).collect();
-                for _ in 0..RELAX_STEPS {
-                    let push: Vec<f64> = (0..n).map(|i| f[i] + damper * p.strip_velocity_m_s(i)).collect();
-                    p.step(RELAX_DT_S, RoofMotion::default(), &push);
-                    f = (0..n).map(|i| penalty(p.as_ref(), i)).collect();
-                }
+                let f = relax_against_wire(self.pantographs[k].as_mut(), &starts[k], self.working_height_m, wire, kc).map_err(invalid)?;
                 change = f.iter().zip(&self.forces[k]).map(|(a, b)| (a - b).abs()).fold(change, f64::max);
                 self.forces[k] = f;
             }
@@ -385,14 +371,27 @@ impl Coupled {
     /// 83.08, 82.21, 81.75 N without it), for one extra pantograph step, which costs ~1 µs.
     pub fn step(&mut self, dt: f64) {
         let np = self.pantographs.len();
-        let mut sc = std::mem::take(&mut self.scratch);
-        sc.roofs.clear();
-        sc.roofs.resize(np, RoofMotion::default());
-        let roofs = &mut sc.roofs;
+        let mut roofs = std::mem::take(&mut self.scratch.roofs);
+        roofs.clear();
+        roofs.resize(np, RoofMotion::default());
         for (k, car) in self.cars.iter_mut().enumerate() {
             car.step(dt, self.speed_m_per_s, &self.roof_forces[k..k + 1]);
             roofs[k] = car.roof(0);
         }
+        self.step_on_roofs(dt, &roofs);
+        self.scratch.roofs = roofs;
+    }
+
+    /// [`Coupled::step`] with the roof under pantograph k moving as `roofs[k]` gives it over
+    /// the step (held constant, as a master holds an FMU's inputs) instead of as a car body of
+    /// [`Coupled::cars`] moves it (the cars do not step): for a roof driven from outside, such
+    /// as the ContactLine FMU's roof inputs. Afterwards [`Coupled::roof_force_n`] is each
+    /// pantograph's force on the roof ([`Pantograph::roof_force_n_ahead`]), for the roof's next
+    /// step. `step` is this after stepping the cars, so the two cannot drift apart.
+    pub fn step_on_roofs(&mut self, dt: f64, roofs: &[RoofMotion]) {
+        let np = self.pantographs.len();
+        assert_eq!(roofs.len(), np, "one roof motion per pantograph");
+        let mut sc = std::mem::take(&mut self.scratch);
         sc.saved.resize_with(np, Vec::new);
         sc.old.resize_with(np, Vec::new);
         for (k, p) in self.pantographs.iter().enumerate() {
@@ -420,11 +419,16 @@ impl Coupled {
             p.step(dt, roofs[k], &sc.mean);
         }
         self.scratch = sc;
-        if !self.cars.is_empty() {
-            for (k, p) in self.pantographs.iter_mut().enumerate() {
-                self.roof_forces[k] = p.roof_force_n_ahead();
-            }
+        for (k, p) in self.pantographs.iter_mut().enumerate() {
+            self.roof_forces[k] = p.roof_force_n_ahead();
         }
+    }
+
+    /// Sets the contact forces of the last step on pantograph k's strips, N (what its next
+    /// step starts from): with [`Coupled::pantograph_forces_n`], the rest of the coupling's
+    /// state besides the parts' own `state`/`restore`, for restoring a saved coupled state.
+    pub fn set_pantograph_forces_n(&mut self, k: usize, forces_n: &[f64]) {
+        self.forces[k].copy_from_slice(forces_n);
     }
 }
 

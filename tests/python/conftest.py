@@ -20,7 +20,7 @@ from fmpy.logging import addLoggerProxy
 
 from project import BIN, FMU_DIR, ROOT
 
-NAMES = ["Pantograph", "Catenary", "TrainBody", "Oscillator"]
+NAMES = ["Pantograph", "Catenary", "ContactLine", "TrainBody", "Oscillator"]
 
 
 def fmu_path(name):

@@ -21,6 +21,9 @@ CASES = {
                        outputs=["strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s"]),
     "Catenary": dict(param="contact_stiffness_n_per_m", input="speed_kmh", inputs=["strip1_height_m", "strip2_height_m"],
                      outputs=["strip1_contact_force_n", "strip2_contact_force_n", "wire1_height_m", "wire2_height_m", "position_m"]),
+    "ContactLine": dict(param="spacing_m", input="speed_kmh", inputs=["roof1_displacement_m", "roof1_velocity_m_per_s"],
+                        outputs=["pantograph1_strip1_contact_force_n", "pantograph1_strip2_contact_force_n", "roof1_force_n",
+                                 "pantograph1_position_m"]),
     "TrainBody": dict(param="mass_kg", input="speed_kmh", inputs=["roof1_force_n"],
                       outputs=["roof1_displacement_m", "roof1_velocity_m_per_s", "bounce_m", "pitch_rad", "position_m"]),
     "Oscillator": dict(param="mass_kg", input="force_n", inputs=["force_n"], outputs=["position_m", "velocity_m_per_s"]),
@@ -46,6 +49,8 @@ def drive(fmu, s, t0, n):
         t = t0 + i * H
         if fmu.name == "Catenary":
             vals = [5.3 + 0.01 * np.sin(7 * t), 5.3 + 0.01 * np.cos(5 * t)]
+        elif fmu.name == "ContactLine":
+            vals = [0.002 * np.sin(9 * t), 0.018 * np.cos(9 * t)]
         else:
             vals = [50.0 + 20.0 * np.sin(9 * t)] * len(case["inputs"])
         s.setReal([fmu.vr[k] for k in case["inputs"]], [float(v) for v in vals])
@@ -208,7 +213,7 @@ def test_two_instances_in_one_process_are_independent(fmus, name):
     r_ref = drive(fmu, ref, 0.0, 30)
     ref.freeInstance()
     a = start(fmu, "ind-a")
-    other_param = {"Pantograph": ("uplift_static_n", 50.0), "Catenary": ("strip_offset_m", 0.4),
+    other_param = {"Pantograph": ("uplift_static_n", 50.0), "Catenary": ("strip_offset_m", 0.4), "ContactLine": ("contact_stiffness_n_per_m", 60000.0),
                    "TrainBody": ("mass_kg", 40000.0), "Oscillator": ("x0_m", 0.3)}[name]
     b = start(fmu, "ind-b", **{other_param[0]: other_param[1]})
     ra, rb = [], []

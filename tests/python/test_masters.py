@@ -1,9 +1,11 @@
 """The three co-simulation masters agree with each other and with the in-process run.
 
 - fmpy: scripts/cosim.py; the Rust master: `contactline cosim`; libcosim: scripts/cosim_libcosim.py.
-- libcosim's fixed-step algorithm is Jacobi with a whole-nanosecond clock; fmpy and the Rust
-  master run that same order and clock with `--jacobi --ns-clock`, and their default
-  Gauss-Seidel order with a constant step is the order of `contactline run`.
+- libcosim's fixed-step algorithm is Jacobi with a whole-nanosecond clock, and its initialization
+  is two Jacobi exchanges of values; fmpy and the Rust master run that same order, clock and
+  initialization with `--jacobi --ns-clock --init-order jacobi --init-passes 2`, and their
+  default plain Gauss-Seidel order gets the result of `contactline run` (the FMUs apply its
+  predictor-corrector and find its start themselves).
 
 Needs the FMUs and the release binary (scripts/test-all builds both first). Each master runs
 once per configuration (a few seconds each: most of it is the catenary's modal model).
@@ -28,8 +30,7 @@ def result(master, *options):
     elif master == "libcosim":
         cmd = [sys.executable, script("cosim_libcosim.py"), "--fmus", FMUS]
     elif master == "run":
-        # The FMU co-simulations start at rest (the strips meet the undeflected wire).
-        cmd = [BIN, "run", "--start", "at-rest"]
+        cmd = [BIN, "run"]
     else:
         raise ValueError(master)
     p = subprocess.run(cmd + list(options) + ["--json"], capture_output=True, text=True)
@@ -59,7 +60,7 @@ def test_fmpy_and_rust_master_agree_gauss_seidel():
 def test_libcosim_order_and_clock_reproduced(master):
     lc = result("libcosim")
     assert lc["coupling"] == "jacobi"
-    other = result(master, "--jacobi", "--ns-clock")
+    other = result(master, "--jacobi", "--ns-clock", "--init-order", "jacobi", "--init-passes", "2")
     assert other["coupling"] == "jacobi"
     assert_agree(other, lc)
 
@@ -68,10 +69,12 @@ def test_fmpy_and_rust_master_agree_jacobi():
     assert_agree(result("fmpy", "--jacobi"), result("rust", "--jacobi"))
 
 
-def test_coupling_order_matters():
-    """Jacobi lags the coupling by one step: a visibly different σ (not round-off)."""
-    gs, jac = result("rust"), result("rust", "--jacobi")
-    assert abs(gs["std_n"] - jac["std_n"]) / gs["std_n"] > 1e-3
+def test_jacobi_is_within_half_a_percent_of_gauss_seidel():
+    """Jacobi lags the strips by one step; the Catenary FMU extrapolates them with their
+    velocities: a different σ (not round-off), but within 0.5 %, and every master agrees."""
+    gs, lc = result("rust"), result("libcosim")
+    rel = abs(gs["std_n"] - lc["std_n"]) / gs["std_n"]
+    assert 1e-6 < rel < 5e-3, rel
 
 
 def test_same_json_keys():

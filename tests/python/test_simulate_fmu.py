@@ -1,10 +1,53 @@
-"""Each FMU alone under fmpy.simulate_fmu with a scripted input."""
+"""Each FMU alone under fmpy.simulate_fmu: with all its defaults (the DefaultExperiment), and with
+a scripted input."""
 import os
+import zipfile
 
 import numpy as np
-from fmpy import simulate_fmu
+import pytest
+from fmpy import read_model_description, simulate_fmu
 
+from conftest import NAMES, fmu_path
 from project import FMU_DIR as FMU
+
+# Every FMU fmu-build packs; ContactLine only once it is built (the others are built if missing).
+ALL = NAMES + [n for n in ["ContactLine"] if n not in NAMES]
+
+
+def packaged(name):
+    if name in NAMES:
+        return str(fmu_path(name))
+    p = os.path.join(FMU, f"{name}.fmu")
+    if not os.path.exists(p):
+        pytest.skip(f"{p} not built")
+    return p
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_simulate_fmu_with_all_defaults_finishes(name):
+    # What a user tries first: no arguments. fmpy steps at the DefaultExperiment's stepSize,
+    # doubled while the run has more than 1000 intervals; the contact FMUs refuse steps > 5 ms.
+    path = packaged(name)
+    de = read_model_description(path).defaultExperiment
+    r = simulate_fmu(path)
+    assert len(r) > 1
+    assert r["time"][-1] == pytest.approx(float(de.stopTime), abs=1e-9)
+    for field in r.dtype.names:
+        if r.dtype[field].kind == "f":
+            assert np.all(np.isfinite(r[field])), field
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_reals_with_a_unit_carry_a_quantity_and_the_page_a_guide(name):
+    path = packaged(name)
+    md = read_model_description(path)
+    reals = [v for v in md.modelVariables if v.type == "Real" and v.unit]
+    assert reals and all(v.quantity for v in reals), [v.name for v in reals if not v.quantity]
+    with zipfile.ZipFile(path) as z:
+        page = z.read("documentation/index.html").decode()
+    assert "<h2>Variables</h2>" in page
+    if name in ("TrainBody", "Oscillator"):
+        assert page.index("FMU2Slave") < page.index("<h2>Variables</h2>"), "the guide stands above the tables"
 
 
 def test_pantograph_under_its_own_uplift_stays_at_the_working_height():

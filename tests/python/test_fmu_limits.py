@@ -1,0 +1,156 @@
+"""What the split FMUs refuse, and every line file of data/ in Catenary.fmu.
+
+No silent blow-up: a communication step beyond the contact's stable limit, a force beyond a
+physical bound, a parameter that disagrees between the two FMUs: each is fmi2Error with a logged
+message naming the variable and the value, never fmi2OK with a runaway state."""
+import pathlib
+
+import numpy as np
+import pytest
+from fmpy.fmi1 import FMICallException
+
+from project import ROOT
+
+DATA = sorted(p.name for p in (pathlib.Path(ROOT) / "data").glob("*.json"))
+
+
+def started(fmu, name, strings=None, reals=None):
+    s = fmu.slave(name)
+    s.setupExperiment(startTime=0.0)
+    for k, v in (strings or {}).items():
+        s.setString([fmu.vr[k]], [v])
+    for k, v in (reals or {}).items():
+        s.setReal([fmu.vr[k]], [v])
+    s.enterInitializationMode()
+    return s
+
+
+def pair(fmus, tag, p_strings=None, c_strings=None, p_reals=None, c_reals=None, passes=3):
+    """Pantograph and Catenary wired by name and initialized by `passes` exchanges."""
+    P, C = fmus["Pantograph"], fmus["Catenary"]
+    p = started(P, f"p-{tag}", p_strings, p_reals)
+    c = started(C, f"c-{tag}", c_strings, c_reals)
+    links = lambda a, b: [(a.vr[n], b.vr[n]) for n, v in a.var.items()
+                          if v.causality == "output" and v.type == "Real" and n in b.var and b.var[n].causality == "input"]
+    p2c, c2p = links(P, C), links(C, P)
+
+    def exchange(src, dst, ls):
+        dst.setReal([d for _, d in ls], src.getReal([s for s, _ in ls]))
+    for _ in range(passes):
+        exchange(p, c, p2c)
+        exchange(c, p, c2p)
+    return p, c, lambda: exchange(p, c, p2c), lambda: exchange(c, p, c2p)
+
+
+def test_a_step_beyond_5_ms_is_refused(fmus):
+    for name in ("Pantograph", "Catenary"):
+        s = started(fmus[name], f"big-step-{name}")
+        s.exitInitializationMode()
+        with pytest.raises(FMICallException):
+            s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.006)
+        msg = s.messages[-1][2]
+        assert "communicationStepSize 0.006" in msg and "0.005" in msg, msg
+        s.freeInstance()
+
+
+def test_a_force_beyond_the_physical_bound_is_refused(fmus):
+    P = fmus["Pantograph"]
+    s = started(P, "huge-force")
+    s.exitInitializationMode()
+    s.setReal([P.vr["strip1_contact_force_n"]], [2.0e4])
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    msg = s.messages[-1][2]
+    assert "strip1_contact_force_n = 20000" in msg and "10000" in msg, msg
+    s.freeInstance()
+
+
+def test_a_strip_pushed_into_the_wire_is_refused_not_answered(fmus):
+    C = fmus["Catenary"]
+    s = started(C, "deep-strip", strings={"start": "at-rest"})
+    s.exitInitializationMode()
+    s.setReal([C.vr["strip1_height_m"]], [6.3])  # a metre into the wire: 50 kN
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    msg = s.messages[-1][2]
+    assert "contact force" in msg and "10000" in msg and "6.3" in msg, msg
+    s.freeInstance()
+
+
+def test_speeds_that_disagree_fail_the_initialization_naming_both(fmus):
+    P = fmus["Pantograph"]
+    p = started(P, "speed-p", reals={"speed_kmh": 300.0})
+    p.getReal([P.vr["strip1_height_m"]])
+    # what the Catenary FMU reports when its speed_kmh is 250 km/h
+    p.setReal([P.vr["catenary_speed_kmh"]], [250.0])
+    with pytest.raises(FMICallException):
+        p.exitInitializationMode()
+    msg = p.messages[-1][2]
+    assert "speed_kmh = 300" in msg and "catenary_speed_kmh = 250" in msg, msg
+    p.freeInstance()
+
+
+def test_working_height_far_from_the_wire_fails_the_start(fmus):
+    P = fmus["Pantograph"]
+    p = started(P, "height-p", reals={"working_height_m": 5.8})
+    # the Catenary FMU's first iteration: the wire at its support level, 5.3 m
+    p.setReal([P.vr[n] for n in ("start_iteration", "wire1_height_m", "wire2_height_m", "strip1_contact_stiffness_n_per_m",
+                                 "strip2_contact_stiffness_n_per_m")], [1.0, 5.299, 5.299, 5e4, 5e4])
+    with pytest.raises(FMICallException):
+        p.exitInitializationMode()
+    msg = p.messages[-1][2]
+    assert "working_height_m = 5.8" in msg and "wire1_height_m = 5.299" in msg, msg
+    p.freeInstance()
+
+
+def test_the_uplift_lives_in_the_pantograph(fmus):
+    """The Catenary takes the pantograph's uplift as an input of the same name."""
+    P, C = fmus["Pantograph"], fmus["Catenary"]
+    assert P.var["pantograph_uplift_n"].causality == "output"
+    assert C.var["pantograph_uplift_n"].causality == "input"
+    p, c, _, _ = pair(fmus, "uplift", p_reals={"speed_kmh": 250.0}, c_reals={"speed_kmh": 250.0})
+    uplift = 70.0 + 0.00097 * 250.0 ** 2
+    assert c.getReal([C.vr["pantograph_uplift_n"]])[0] == pytest.approx(uplift, rel=1e-12)
+    # the equilibrium start: the strips' forces sum to the uplift, less what the frame's own
+    # springs take where the wire holds the strips off their working position (a few mm)
+    f = c.getReal([C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]])
+    assert sum(f) == pytest.approx(uplift, rel=1e-2)
+    for s in (p, c):
+        s.freeInstance()
+
+
+@pytest.mark.parametrize("line", DATA)
+def test_every_line_file_runs_in_the_catenary_fmu(fmus, line):
+    """Every line of data/ (bundled in the FMU's resources) under the finite elements, which take
+    stitch wires and wire changes: 0.2 s of a plain Gauss-Seidel co-simulation from the
+    equilibrium start, forces near the uplift."""
+    p, c, to_c, to_p = pair(fmus, line, c_strings={"catenary_file": line, "catenary_model": "fe"})
+    for s in (p, c):
+        s.exitInitializationMode()
+    C = fmus["Catenary"]
+    forces = []
+    for i in range(200):
+        to_p()
+        p.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+        to_c()
+        c.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+        forces.append(sum(c.getReal([C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]])))
+    forces = np.array(forces)
+    assert np.all(np.isfinite(forces)) and forces.min() > 0.0
+    # the start is in equilibrium: no impact in the first steps (an at-rest start sees ~1.8 kN)
+    assert forces[:10].max() < 1.1 * 157.3, forces[:10]
+    for s in (p, c):
+        s.terminate()
+        s.freeInstance()
+
+
+def test_a_line_the_modal_formulation_refuses_names_the_way_out(fmus):
+    stitched = [l for l in DATA if "stitched" in l]
+    assert stitched, DATA
+    C = fmus["Catenary"]
+    s = started(C, "modal-stitched", strings={"catenary_file": stitched[0]})
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    msg = s.messages[-1][2]
+    assert "catenary_model = modal" in msg, msg
+    s.freeInstance()
