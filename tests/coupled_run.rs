@@ -190,7 +190,7 @@ fn the_equilibrium_start_has_no_start_up_impulse() {
                 // At 300 km/h (68 % of the contact wire's wave speed) the static shape is not the
                 // moving-load shape: the force leaves the static value within 10 ms on its way to
                 // the moving state, which itself stays within 10 % of the uplift in under 2 % of
-                // its 10 ms windows (README, "Start from static equilibrium").
+                // its 10 ms windows (docs/validation.md, "The start state").
                 assert!(start < 0.1, "{p} at {v} km/h: the raw force departs from the uplift by {:.1} % in the first 10 ms", start * 100.0);
             }
         }

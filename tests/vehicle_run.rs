@@ -234,7 +234,7 @@ fn the_shipped_long_line_is_the_built_in_one() {
     assert_eq!(Scenario { pantographs: 2, ..Scenario::default() }.catenary_spec().unwrap(), benchmark_long());
 }
 
-/// The README's table: σ of both pantographs at 250/300/350 km/h for spacings 100/200/400 m,
+/// The table of docs/validation.md ("Several pantographs"): σ of both pantographs at 250/300/350 km/h for spacings 100/200/400 m,
 /// on a rigid roof and on car bodies over the built-in 1 mm track. Not a check (slow):
 /// `cargo test --release --test vehicle_run -- --ignored --nocapture sigma_table`.
 #[test]

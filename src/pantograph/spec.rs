@@ -11,7 +11,7 @@
 //!   "stages": [ { "mass_kg": 7.2, "stiffness_n_per_m": 4200, "damping_n_s_per_m": 10 },
 //!               { "mass_kg": 15, "stiffness_n_per_m": 50, "damping_n_s_per_m": 90 } ] }
 //! ```
-//! Every multibody key is optional (defaults: the paper's frame, README masses, strips
+//! Every multibody key is optional (defaults: the paper's frame, the masses of the reference data's README, strips
 //! 3500 N/m and 10 N·s/m each, 0.6 m apart, no hinge damping, g = 9.81 m/s²). Lumped stages are
 //! listed head first; each stage's spring and damper connect it to the next stage down, the last
 //! one to the roof.

@@ -154,3 +154,22 @@ def test_a_line_the_modal_formulation_refuses_names_the_way_out(fmus):
     msg = s.messages[-1][2]
     assert "catenary_model = modal" in msg, msg
     s.freeInstance()
+
+
+@pytest.mark.parametrize("line", DATA)
+def test_every_line_file_runs_in_the_contact_line_fmu(fmus, line):
+    """The coupled FMU on every line of data/ (finite elements), on a rigid roof: 0.2 s from
+    the equilibrium start, forces positive and without a start impact."""
+    F = fmus["ContactLine"]
+    s = started(F, f"cl-{line}", strings={"catenary_file": line, "catenary_model": "fe"})
+    s.exitInitializationMode()
+    vr = F.vr["pantograph1_contact_force_n"]
+    forces = []
+    for i in range(200):
+        s.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+        forces.append(s.getReal([vr])[0])
+    forces = np.array(forces)
+    assert np.all(np.isfinite(forces)) and forces.min() > 0.0
+    assert forces[:10].max() < 1.1 * 157.3, forces[:10]
+    s.terminate()
+    s.freeInstance()
