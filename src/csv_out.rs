@@ -27,16 +27,20 @@ pub enum OutError {
     BadFileName(String),
     #[error("refusing to overwrite {0}: it exists and was not written by contactline (not listed in {MANIFEST}); move it away or choose another --out")]
     WouldOverwrite(PathBuf),
+    // The io::Error is printed in the message and deliberately not a `#[source]`: the CLI
+    // prints the chain of sources too, which said the cause twice.
     #[error("writing CSV: {0}")]
-    Write(#[source] io::Error),
-    #[error("{what} {path}: {source}")]
-    Io { what: &'static str, path: PathBuf, source: io::Error },
+    Write(io::Error),
+    #[error("{what} {path}: {cause}")]
+    Io { what: &'static str, path: PathBuf, cause: io::Error },
+    #[error("output directory {0}: its parent {1} does not exist (--out creates at most the last directory level)")]
+    NoParent(PathBuf, PathBuf),
     #[error("writing {path}: {message}{}; the earlier file, if any, is left as it was", if message.contains("os error 28") { " (the disk is full)" } else { "" })]
     Writer { path: PathBuf, message: String },
 }
 
 fn io_err<'a>(what: &'static str, path: &'a Path) -> impl FnOnce(io::Error) -> OutError + 'a {
-    move |source| OutError::Io { what, path: path.to_path_buf(), source }
+    move |cause| OutError::Io { what, path: path.to_path_buf(), cause }
 }
 
 /// Shortest round-trip text of `v`: plain decimal for 0 and 10⁻⁴ ≤ |v| < 10¹⁵, else exponent form.
@@ -110,7 +114,7 @@ fn write_error(path: &Path, e: io::Error) -> OutError {
         Some(122) => "writing (the disk quota is exhausted; the earlier file, if any, is left as it was)",
         _ => "writing (the earlier file, if any, is left as it was)",
     };
-    OutError::Io { what, path: path.to_path_buf(), source: e }
+    OutError::Io { what, path: path.to_path_buf(), cause: e }
 }
 
 impl OutDir {
@@ -123,18 +127,29 @@ impl OutDir {
     /// [`OutDir::create`]; with `force`, files not written by contactline may be replaced.
     pub fn create_with(dir: impl AsRef<Path>, force: bool) -> Result<Self, OutError> {
         let dir = dir.as_ref().to_path_buf();
-        fs::create_dir_all(&dir).map_err(io_err("creating output directory", &dir))?;
+        // Only the last level is created: a mistyped `--out /nonexistent/deep/dir` is refused
+        // rather than creating a whole tree.
+        if !dir.is_dir() {
+            let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            if fs::symlink_metadata(&dir).is_err() && fs::metadata(parent).is_err() {
+                return Err(OutError::NoParent(dir.clone(), parent.to_path_buf()));
+            }
+            match fs::create_dir(&dir) {
+                Err(e) if !(e.kind() == io::ErrorKind::AlreadyExists && dir.is_dir()) => return Err(io_err("creating output directory", &dir)(e)),
+                _ => {}
+            }
+        }
         // A probe file: an unwritable folder (permissions, read-only file system, full disk) is
         // reported now, before anything runs.
         let probe = dir.join(format!(".contactline-probe-{}", std::process::id()));
         let written = fs::File::create(&probe).and_then(|mut f| f.write_all(b"probe").and_then(|_| f.sync_all()));
         let _ = fs::remove_file(&probe);
-        written.map_err(|e| OutError::Io { what: "output directory is not writable:", path: dir.clone(), source: e })?;
+        written.map_err(|e| OutError::Io { what: "output directory is not writable:", path: dir.clone(), cause: e })?;
         let manifest = dir.join(MANIFEST);
         let owned = match fs::read_to_string(&manifest) {
             Ok(text) => text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(String::from).collect(),
             Err(e) if e.kind() == io::ErrorKind::NotFound => BTreeSet::new(),
-            Err(e) => return Err(OutError::Io { what: "reading", path: manifest, source: e }),
+            Err(e) => return Err(OutError::Io { what: "reading", path: manifest, cause: e }),
         };
         Ok(OutDir { dir, owned, force })
     }
@@ -214,7 +229,7 @@ pub fn atomic_write<E: From<OutError>>(path: &Path, write: impl FnOnce(&Path) ->
     let result = write(&tmp).and_then(|()| {
         let f = fs::File::open(&tmp).map_err(|e| E::from(write_error(path, e)))?;
         f.sync_all().map_err(|e| E::from(write_error(path, e)))?;
-        fs::rename(&tmp, path).map_err(|e| E::from(OutError::Io { what: "renaming the finished file to", path: path.to_path_buf(), source: e }))
+        fs::rename(&tmp, path).map_err(|e| E::from(OutError::Io { what: "renaming the finished file to", path: path.to_path_buf(), cause: e }))
     });
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
@@ -289,8 +304,12 @@ mod tests {
     }
 
     #[test]
-    fn out_dir_creates_nested_directory() {
+    fn out_dir_creates_only_the_last_level() {
         let d = tmp("nested").join("a/b");
+        // two missing levels: refused, nothing created
+        assert!(matches!(OutDir::create(&d), Err(OutError::NoParent(..))));
+        assert!(!d.parent().unwrap().exists());
+        fs::create_dir_all(d.parent().unwrap()).unwrap();
         let mut out = OutDir::create(&d).unwrap();
         let p = out.claim("fig.png").unwrap();
         assert_eq!(p, d.join("fig.png"));

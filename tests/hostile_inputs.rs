@@ -519,3 +519,166 @@ fn write_cases() {
     let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root().join("target"));
     let _ = std::fs::write(target.join("hostile-cases.md"), &text);
 }
+
+/// Runs the CLI; returns (exit code, stdout, stderr).
+fn cli_out(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_contactline")).current_dir(root()).args(args).output().unwrap();
+    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+/// A temporary directory for one test, removed first if it exists.
+fn tmp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("contactline-hostile-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The small catenary with `path` set to `v`, written to `dir/name`.
+fn small_catenary_with(dir: &std::path::Path, name: &str, path: &[&str], v: serde_json::Value) -> String {
+    let mut x: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(small_catenary()).unwrap()).unwrap();
+    let mut node = &mut x;
+    for k in &path[..path.len() - 1] {
+        node = &mut node[*k];
+    }
+    node[path[path.len() - 1]] = v;
+    let p = dir.join(name);
+    std::fs::write(&p, x.to_string()).unwrap();
+    p.display().to_string()
+}
+
+/// A support stiffness of −0 N/m is no spring, as 0 is (it panicked: "spring network is positive
+/// definite", since its compliance 1/k was −∞).
+#[test]
+fn negative_zero_support_stiffness_is_zero() {
+    let d = tmp_dir("negzero");
+    for field in ["messenger_stiffness_n_per_m", "steady_arm_stiffness_n_per_m"] {
+        let zero = small_catenary_with(&d, "zero.json", &["supports", field], serde_json::json!(0.0));
+        let (c0, out0, e0) = cli_out(&["static", "--json", "--catenary", &zero]);
+        assert_eq!(c0, 0, "{field} = 0: {e0}");
+        let neg = small_catenary_with(&d, "neg.json", &["supports", field], serde_json::json!(-0.0));
+        assert!(std::fs::read_to_string(&neg).unwrap().contains("-0.0"), "the file must hold −0");
+        let (c, out, e) = cli_out(&["static", "--json", "--catenary", &neg]);
+        assert_eq!(c, 0, "{field} = -0.0: {e}");
+        assert_eq!(out, out0, "{field}: −0 must give what 0 gives");
+        record("command line", format!("`contactline static` `supports.{field}` = -0.0"), "accepted; the same as 0");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}
+
+/// JSON is strict: a valid description followed by anything but whitespace is refused (it was
+/// accepted by the CLI and the FMU), with the problem named.
+#[test]
+fn text_after_the_json_document_is_refused() {
+    let d = tmp_dir("trailing");
+    let cat = d.join("cat.json");
+    std::fs::write(&cat, std::fs::read_to_string(small_catenary()).unwrap() + " garbage").unwrap();
+    let scen = d.join("scen.json");
+    std::fs::write(&scen, std::fs::read_to_string(root().join("tests/data/small-scenario.json")).unwrap() + " garbage").unwrap();
+    let ws = d.join("ws.json");
+    std::fs::write(&ws, std::fs::read_to_string(small_catenary()).unwrap() + " \n\t \n").unwrap();
+    let (c, _, e) = cli_out(&["static", "--catenary", ws.to_str().unwrap()]);
+    assert_eq!(c, 0, "trailing whitespace is fine: {e}");
+    for (label, args) in [("catenary", vec!["static", "--catenary", cat.to_str().unwrap()]), ("scenario", vec!["run", "--scenario", scen.to_str().unwrap()])] {
+        let (c, _, e) = cli_out(&args);
+        assert_eq!(c, 2, "{label} + garbage: {e}");
+        assert!(e.contains("text after the JSON document") && !e.contains("panicked"), "{label}: {e}");
+        record("command line", format!("`contactline {}` {label} file followed by ` garbage`", args[0]), format!("exit {c}: {}", e.lines().next().unwrap_or("")));
+    }
+    let f = Fmu::<Catenary>::new();
+    assert_eq!(f.set_string(0, cat.to_str().unwrap()).0, OK);
+    let r = f.init();
+    assert_eq!(r.0, ERR, "the FMU must refuse a catenary file followed by garbage");
+    assert!(r.1.contains("text after the JSON document"), "{}", r.1);
+    record("Catenary strings", "`catenary_file` followed by ` garbage`", outcome(&r));
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}
+
+/// `contactline run --json | head -1` ended with a panic, "failed printing to stdout: Broken
+/// pipe": SIGPIPE now has its default action, so the process ends quietly when the reader goes.
+#[cfg(unix)]
+#[test]
+fn broken_pipe_is_quiet() {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::Stdio;
+    let mut c = Command::new(env!("CARGO_BIN_EXE_contactline"))
+        .current_dir(root())
+        .args(["run", "--json", "--scenario", "tests/data/small-scenario.json"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(c.stdout.take()); // the reader goes away at once
+    let mut err = String::new();
+    c.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    let st = c.wait().unwrap();
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+    assert!(st.success() || st.signal() == Some(13), "{st:?}: {err}");
+    record("command line", "`contactline run --json` into a closed pipe", format!("{st:?}, nothing on stderr"));
+    write_cases();
+}
+
+/// `--out` creates at most its last directory level (`--out /nonexistent/deep/dir` exited 0 and
+/// created the whole path), and an unusable `--out` says its cause once.
+#[test]
+fn out_creates_only_the_last_level() {
+    let d = tmp_dir("out");
+    let deep = d.join("no/such/dir");
+    let (c, _, e) = cli_out(&["static", "--out", deep.to_str().unwrap()]);
+    assert_eq!(c, 2, "{e}");
+    assert!(e.contains("does not exist") && e.contains("--out"), "{e}");
+    assert!(!d.join("no").exists(), "nothing may be created");
+    record("command line", "`contactline static --out` a path two levels below an existing one", format!("exit {c}: {}", e.lines().next().unwrap_or("")));
+    let one = d.join("one");
+    let (c, _, e) = cli_out(&["static", "--catenary", &small_catenary(), "--out", one.to_str().unwrap()]);
+    assert_eq!(c, 0, "the last level is created: {e}");
+    assert!(one.join("elasticity.csv").is_file());
+    let file = d.join("afile");
+    std::fs::write(&file, "x").unwrap();
+    for p in [file.to_str().unwrap(), "/proc"] {
+        let (c, _, e) = cli_out(&["static", "--catenary", &small_catenary(), "--out", p]);
+        assert_eq!(c, 2, "{p}: {e}");
+        let first = e.lines().next().unwrap_or("").to_string();
+        let cause = first.rsplit(": ").next().unwrap().to_string();
+        assert_eq!(first.matches(&cause).count(), 1, "the cause once: {first}");
+        record("command line", format!("`contactline static --out {}`", if p == "/proc" { "/proc" } else { "a file" }), format!("exit {c}: {first}"));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}
+
+/// `--deviation-rms-mm 1e9` and `--irregularity-mm 1e9` panicked ("multibody pantograph state
+/// has a non-finite value"): refused before the run, with the flag and the value named.
+#[test]
+fn huge_deviation_and_irregularity_are_refused() {
+    for flag in ["--deviation-rms-mm", "--irregularity-mm"] {
+        for v in ["1e9", "-1", "NaN", "100.5"] {
+            let arg = format!("{flag}={v}");
+            let (c, _, e) = cli_out(&["run", "--json", "--scenario", "tests/data/small-scenario.json", &arg]);
+            assert_eq!(c, 2, "{flag} {v}: {e}");
+            assert!(e.contains(flag) && !e.contains("panicked"), "{flag} {v}: {e}");
+            record("command line", format!("`contactline run` {flag} {v}"), format!("exit {c}: {}", e.lines().next().unwrap_or("")));
+        }
+    }
+    write_cases();
+}
+
+/// Numbers in messages are short: `spans.length_m` = 1e-300 printed a 300-digit decimal.
+#[test]
+fn numbers_in_messages_are_short() {
+    let d = tmp_dir("short");
+    for (name, v) in [("tiny.json", 1e-300), ("huge.json", 1e300)] {
+        let p = small_catenary_with(&d, name, &["spans", "length_m"], serde_json::json!(v));
+        let (c, _, e) = cli_out(&["static", "--catenary", &p]);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{first}");
+        assert!(!first.contains("000000000000000000000"), "a number in full decimal: {first}");
+        assert!(first.len() < 400, "{first}");
+        record("command line", format!("`contactline static` small catenary with `spans.length_m` = {v:e}"), format!("exit {c}: {first}"));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}

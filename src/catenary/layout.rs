@@ -324,8 +324,8 @@ impl Layout {
     /// When the supports differ: use [`Layout::support_stiffness_at`].
     pub fn support_stiffness_n_per_m(&self, w: WireId) -> f64 {
         let top = match w {
-            WireId::Messenger => self.spec.supports.messenger_stiffness_n_per_m,
-            WireId::Contact => self.spec.supports.steady_arm_stiffness_n_per_m,
+            WireId::Messenger => self.spec.supports.messenger_stiffness_n_per_m + 0.0,
+            WireId::Contact => self.spec.supports.steady_arm_stiffness_n_per_m + 0.0,
         };
         if self.interior_supports().next().is_none() {
             return top;

@@ -324,7 +324,7 @@ pub fn check_budget(spec: &CatenarySpec) -> Result<(), SpecError> {
         let parts = [
             ("discretization.sine_terms_per_wire", e.sine_bytes, format!("{n0} terms: sine tables of {} points × {n0} terms, {}", e.points, gib(e.sine_bytes))),
             ("discretization.modal_cutoff_hz", e.eigen_bytes, format!("{cutoff} Hz: a Ritz basis of {} functions, its eigenproblem {}", e.basis, gib(e.eigen_bytes))),
-            (if matches!(spec.spans, Spans::List(_)) { "spans" } else { "spans.count" }, e.grid_bytes, format!("{} spans: a {} m line, grid tables {}", spec.spans.count(), spec.total_length_m(), gib(e.grid_bytes))),
+            (if matches!(spec.spans, Spans::List(_)) { "spans" } else { "spans.count" }, e.grid_bytes, format!("{} spans: a {} m line, grid tables {}", spec.spans.count(), crate::limits::short(spec.total_length_m()), gib(e.grid_bytes))),
         ];
         let (field, _, _) = parts.iter().max_by(|a, b| a.1.total_cmp(&b.1)).expect("three parts");
         let detail: Vec<&str> = parts.iter().map(|p| p.2.as_str()).collect();

@@ -420,12 +420,14 @@ impl CatenarySpec {
     /// `spans[3].droppers[2].presag_m`).
     pub fn from_json_str(text: &str) -> Result<Self, SpecError> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let spec: CatenarySpec = serde_path_to_error::deserialize(de).map_err(|e| {
+        let spec: CatenarySpec = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
             let path = e.path().to_string();
             let field = if path.is_empty() || path == "." { "<json>".to_string() } else { path };
             // serde names unknown and missing fields in its message; keep its position too.
             err(&field, e.into_inner().to_string())
         })?;
+        // strict JSON: nothing but whitespace after the document
+        de.end().map_err(|e| err("<json>", format!("text after the JSON document: {e}")))?;
         spec.validate()?;
         Ok(spec)
     }
@@ -553,11 +555,13 @@ impl CatenarySpec {
                 } else {
                     (self.stitch_wire.clone(), self.stitch_wire.as_ref().map(|_| "stitch_wire".to_string()))
                 };
+                // `+ 0.0` turns −0 into +0: a support spring of −0 N/m is no spring, as 0 is
+                // (its compliance 1/k would otherwise be −∞).
                 SupportData {
                     number: i,
-                    messenger_stiffness_n_per_m: o.messenger_stiffness_n_per_m.unwrap_or(s.messenger_stiffness_n_per_m),
-                    steady_arm_stiffness_n_per_m: o.steady_arm_stiffness_n_per_m.unwrap_or(s.steady_arm_stiffness_n_per_m),
-                    steady_arm_mass_kg: o.steady_arm_mass_kg.unwrap_or(s.steady_arm_mass_kg),
+                    messenger_stiffness_n_per_m: o.messenger_stiffness_n_per_m.unwrap_or(s.messenger_stiffness_n_per_m) + 0.0,
+                    steady_arm_stiffness_n_per_m: o.steady_arm_stiffness_n_per_m.unwrap_or(s.steady_arm_stiffness_n_per_m) + 0.0,
+                    steady_arm_mass_kg: o.steady_arm_mass_kg.unwrap_or(s.steady_arm_mass_kg) + 0.0,
                     stitch_wire,
                     field,
                     stitch_field,
@@ -630,7 +634,7 @@ impl CatenarySpec {
         for (i, c) in self.wire_changes.iter().enumerate() {
             let at = format!("wire_changes[{i}]");
             if !(c.x_m.is_finite() && c.x_m > 0.0 && c.x_m < line) {
-                return Err(err(&format!("{at}.x_m"), format!("{} m must lie strictly inside the line (0, {line} m) from the first support", c.x_m)));
+                return Err(err(&format!("{at}.x_m"), format!("{} m must lie strictly inside the line (0, {} m) from the first support", crate::limits::short(c.x_m), crate::limits::short(line))));
             }
             if let Some(v) = c.tension_n {
                 positive(&format!("{at}.tension_n"), v)?;
@@ -706,12 +710,12 @@ impl CatenarySpec {
             let x = dd.x_in_span_m;
             if !(x.is_finite() && x > prev && x < len) {
                 let which = if matches!(self.spans, Spans::List(_)) { format!(" of spans[{}]", dd.span) } else { String::new() };
-                return Err(err(&dd.x_field, format!("{x} m is not strictly inside the span{which} (0, {len} m) after the previous dropper")));
+                return Err(err(&dd.x_field, format!("{} m is not strictly inside the span{which} (0, {} m) after the previous dropper", crate::limits::short(x), crate::limits::short(len))));
             }
             last = Some((dd.span, x));
             let s = dd.presag_m;
             if !(s.is_finite() && s.abs() < self.encumbrance_m) {
-                return Err(err(&dd.presag_field, format!("pre-sag {s} m must be finite and smaller than the encumbrance")));
+                return Err(err(&dd.presag_field, format!("pre-sag {} m must be finite and smaller than the encumbrance", crate::limits::short(s))));
             }
         }
         Ok(())
@@ -800,7 +804,7 @@ impl CatenarySpec {
         if n < needed {
             return Err(err(
                 "discretization.sine_terms_per_wire",
-                format!("{n} terms cannot resolve the {spacing:.3} m spacing of droppers and supports over {:.1} m; use at least {needed}", self.total_length_m()),
+                format!("{n} terms cannot resolve the {spacing:.3} m spacing of droppers and supports over {} m; use at least {needed}", crate::limits::short(self.total_length_m())),
             ));
         }
         // ranges of the physical values, cut-off against the terms, memory budget

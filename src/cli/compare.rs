@@ -32,7 +32,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let s = scenario_from(&a.run.scenario)?;
     // the output directories first: an unwritable folder is an error before the runs
     let mut outs = match &a.run.out {
-        Some(dir) => Some([OutDir::create_with(dir.join("modal"), a.run.force)?, OutDir::create_with(dir.join("fe"), a.run.force)?]),
+        // `--out` itself first (its last level only), then the two result folders in it
+        Some(dir) => Some([(OutDir::create_with(dir, a.run.force)?, OutDir::create_with(dir.join("modal"), a.run.force)?).1, OutDir::create_with(dir.join("fe"), a.run.force)?]),
         None => None,
     };
     let c = sim::compare(&s, &a.run.cache.cache())?;

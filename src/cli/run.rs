@@ -161,6 +161,17 @@ pub fn scenario_from(a: &ScenarioArgs) -> anyhow::Result<Scenario> {
     if let Some(d) = a.spacing_m {
         s.spacing_m = d;
     }
+    // physical bounds, checked before anything runs: a contact-wire deviation or a track
+    // irregularity of 1e9 mm made the pantograph state non-finite (and the run panic)
+    for (flag, v) in [("--deviation-rms-mm", a.deviation_rms_mm), ("--irregularity-mm", a.irregularity_mm)] {
+        if let Some(v) = v {
+            anyhow::ensure!(
+                v.is_finite() && (0.0..=MAX_RMS_MM).contains(&v),
+                "{flag} must be between 0 and {MAX_RMS_MM} mm (a tenth of a metre), got {}",
+                contactline::limits::short(v)
+            );
+        }
+    }
     if (a.train_body || a.irregularity_mm.is_some()) && s.train_body.is_none() {
         s.train_body = Some(Default::default());
     }
@@ -186,6 +197,10 @@ pub fn scenario_from(a: &ScenarioArgs) -> anyhow::Result<Scenario> {
     }
     Ok(s)
 }
+
+/// Largest RMS contact-wire deviation / track irregularity the CLI accepts, mm: 0.1 m, far
+/// beyond real lines (a few mm to a few cm) and well inside the system height.
+const MAX_RMS_MM: f64 = 100.0;
 
 fn parse_spans(text: &str) -> Result<[usize; 2], String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();

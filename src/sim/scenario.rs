@@ -171,7 +171,7 @@ impl Scenario {
     pub fn from_json_str(text: &str) -> Result<Self, String> {
         // errors name the key with its path (`train_body.car.mass_kg`, `speed_profile[2]`)
         let de = &mut serde_json::Deserializer::from_str(text);
-        serde_path_to_error::deserialize(de).map_err(|e| {
+        let s = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();
             if path.is_empty() || path == "." {
@@ -179,7 +179,10 @@ impl Scenario {
             } else {
                 format!("scenario field `{path}`: {inner}")
             }
-        })
+        })?;
+        // strict JSON: nothing but whitespace after the document
+        de.end().map_err(|e| format!("scenario: text after the JSON document: {e}"))?;
+        Ok(s)
     }
 
     /// Mean uplift force: as given, or EN 50367 at the scenario's (starting) speed, N.
