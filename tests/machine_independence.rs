@@ -42,6 +42,8 @@ fn run(args: &[&str], tunables: Option<&str>, dir: &Path) -> (serde_json::Value,
 
 fn same_bits_with_the_plain_c_library(what: &str, args: &[&str]) {
     let tmp = std::env::temp_dir().join(format!("contactline-machine-{}-{what}", std::process::id()));
+    // `--out` creates only the last level of its directory
+    std::fs::create_dir_all(&tmp).expect("a temporary directory");
     let (j0, c0) = run(args, None, &tmp.join("usual"));
     let (j1, c1) = run(args, Some(PLAIN_LIBM), &tmp.join("plain"));
     // serde_json prints each f64 by its shortest round trip: equal text is equal bits
@@ -49,6 +51,7 @@ fn same_bits_with_the_plain_c_library(what: &str, args: &[&str]) {
     assert!(c0.lines().count() > 1000, "{what}: a short series");
     let first = c0.lines().zip(c1.lines()).position(|(a, b)| a != b);
     assert!(first.is_none() && c0.len() == c1.len(), "{what}: the series differ from line {first:?}");
+    let _ = std::fs::remove_dir(&tmp);
 }
 
 /// The C library's own sines with the given tunables, as bits (printed by the ignored test below
