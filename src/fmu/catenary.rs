@@ -279,9 +279,7 @@ impl Fmi2Model for Catenary {
             (vr::CATENARY_FILE, Value::String(f)) if f.len() > super::limits::MAX_PATH_BYTES => {
                 Err(format!("a path of {} bytes is longer than the limit of {}", f.len(), super::limits::MAX_PATH_BYTES))
             }
-            (vr::START, Value::String(s)) if !super::pantograph::STARTS.contains(&s.as_str()) => {
-                Err(format!("unknown start (known: {})", super::pantograph::STARTS.join(", ")))
-            }
+            (vr::START, Value::String(s)) => s.parse::<crate::sim::scenario::StartState>().map(|_| ()),
             (vr::CATENARY_MODEL, Value::String(s)) => s.parse::<Formulation>().map(|_| ()),
             _ => Ok(()),
         }
@@ -289,7 +287,7 @@ impl Fmi2Model for Catenary {
 
     fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
         let mut p = build(v, self.resource_dir.as_deref())?;
-        if v.string(vr::START) == "equilibrium" {
+        if v.string(vr::START).parse::<crate::sim::scenario::StartState>()? == crate::sim::scenario::StartState::Equilibrium {
             let it = settle_start(&mut p, v, self.start.take())?;
             publish_contacts(&p, v, &it.forces, 0.0);
             v.set_real(vr::START_ITERATION, it.count as f64);
@@ -342,9 +340,7 @@ pub fn resolve_catenary_file(name: &str, resource_dir: Option<&Path>) -> Result<
 
 use crate::catenary::{CatenarySpec, CatenaryState, Formulation, PenaltyContact, PointForce};
 
-/// Largest contact force a step may produce before it is refused, N (see
-/// [`super::pantograph::MAX_CONTACT_FORCE_N`]).
-pub const MAX_CONTACT_FORCE_N: f64 = super::pantograph::MAX_CONTACT_FORCE_N;
+use super::limits::MAX_CONTACT_FORCE_N;
 
 /// The catenary, the moving pantograph positions and the contact settings.
 pub struct Physics {

@@ -107,10 +107,7 @@ pub mod vr {
 /// equal internal steps no longer than it.
 pub const MAX_COMMUNICATION_STEP_S: f64 = 0.1;
 
-/// Largest contact force (per strip) or roof force a step may return, N: some ten times the
-/// largest forces of a regular run (EN 50367 permits at most 350 N mean + 3σ on the contact);
-/// beyond it the coupling has failed, and the step says so instead of returning the forces.
-pub const MAX_CONTACT_FORCE_N: f64 = 10_000.0;
+pub use super::limits::MAX_CONTACT_FORCE_N;
 
 /// Range of each Real parameter and input the physics is built for (see [`super::limits`]).
 pub const RANGES: &[super::limits::Range] = &[

@@ -94,3 +94,8 @@ mod tests {
         std::fs::remove_dir_all(&d).unwrap();
     }
 }
+
+/// Largest contact force (per strip) or roof force an FMU step may take or return, N: some ten
+/// times the largest forces of a regular run (EN 50367 permits at most 350 N mean + 3σ on the
+/// contact); beyond it the coupling has failed, and the step says so instead of going on.
+pub const MAX_CONTACT_FORCE_N: f64 = 1.0e4;

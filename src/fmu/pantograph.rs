@@ -98,13 +98,8 @@ pub const RANGES: &[super::limits::Range] = &[
 /// Presets the `preset` parameter accepts.
 pub const PRESETS: &[&str] = &crate::pantograph::PRESETS;
 
-/// Values of the `start` parameter (the Catenary FMU's too).
-pub const STARTS: &[&str] = &["equilibrium", "at-rest"];
 /// Values of the `coupling` parameter.
 pub const COUPLINGS: &[&str] = &["predictor-corrector", "plain"];
-/// Largest force an input may bring to a strip before the step is refused, N: ten times the
-/// largest contact force of any EN 50318 check, far beyond a physical contact.
-pub const MAX_CONTACT_FORCE_N: f64 = 1.0e4;
 
 /// The Pantograph FMU: physics exists after initialization.
 pub struct Pantograph {
@@ -265,7 +260,7 @@ impl Fmi2Model for Pantograph {
             (vr::PRESET, Value::String(s)) if !PRESETS.contains(&s.as_str()) => {
                 Err(format!("unknown preset (known: {})", PRESETS.join(", ")))
             }
-            (vr::START, Value::String(s)) if !STARTS.contains(&s.as_str()) => Err(format!("unknown start (known: {})", STARTS.join(", "))),
+            (vr::START, Value::String(s)) => s.parse::<StartState>().map(|_| ()),
             (vr::COUPLING, Value::String(s)) if !COUPLINGS.contains(&s.as_str()) => Err(format!("unknown coupling (known: {})", COUPLINGS.join(", "))),
             _ => Ok(()),
         }
@@ -274,7 +269,7 @@ impl Fmi2Model for Pantograph {
     fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
         let mut p = build(v)?;
         check_speed(v)?;
-        if v.string(vr::START) == "equilibrium" {
+        if v.string(vr::START).parse::<StartState>()? == StartState::Equilibrium {
             relax(&mut p, v)?;
         }
         p.last_forces = [v.real(vr::STRIP1_CONTACT_FORCE_N), v.real(vr::STRIP2_CONTACT_FORCE_N)];
@@ -309,7 +304,9 @@ impl Fmi2Model for Pantograph {
 
 // ----- the mapping to physics -----
 
+use super::limits::MAX_CONTACT_FORCE_N;
 use crate::pantograph::RoofMotion;
+use crate::sim::scenario::StartState;
 
 /// The pantograph and what it was built from (kept in the state, so that a fresh instance can
 /// take a serialized state), with what the predictor–corrector carries between steps.
