@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{c13f3e89-ec94-c9ce-e11a-7b6749f47840}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{6a23f0fd-5052-b11e-29c5-305db85df8b1}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="ContactLine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -31,7 +31,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>
   <ModelVariables>
-    <ScalarVariable name="pantograph" valueReference="0" description="Pantograph: a preset (multibody: the paper&apos;s frame, eqs. 1-7; en50318-2002, benchmark-3mass, dsa380) or a pantograph JSON file (relative paths are looked up in the FMU&apos;s resources)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="pantograph" valueReference="0" description="Pantograph: a preset (multibody, en50318-2002, benchmark-3mass, dsa380; the first: the paper&apos;s multibody frame, eqs. 1-7) or a pantograph JSON file (relative paths are looked up in the FMU&apos;s resources)" causality="parameter" variability="fixed" initial="exact">
       <String start="multibody"/>
     </ScalarVariable>
     <ScalarVariable name="catenary_file" valueReference="1" description="Catenary JSON; relative paths are looked up in the FMU&apos;s resources (which hold the project&apos;s data/*.json lines); empty = built-in benchmark (over 20 spans for 2 or more pantographs)" causality="parameter" variability="fixed" initial="exact">

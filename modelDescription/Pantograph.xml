@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Pantograph" guid="{76760f87-0a2a-2904-1f9b-9843d93bec3f}" description="Single-arm high-speed pantograph (collector strips&apos; heights under contact forces and roof motion)" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Pantograph" guid="{02579490-a89d-dd81-0c9b-a45f5523a37b}" description="Single-arm high-speed pantograph (collector strips&apos; heights under contact forces and roof motion)" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Pantograph" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -31,7 +31,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="4" stepSize="0.001"/>
   <ModelVariables>
-    <ScalarVariable name="preset" valueReference="0" description="Pantograph model: multibody (the paper&apos;s frame, eqs. 1-7), en50318-2002, benchmark-3mass or dsa380" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="preset" valueReference="0" description="Pantograph model, a preset: multibody, en50318-2002, benchmark-3mass, dsa380 (the first: the paper&apos;s multibody frame, eqs. 1-7)" causality="parameter" variability="fixed" initial="exact">
       <String start="multibody"/>
     </ScalarVariable>
     <ScalarVariable name="working_height_m" valueReference="3" description="Height of the strips&apos; working position above rail level" causality="parameter" variability="fixed" initial="exact">

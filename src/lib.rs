@@ -7,8 +7,10 @@
 //!   every machine);
 //! - [`sim`]: scenarios, the in-process coupled run and the paper's study;
 //! - [`fmi2`]: the generic FMI 2.0 co-simulation layer, and [`fmu`]: one small adapter per FMU;
-//!   [`fmi2_import`]: the importing side (a master loading .fmu files), used by `contactline cosim`.
-//! - output helpers: [`plot`] (PNG figures, embedded font) and [`csv_out`] (CSV, the `--out` directory).
+//!   [`master`]: the importing side and the co-simulation master (loading .fmu files and
+//!   coupling them), used by `contactline cosim`.
+//! - output helpers: [`plot`] (PNG figures, embedded font) and [`csv_out`] (CSV, the `--out` directory);
+//! - `fuzzing` (feature `fuzzing`, for the fuzz targets and the tests): the fuzz entry points.
 pub mod catenary;
 pub mod pantograph;
 pub mod vehicle;
@@ -16,9 +18,10 @@ pub mod stats;
 pub mod sim;
 pub mod fmi2;
 pub mod fmu;
-pub mod fmi2_import;
+pub mod master;
 pub mod csv_out;
 pub mod plot;
 pub mod limits;
 pub mod math;
+#[cfg(feature = "fuzzing")]
 pub mod fuzzing;

@@ -6,14 +6,9 @@ mod cli;
 /// any Unix filter, the process then ends quietly when the reader goes away.
 #[cfg(unix)]
 fn default_sigpipe() {
-    extern "C" {
-        fn signal(signum: i32, handler: usize) -> usize;
-    }
-    const SIGPIPE: i32 = 13; // Linux and the BSDs/macOS
-    const SIG_DFL: usize = 0;
     // SAFETY: signal(2) with SIG_DFL installs no handler; it runs before any other thread exists.
     unsafe {
-        signal(SIGPIPE, SIG_DFL);
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

@@ -1,13 +1,13 @@
 //! The catenary in time: a bare wire against string theory, energy, waves, rollback, and the
 //! dynamic model at rest against the static elasticity.
-use contactline::catenary::network::Network;
+use contactline::catenary::statics::network::Network;
 use contactline::catenary::{Catenary, CatenarySpec, CatenaryState, ModalModel, PenaltyContact, PointForce};
 use std::sync::{Arc, OnceLock};
 
 /// One 200 m span, no droppers, no bending stiffness, no damping: two uncoupled taut strings.
 fn bare_wire(cutoff_hz: f64) -> CatenarySpec {
     let mut s = CatenarySpec::benchmark();
-    s.spans = contactline::catenary::spec::Spans::uniform(1, 200.0);
+    s.spans = contactline::catenary::line::spec::Spans::uniform(1, 200.0);
     s.droppers.positions_m.clear();
     s.droppers.presag_m.clear();
     s.messenger.bending_stiffness_n_m2 = 0.0;

@@ -2,11 +2,11 @@
 //! the sine series', exact tension-only statics, the integrator, rollback, convergence in the
 //! element size, and agreement with the modal model in coupled runs.
 use contactline::catenary::fe::solver::Factor;
-use contactline::catenary::network::Network;
+use contactline::catenary::statics::network::Network;
 use contactline::catenary::{
     solve_static, CatenaryModel, CatenarySpec, CatenaryState, FeCatenary, FeModel, Formulation, Layout, ModalModel, PenaltyContact, PointForce, WireId,
 };
-use contactline::sim::{compare, run, ModelCache, RunResult, Scenario};
+use contactline::sim::{compare, run, RunOptions, ModelCache, RunResult, Scenario};
 use std::sync::{Arc, OnceLock};
 
 fn fe() -> Arc<FeModel> {
@@ -56,7 +56,7 @@ fn fe_statics_match_with_anchors_beyond_the_end_supports() {
     // Every support interior (springs at both end supports), the wires pinned 12 m beyond.
     let mut spec = CatenarySpec::benchmark();
     spec.extra_length_m = 12.0;
-    spec.spans = contactline::catenary::spec::Spans::uniform(4, 55.0);
+    spec.spans = contactline::catenary::line::spec::Spans::uniform(4, 55.0);
     let sine = solve_static(&Layout::new(&spec));
     let m = FeModel::new(&spec).unwrap();
     assert_eq!(m.support_x.len(), 5);
@@ -156,7 +156,7 @@ fn without_damping_the_fe_wire_conserves_energy() {
     // One 200 m span, no droppers, no damping: Newmark's average acceleration conserves the
     // energy of the linear system exactly (to round-off).
     let mut s = CatenarySpec::benchmark();
-    s.spans = contactline::catenary::spec::Spans::uniform(1, 200.0);
+    s.spans = contactline::catenary::line::spec::Spans::uniform(1, 200.0);
     s.droppers.positions_m.clear();
     s.droppers.presag_m.clear();
     s.damping.rayleigh_alpha_per_s = 0.0;
@@ -228,16 +228,16 @@ fn two_mass(speed_kmh: f64) -> Scenario {
 }
 
 fn both(s: &Scenario) -> (RunResult, RunResult) {
-    let a = run(&Scenario { catenary_model: Formulation::Modal, ..s.clone() }, Some(modal()), &mut |_| {}).unwrap();
-    let b = run(&Scenario { catenary_model: Formulation::Fe, ..s.clone() }, Some(fe()), &mut |_| {}).unwrap();
+    let a = run(&Scenario { catenary_model: Formulation::Modal, ..s.clone() }, RunOptions { model: Some(modal()), ..Default::default() }).unwrap();
+    let b = run(&Scenario { catenary_model: Formulation::Fe, ..s.clone() }, RunOptions { model: Some(fe()), ..Default::default() }).unwrap();
     (a, b)
 }
 
 #[test]
 fn fe_sigma_is_converged_in_the_element_size() {
     let s = Scenario { catenary_model: Formulation::Fe, ..two_mass(300.0) };
-    let a = run(&s, Some(fe_with_element(0.25)), &mut |_| {}).unwrap();
-    let b = run(&s, Some(fe_with_element(0.125)), &mut |_| {}).unwrap();
+    let a = run(&s, RunOptions { model: Some(fe_with_element(0.25)), ..Default::default() }).unwrap();
+    let b = run(&s, RunOptions { model: Some(fe_with_element(0.125)), ..Default::default() }).unwrap();
     let d = rel(a.stats.std_n, b.stats.std_n);
     eprintln!("FE σ: {:.3} N at 0.25 m, {:.3} N at 0.125 m ({:.2} %)", a.stats.std_n, b.stats.std_n, d * 100.0);
     assert!(d < 0.01, "σ {} N at h, {} N at h/2 ({:.2} %)", a.stats.std_n, b.stats.std_n, d * 100.0);

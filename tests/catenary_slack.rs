@@ -4,7 +4,7 @@
 //!
 //! Before the residual cross terms, 300 N at x = 296 m gave 112.9 mm (the linear answer of the
 //! kept modes) against 120.0 mm in the exact tension-only network.
-use contactline::catenary::network::Network;
+use contactline::catenary::statics::network::Network;
 use contactline::catenary::{Catenary, CatenarySpec, CatenaryState, ModalModel, PointForce};
 use std::sync::{Arc, OnceLock};
 

@@ -1,6 +1,6 @@
 //! Static state of the benchmark catenary: the paper's Table 2, symmetry, force balance, the
 //! two static methods, convergence in the number of sine terms.
-use contactline::catenary::{relaxation, solve_static, CatenarySpec, Layout};
+use contactline::catenary::{statics::relaxation, solve_static, CatenarySpec, Layout};
 
 const OSCAR: [f64; 5] = [167.90, 50.67, 55.47, 47.52, 55.39];
 

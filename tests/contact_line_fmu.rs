@@ -43,7 +43,7 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn with_a_rigid_roof_it_is_contactline_run() {
     let s = Scenario::default();
-    let r = contactline::sim::run::run(&s, None, &mut |_| {}).unwrap();
+    let r = contactline::sim::run(&s, Default::default()).unwrap();
     let (mut m, mut v) = contact_line(&[]);
     let steps = r.series.time_s.len();
     let (mut total, mut x) = (Vec::with_capacity(steps), Vec::with_capacity(steps));
@@ -73,7 +73,7 @@ fn with_a_rigid_roof_it_is_contactline_run() {
 fn on_train_bodies_stepped_first_it_is_contactline_run_train_body() {
     let s = Scenario { train_body: Some(Default::default()), end_m: Some(400.0), stats_spans: [4, 6], ..Scenario::default() };
     let tbs = s.train_body.clone().unwrap();
-    let r = contactline::sim::run::run(&s, None, &mut |_| {}).unwrap();
+    let r = contactline::sim::run(&s, Default::default()).unwrap();
     let (mut cl, mut v) = contact_line(&[]);
     let (mut car, mut cv, _) = instance::<TrainBody>();
     let x0 = v.real(vr::position_m(1));

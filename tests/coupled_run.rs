@@ -1,9 +1,9 @@
 //! The coupled run: force balance of the mean, the quasi-static limit, step convergence,
 //! determinism.
-use contactline::catenary::network::Network;
+use contactline::catenary::statics::network::Network;
 use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
 use contactline::sim::scenario::StartState;
-use contactline::sim::{en50367_mean_force_n, run, RunResult, Scenario};
+use contactline::sim::{en50367_mean_force_n, run, RunOptions, RunResult, Scenario};
 use std::sync::{Arc, OnceLock};
 
 fn modal() -> Arc<ModalModel> {
@@ -16,7 +16,7 @@ fn model() -> Arc<dyn CatenaryModel> {
 }
 
 fn go(s: &Scenario) -> RunResult {
-    run(s, Some(model()), &mut |_| {}).unwrap()
+    run(s, RunOptions { model: Some(model()), ..Default::default() }).unwrap()
 }
 
 #[test]
@@ -74,7 +74,7 @@ fn doubling_the_sine_terms_changes_sigma_by_less_than_one_percent() {
     let fine: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&fine).unwrap());
     let s = Scenario { pantograph: "en50318-2002".into(), ..Scenario::default() };
     let a = go(&s);
-    let b = run(&s, Some(fine), &mut |_| {}).unwrap();
+    let b = run(&s, RunOptions { model: Some(fine), ..Default::default() }).unwrap();
     assert!((a.stats.std_n - b.stats.std_n).abs() / b.stats.std_n < 0.01, "σ {} N vs {} N with twice the terms", a.stats.std_n, b.stats.std_n);
 }
 
@@ -87,7 +87,7 @@ fn raising_the_modal_cutoff_changes_sigma_by_less_than_one_percent() {
     let fine: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&fine).unwrap());
     let s = Scenario { pantograph: "en50318-2002".into(), ..Scenario::default() };
     let a = go(&s);
-    let b = run(&s, Some(fine), &mut |_| {}).unwrap();
+    let b = run(&s, RunOptions { model: Some(fine), ..Default::default() }).unwrap();
     assert!((a.stats.std_n - b.stats.std_n).abs() / b.stats.std_n < 0.01, "σ {} N at the default cut-off vs {} N at 1.25 times it", a.stats.std_n, b.stats.std_n);
 }
 
@@ -102,15 +102,15 @@ fn the_same_scenario_gives_the_same_bits() {
 #[test]
 fn bad_scenarios_are_refused_with_the_reason() {
     let wave = model().contact_wave_speed_m_per_s() * 3.6;
-    let e = run(&Scenario { speed_kmh: wave + 1.0, ..Scenario::default() }, Some(model()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { speed_kmh: wave + 1.0, ..Scenario::default() }, RunOptions { model: Some(model()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("wave speed"), "{e}");
-    let e = run(&Scenario { dt_s: 0.05, ..Scenario::default() }, Some(model()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { dt_s: 0.05, ..Scenario::default() }, RunOptions { model: Some(model()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("dt_s"), "{e}");
-    let e = run(&Scenario { speed_kmh: f64::NAN, ..Scenario::default() }, Some(model()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { speed_kmh: f64::NAN, ..Scenario::default() }, RunOptions { model: Some(model()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("speed_kmh"), "{e}");
-    let e = run(&Scenario { stats_spans: [8, 3], ..Scenario::default() }, Some(model()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { stats_spans: [8, 3], ..Scenario::default() }, RunOptions { model: Some(model()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("stats_spans"), "{e}");
-    let e = run(&Scenario { pantograph: "no-such-pantograph".into(), ..Scenario::default() }, Some(model()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { pantograph: "no-such-pantograph".into(), ..Scenario::default() }, RunOptions { model: Some(model()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("no-such-pantograph"), "{e}");
 }
 

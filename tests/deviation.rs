@@ -4,7 +4,7 @@
 use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
 use contactline::sim::deviation::{DeviationProfile, DeviationSpec, Psd};
 use contactline::sim::montecarlo::{summarize, MonteCarloSpec};
-use contactline::sim::{run, Scenario};
+use contactline::sim::{run, RunOptions, Scenario};
 use std::sync::{Arc, OnceLock};
 
 fn model() -> Arc<dyn CatenaryModel> {
@@ -18,20 +18,20 @@ fn short() -> Scenario {
 
 #[test]
 fn a_zero_deviation_reproduces_the_perfect_line_exactly() {
-    let perfect = run(&short(), Some(model()), &mut |_| {}).unwrap();
+    let perfect = run(&short(), RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     let zeros = Scenario { contact_wire_deviation: Some(DeviationSpec::Measured { file: None, points: Some(vec![[0.0, 0.0], [550.0, 0.0]]) }), ..short() };
-    let z = run(&zeros, Some(model()), &mut |_| {}).unwrap();
+    let z = run(&zeros, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     assert_eq!(perfect.series.total_force_n, z.series.total_force_n);
     assert_eq!(perfect.stats, z.stats);
     let psd0 = Psd::PowerLaw { rms_m: 0.0, wavelength_min_m: 2.0, wavelength_max_m: 60.0, exponent: 3.0 };
     let zeros = Scenario { contact_wire_deviation: Some(DeviationSpec::Psd { psd: psd0, seed: 3, stream: 0 }), ..short() };
-    let z = run(&zeros, Some(model()), &mut |_| {}).unwrap();
+    let z = run(&zeros, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     assert_eq!(perfect.series.total_force_n, z.series.total_force_n);
     assert_eq!(z.deviation.unwrap().rms_mm, 0.0);
     // and a real deviation changes the force
     let psd = Psd::PowerLaw { rms_m: 0.004, wavelength_min_m: 2.0, wavelength_max_m: 60.0, exponent: 3.0 };
     let d = Scenario { contact_wire_deviation: Some(DeviationSpec::Psd { psd, seed: 3, stream: 0 }), ..short() };
-    let d = run(&d, Some(model()), &mut |_| {}).unwrap();
+    let d = run(&d, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     assert_ne!(perfect.stats.std_n, d.stats.std_n);
     let info = d.deviation.unwrap();
     assert_eq!((info.kind, info.seed, info.stream), ("psd", Some(3), Some(0)));
@@ -43,8 +43,8 @@ fn a_measured_profile_offsets_the_contact_surface() {
     // a constant 10 mm rise of the surface: the pantograph sees the same wire 10 mm higher and
     // follows it; the mean force changes only by the frame's roof spring (160 N/m × 10 mm)
     let up = Scenario { contact_wire_deviation: Some(DeviationSpec::Measured { file: None, points: Some(vec![[0.0, 0.01]]) }), ..short() };
-    let r = run(&up, Some(model()), &mut |_| {}).unwrap();
-    let perfect = run(&short(), Some(model()), &mut |_| {}).unwrap();
+    let r = run(&up, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
+    let perfect = run(&short(), RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     assert!((r.stats.mean_n - perfect.stats.mean_n).abs() < 3.0, "{} vs {}", r.stats.mean_n, perfect.stats.mean_n);
     assert!((r.deviation.unwrap().rms_mm - 10.0).abs() < 1e-9);
     // the shipped example CSV loads and interpolates linearly
@@ -149,7 +149,7 @@ fn monte_carlo_rows_depend_only_on_the_seed_and_the_sample() {
     assert!(one.windows(2).all(|w| w[0].std_n != w[1].std_n));
     let psd = mc(1, 0).psd;
     let s = Scenario { contact_wire_deviation: Some(DeviationSpec::Psd { psd, seed: 7, stream: 0 }), ..short() };
-    let r = run(&s, Some(model()), &mut |_| {}).unwrap();
+    let r = run(&s, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     assert_eq!(r.stats.std_n, one[0].std_n);
 }
 
@@ -181,8 +181,8 @@ fn measured(points: Vec<[f64; 2]>) -> Option<DeviationSpec> {
 
 #[test]
 fn with_two_pantographs_a_zero_deviation_is_the_perfect_line_bit_for_bit() {
-    let perfect = run(&pair(), Some(model()), &mut |_| {}).unwrap();
-    let z = run(&Scenario { contact_wire_deviation: measured(vec![[0.0, 0.0], [550.0, 0.0]]), ..pair() }, Some(model()), &mut |_| {}).unwrap();
+    let perfect = run(&pair(), RunOptions { model: Some(model()), ..Default::default() }).unwrap();
+    let z = run(&Scenario { contact_wire_deviation: measured(vec![[0.0, 0.0], [550.0, 0.0]]), ..pair() }, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     assert_eq!(perfect.pantographs.len(), 2);
     for k in 0..2 {
         let (a, b) = (&perfect.series.pantographs[k], &z.series.pantographs[k]);
@@ -198,9 +198,9 @@ fn a_deviation_behind_the_lead_moves_only_the_trailing_pantograph() {
     // runs over it. Before it gets there the run is the perfect line's bit for bit; over it the
     // trailing pantograph's force changes by far more than the lead's (which feels it only
     // through the catenary's waves).
-    let perfect = run(&pair(), Some(model()), &mut |_| {}).unwrap();
+    let perfect = run(&pair(), RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     let bump = Scenario { contact_wire_deviation: measured(vec![[60.0, 0.0], [70.0, 0.005], [80.0, 0.0]]), ..pair() };
-    let r = run(&bump, Some(model()), &mut |_| {}).unwrap();
+    let r = run(&bump, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     let x0 = model().layout().spec.extra_length_m;
     let trail_x = &r.series.pantographs[1].position_m;
     let before = trail_x.iter().position(|&x| x - x0 > 58.0).unwrap();
@@ -223,8 +223,8 @@ fn the_joint_equilibrium_puts_every_pantograph_on_the_deviated_surface() {
     // The surface 10 mm higher everywhere: settled on it, each pantograph starts pressing as on
     // the perfect line (a pantograph settled against the undeviated wire would start 10 mm into
     // the surface: 10 mm × the penalty stiffness, hundreds of newtons).
-    let perfect = run(&pair(), Some(model()), &mut |_| {}).unwrap();
-    let up = run(&Scenario { contact_wire_deviation: measured(vec![[0.0, 0.01]]), ..pair() }, Some(model()), &mut |_| {}).unwrap();
+    let perfect = run(&pair(), RunOptions { model: Some(model()), ..Default::default() }).unwrap();
+    let up = run(&Scenario { contact_wire_deviation: measured(vec![[0.0, 0.01]]), ..pair() }, RunOptions { model: Some(model()), ..Default::default() }).unwrap();
     for k in 0..2 {
         let (a, b) = (perfect.series.pantographs[k].total_force_n[0], up.series.pantographs[k].total_force_n[0]);
         assert!((a - b).abs() < 5.0, "pantograph {}: first force {b} N on the raised surface, {a} N on the perfect line", k + 1);

@@ -1,9 +1,9 @@
-//! The importing side (`contactline::fmi2_import`) against the packaged FMUs: failing calls are
+//! The importing side (`contactline::master::import`) against the packaged FMUs: failing calls are
 //! errors naming the function and carrying the FMU's logged message, never crashes.
 //!
 //! Needs `cargo run --release -p fmu-build` first (scripts/test-all runs it); without the
 //! files each test says so and passes.
-use contactline::fmi2_import::{Fmu, ImportError};
+use contactline::master::import::{Fmu, ImportError};
 use std::path::PathBuf;
 
 fn fmu(name: &str) -> Option<PathBuf> {

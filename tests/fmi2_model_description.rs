@@ -38,6 +38,20 @@ fn committed_model_descriptions_are_current() {
     );
 }
 
+/// `docs/fmu-variables.md`: every FMU's variables, generated from the same tables as the model
+/// descriptions (regenerated with them, `CONTACTLINE_WRITE_MODEL_DESCRIPTIONS=1`).
+#[test]
+fn the_fmu_variable_reference_is_current() {
+    let doc = contactline::fmu::variables_reference();
+    let path = root().join("docs/fmu-variables.md");
+    if std::env::var_os("CONTACTLINE_WRITE_MODEL_DESCRIPTIONS").is_some() {
+        std::fs::write(&path, &doc).unwrap();
+        return;
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(committed == doc, "docs/fmu-variables.md differs from the variable tables: run `cargo run -p fmu-build -- --write-model-descriptions` and commit");
+}
+
 #[test]
 fn guid_is_pinned_to_the_committed_xml() {
     use contactline::fmi2::guid;
@@ -47,7 +61,7 @@ fn guid_is_pinned_to_the_committed_xml() {
         ("Catenary", guid::<Catenary>()),
         ("ContactLine", guid::<ContactLine>()),
         ("TrainBody", guid::<TrainBody>()),
-        ("Oscillator", guid::<contactline::fmi2::test_model::Oscillator>()),
+        ("Oscillator", guid::<contactline::fmu::oscillator::Oscillator>()),
     ] {
         let xml = std::fs::read_to_string(root().join(format!("modelDescription/{name}.xml"))).unwrap();
         let md = Fmi2ModelDescription::from_str(&xml).unwrap();
@@ -253,7 +267,7 @@ fn default_experiment_runs_under_fmpy_defaults() {
 fn documentation_page_has_the_guide_above_the_variables() {
     use contactline::fmi2::{documentation_html, Fmi2Model};
     use contactline::fmu::train_body::TrainBody;
-    use contactline::fmi2::test_model::Oscillator;
+    use contactline::fmu::oscillator::Oscillator;
     for (name, page, guide) in [
         ("TrainBody", documentation_html::<TrainBody>(), TrainBody::guide()),
         ("Oscillator", documentation_html::<Oscillator>(), Oscillator::guide()),

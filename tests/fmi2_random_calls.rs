@@ -2,7 +2,7 @@
 //! independent model of the FMI 2.0 Co-Simulation state machine: every status is one the
 //! standard allows in the instance's state, illegal calls are refused with fmi2Error and a
 //! logged message, nothing crashes (see `contactline::fuzzing::fmi_calls`).
-use contactline::fmi2::test_model::Oscillator;
+use contactline::fmu::oscillator::Oscillator;
 use contactline::fmi2::Fmi2Model;
 use contactline::fmu::{catenary::Catenary, pantograph::Pantograph, train_body::TrainBody};
 use contactline::fuzzing::fmi_calls::{decode, install_log_capture, run, Stats};

@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use contactline::fmi2::test_model::Oscillator;
+use contactline::fmu::oscillator::Oscillator;
 
 contactline::export_fmi2!(Oscillator);
 use fmi2_exports::*;

@@ -6,7 +6,7 @@
 //! `target/hostile-cases.md` (and printed with `--nocapture`); `docs/hostile-cases.md` is a copy.
 use contactline::fmi2::state;
 use contactline::fmi2::sys::*;
-use contactline::fmi2::test_model::Oscillator;
+use contactline::fmu::oscillator::Oscillator;
 use contactline::fmi2::{abi, Causality, Fmi2Model, Table, Type, Value};
 use contactline::fmu::{catenary::Catenary, pantograph::Pantograph, train_body::TrainBody};
 use contactline::fuzzing::fmi_calls::{master_callbacks, take_last_error};

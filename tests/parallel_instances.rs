@@ -3,7 +3,7 @@
 //! cache is read-only once built).
 mod common_driver;
 use common_driver::*;
-use contactline::fmi2::test_model::{vr as o, Oscillator};
+use contactline::fmu::oscillator::{vr as o, Oscillator};
 use contactline::fmu::catenary::{vr as c, Catenary};
 use contactline::fmu::pantograph::{vr as p, Pantograph};
 use contactline::fmu::train_body::{vr as t, TrainBody};

@@ -2,14 +2,14 @@
 //! benchmark's span), errors naming the span and field, what the sine series refuses (stitch
 //! wires, a change of bending stiffness; the other wire changes: `tests/wire_changes.rs`), and per-site data reaching the model. (The finite-element model's stitch
 //! wires: `tests/stitch_fe.rs`.)
-use contactline::catenary::spec::{SpanSpec, Spans, StitchWire, SupportSpec, WireChange, WireName};
+use contactline::catenary::line::spec::{SpanSpec, Spans, StitchWire, SupportSpec, WireChange, WireName};
 use contactline::catenary::{solve_static, CatenaryModel, CatenarySpec, Layout, ModalModel};
-use contactline::sim::{run, Scenario};
+use contactline::sim::{run, RunOptions, Scenario};
 use std::sync::Arc;
 
 fn short_run(model: Arc<dyn CatenaryModel>) -> contactline::sim::RunResult {
     let s = Scenario { pantograph: "benchmark-3mass".into(), stats_spans: [2, 3], end_m: Some(170.0), ..Scenario::default() };
-    run(&s, Some(model), &mut |_| {}).unwrap()
+    run(&s, RunOptions { model: Some(model), ..Default::default() }).unwrap()
 }
 
 #[test]
@@ -134,7 +134,7 @@ fn per_span_data_reach_the_statics() {
     // the stiffness matters in the network (elasticity at that support falls)
     let up = |l: &Layout| {
         let st = solve_static(l);
-        contactline::catenary::elasticity::elasticity_m(l, &st, &[l.supports[5].x_m], 100.0)[0]
+        contactline::catenary::statics::elasticity::elasticity_m(l, &st, &[l.supports[5].x_m], 100.0)[0]
     };
     assert!(up(&layout) < 0.8 * up(&base), "{} vs {}", up(&layout), up(&base));
     // the uniform accessor refuses to guess; the per-site one answers
@@ -159,7 +159,7 @@ fn uneven_spans_run() {
     assert_eq!(layout.length_m, 545.0);
     let s = Scenario { pantograph: "benchmark-3mass".into(), stats_window_m: Some([200.0, 300.0]), end_m: Some(320.0), ..Scenario::default() };
     let m: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&spec).unwrap());
-    let r = run(&s, Some(m), &mut |_| {}).unwrap();
+    let r = run(&s, RunOptions { model: Some(m), ..Default::default() }).unwrap();
     assert!(r.stats.mean_n > 100.0 && r.stats.std_n > 0.0, "{:?}", r.stats);
 }
 
@@ -223,7 +223,7 @@ fn stitched_line() -> CatenarySpec {
 fn elasticity_of(spec: &CatenarySpec, xs: &[f64], force_n: f64) -> Vec<f64> {
     let l = Layout::new(spec);
     let s = solve_static(&l);
-    contactline::catenary::elasticity::elasticity_m(&l, &s, xs, force_n)
+    contactline::catenary::statics::elasticity::elasticity_m(&l, &s, xs, force_n)
 }
 
 #[test]
@@ -247,7 +247,7 @@ fn a_stitch_wire_flattens_the_elasticity() {
     }
     // elasticity across the central span: softer at the support, less variation
     let central = lw.span_count().div_ceil(2);
-    let xs = contactline::catenary::elasticity::span_points(&lw, central, 0.5);
+    let xs = contactline::catenary::statics::elasticity::span_points(&lw, central, 0.5);
     let (ew, eo) = (elasticity_of(&with, &xs, 100.0), elasticity_of(&without, &xs, 100.0));
     let variation = |e: &[f64]| {
         let (lo, hi) = (e.iter().copied().fold(f64::INFINITY, f64::min), e.iter().copied().fold(0.0, f64::max));
@@ -289,7 +289,7 @@ fn a_soft_stitch_wire_is_a_line_without_its_droppers() {
     none.validate().unwrap();
     assert_eq!(Layout::new(&none).droppers.len() + layout.droppers.iter().filter(|d| d.stitch_support.is_some()).count(), layout.droppers.len());
     let central = layout.span_count().div_ceil(2);
-    let xs = contactline::catenary::elasticity::span_points(&layout, central, 4.0);
+    let xs = contactline::catenary::statics::elasticity::span_points(&layout, central, 4.0);
     let (a, b) = (elasticity_of(&soft, &xs, 1.0), elasticity_of(&none, &xs, 1.0));
     for (x, (ua, ub)) in xs.iter().zip(a.iter().zip(&b)) {
         assert!((ua - ub).abs() <= 1e-4 * ub.abs(), "x = {x}: {ua} vs {ub}");

@@ -3,7 +3,7 @@
 //! `scripts/soak` runs the ignored ones (10 000 cycles, a simulated hour) and prints the figures.
 mod common_driver;
 use common_driver::*;
-use contactline::fmi2::test_model::Oscillator;
+use contactline::fmu::oscillator::Oscillator;
 use contactline::fmu::catenary::{vr as c, Catenary};
 use contactline::fmu::pantograph::{vr as p, Pantograph};
 

@@ -5,7 +5,7 @@
 use contactline::catenary::{CatenaryModel, CatenarySpec, CheckMode, ModalModel};
 use contactline::pantograph::PantographSpec;
 use contactline::sim::run::Coupled;
-use contactline::sim::{run, CacheOutcome, ModelCache, RunResult, Scenario};
+use contactline::sim::{run, RunOptions, CacheOutcome, ModelCache, RunResult, Scenario};
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
@@ -15,7 +15,7 @@ fn modal() -> Arc<ModalModel> {
 }
 
 fn go(s: &Scenario, m: Arc<dyn CatenaryModel>) -> RunResult {
-    run(s, Some(m), &mut |_| {}).unwrap()
+    run(s, RunOptions { model: Some(m), ..Default::default() }).unwrap()
 }
 
 fn bits(v: &[f64]) -> Vec<u64> {
@@ -208,12 +208,12 @@ fn the_study_shares_each_frames_start_between_speeds_bit_for_bit() {
 fn recording_only_the_statistics_series_gives_the_same_result() {
     // `contactline run` without --out keeps only what the statistics need; its JSON must be the
     // full recording's (roof force included), on a rigid roof and on a car body
-    use contactline::sim::{run_recording, Record};
+    use contactline::sim::{run, Record, RunOptions};
     let m: Arc<dyn CatenaryModel> = modal();
     for s in [Scenario::default(), Scenario { train_body: Some(Default::default()), ..Scenario::default() }] {
         let pspec = PantographSpec::from_arg(&s.pantograph).unwrap();
         let json = |record| {
-            let r = run_recording(&s, &pspec, Some(m.clone()), record, &mut |_| {}).unwrap();
+            let r = run(&s, RunOptions { pantograph: Some(&pspec), model: Some(m.clone()), record, ..Default::default() }).unwrap();
             let mut v = serde_json::to_value(&r).unwrap();
             for k in ["wall_s", "real_time_factor"] {
                 v.as_object_mut().unwrap().remove(k);

@@ -3,10 +3,10 @@
 //! the static elasticity network, which carry the stitch wire independently (as a taut string
 //! between the clamps, `statics.rs`, `network.rs`); and a coupled run on a stitched line, which
 //! the modal model refuses.
-use contactline::catenary::elasticity::{elasticity_m, span_points};
+use contactline::catenary::statics::elasticity::{elasticity_m, span_points};
 use contactline::catenary::{solve_static, CatenarySpec, FeModel, Formulation, Layout, WireId};
 use contactline::sim::scenario::CatenarySource;
-use contactline::sim::{run, Scenario};
+use contactline::sim::{run, RunOptions, Scenario};
 use std::sync::{Arc, OnceLock};
 
 /// The stitched high-speed line in `data/` (12 × 64 m, 18 m stitch wires at 2.8 kN).
@@ -67,7 +67,7 @@ fn fe_statics_of_a_stitched_line_match_the_static_solution() {
         assert!(rel(*a, *b) < 5e-3, "messenger support: FE {a:.2} N, static solution {b:.2} N");
     }
     let (with, without): (f64, f64) = (m.statics.messenger_support_n.iter().sum(), plain.statics.messenger_support_n.iter().sum());
-    let stitch_weight = 9.0 * (18.0 * 0.31 + 2.0 * 0.2) * contactline::catenary::spec::GRAVITY_M_PER_S2;
+    let stitch_weight = 9.0 * (18.0 * 0.31 + 2.0 * 0.2) * contactline::catenary::line::spec::GRAVITY_M_PER_S2;
     assert!(with > without && rel(with - without, stitch_weight) < 0.2, "{with} − {without} N against {stitch_weight} N");
     // at a support the stitch wire hangs below the messenger, tied to it at the clamps
     let s = &layout.supports[6];
@@ -133,10 +133,10 @@ fn on_line(spec: CatenarySpec, model: Formulation) -> Scenario {
 
 #[test]
 fn a_stitched_line_runs_in_the_finite_element_model_and_is_refused_by_the_modal_one() {
-    let e = run(&on_line(stitched(), Formulation::Modal), None, &mut |_| {}).err().unwrap().to_string();
+    let e = run(&on_line(stitched(), Formulation::Modal), RunOptions::default()).err().unwrap().to_string();
     assert!(e.contains("stitch_wire") && e.contains("--catenary-model fe"), "{e}");
-    let with = run(&on_line(stitched(), Formulation::Fe), Some(fe_stitched()), &mut |_| {}).unwrap();
-    let without = run(&on_line(unstitched(), Formulation::Fe), None, &mut |_| {}).unwrap();
+    let with = run(&on_line(stitched(), Formulation::Fe), RunOptions { model: Some(fe_stitched()), ..Default::default() }).unwrap();
+    let without = run(&on_line(unstitched(), Formulation::Fe), RunOptions::default()).unwrap();
     eprintln!(
         "FE, 300 km/h, spans 5–7: stitched σ {:.2} N, F_min {:.1} N, uplift {:.1} mm; without stitch wires σ {:.2} N, F_min {:.1} N, uplift {:.1} mm",
         with.stats.std_n, with.stats.min_n, with.uplift_max_mm, without.stats.std_n, without.stats.min_n, without.uplift_max_mm

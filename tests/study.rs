@@ -150,18 +150,18 @@ fn bad_input_is_an_error_naming_the_field() {
 #[test]
 fn study_runs_stop_one_span_after_the_window_without_changing_sigma() {
     use contactline::pantograph::PantographSpec;
-    use contactline::sim::{run_with, Scenario};
+    use contactline::sim::{run, RunOptions, Scenario};
     let s = StudySpec::default();
     for v in [200.0, 350.0] {
         let short = s.run_case(s.base.frame, v, &model(), None).unwrap();
         let sc = Scenario { speed_kmh: v, uplift_n: Some(70.0), ..Scenario::default() };
         assert_eq!(sc.end_m, None);
-        let full = run_with(&sc, &PantographSpec::default(), Some(model()), &mut |_| {}).unwrap();
+        let full = run(&sc, RunOptions { pantograph: Some(&PantographSpec::default()), model: Some(model()), ..Default::default() }).unwrap();
         let rel = (short - full.stats.std_n).abs() / full.stats.std_n;
         assert!(rel < 1e-9, "{v} km/h: σ {short} (study run) vs {} (whole line), {rel:e}", full.stats.std_n);
     }
     // an end inside the statistics spans is refused
     let bad = Scenario { end_m: Some(300.0), uplift_n: Some(70.0), ..Scenario::default() };
-    let e = run_with(&bad, &PantographSpec::default(), Some(model()), &mut |_| {}).unwrap_err().to_string();
+    let e = run(&bad, RunOptions { pantograph: Some(&PantographSpec::default()), model: Some(model()), ..Default::default() }).unwrap_err().to_string();
     assert!(e.contains("end_m = 300"), "{e}");
 }

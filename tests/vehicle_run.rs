@@ -5,7 +5,7 @@ use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel, PenaltyCont
 use contactline::pantograph::{PantographSpec, RoofMotion};
 use contactline::sim::run::working_height_m;
 use contactline::sim::scenario::{benchmark_long, en50367_mean_force_n, StartState, LONG_LINE_STATS_SPANS};
-use contactline::sim::{run, RunResult, Scenario};
+use contactline::sim::{run, RunOptions, RunResult, Scenario};
 use contactline::stats::{lowpass_20hz, window_by_position, ContactStats};
 use contactline::vehicle::TrainBodySpec;
 use std::sync::{Arc, OnceLock};
@@ -21,7 +21,7 @@ fn long() -> Arc<dyn CatenaryModel> {
 }
 
 fn go(s: &Scenario, m: Arc<dyn CatenaryModel>) -> RunResult {
-    run(s, Some(m), &mut |_| {}).unwrap()
+    run(s, RunOptions { model: Some(m), ..Default::default() }).unwrap()
 }
 
 /// Two pantographs `spacing` apart on the long line (the last over spans 4–9).
@@ -213,13 +213,13 @@ fn with_the_wake_damped_out_both_pantographs_run_alike() {
 #[test]
 fn bad_trains_are_refused_with_the_reason() {
     let model = long();
-    let e = run(&Scenario { pantographs: 5, ..pair(300.0, 200.0) }, Some(model.clone()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { pantographs: 5, ..pair(300.0, 200.0) }, RunOptions { model: Some(model.clone()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("pantographs"), "{e}");
-    let e = run(&Scenario { spacing_m: -3.0, ..pair(300.0, 200.0) }, Some(model.clone()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { spacing_m: -3.0, ..pair(300.0, 200.0) }, RunOptions { model: Some(model.clone()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("spacing_m"), "{e}");
-    let e = run(&pair(300.0, 700.0), Some(model.clone()), &mut |_| {}).unwrap_err();
+    let e = run(&pair(300.0, 700.0), RunOptions { model: Some(model.clone()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("statistics window"), "{e}");
-    let e = run(&Scenario { speed_profile: Some(vec![[1.0, 250.0], [0.5, 300.0]]), ..Scenario::default() }, Some(short()), &mut |_| {}).unwrap_err();
+    let e = run(&Scenario { speed_profile: Some(vec![[1.0, 250.0], [0.5, 300.0]]), ..Scenario::default() }, RunOptions { model: Some(short()), ..Default::default() }).unwrap_err();
     assert!(e.to_string().contains("speed_profile"), "{e}");
 }
 

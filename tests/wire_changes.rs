@@ -6,9 +6,9 @@
 //! (the Galerkin mass of the section in its Ritz basis) and is checked against the FE on it. A
 //! tension change (both) and an EI change (modal) are refused, naming the field.
 use contactline::catenary::fe::beam;
-use contactline::catenary::spec::{WireChange, WireName};
+use contactline::catenary::line::spec::{WireChange, WireName};
 use contactline::catenary::{solve_static, CatenaryModel, CatenarySpec, FeModel, Formulation, Layout, ModalModel, WireId};
-use contactline::sim::{run, RunResult, Scenario};
+use contactline::sim::{run, RunOptions, RunResult, Scenario};
 use std::sync::Arc;
 
 /// Where the changed section starts and ends, m from the first support (both mid-span, not
@@ -60,14 +60,14 @@ fn coupled_run(model: Arc<dyn CatenaryModel>, spec: &CatenarySpec, formulation: 
         end_m: Some(400.0),
         ..Scenario::default()
     };
-    run(&s, Some(model), &mut |_| {}).unwrap()
+    run(&s, RunOptions { model: Some(model), ..Default::default() }).unwrap()
 }
 
 /// Upward reactions at the two pinned ends of `wire` in the FE static state: the pinned w rows
 /// of the end elements, R = Kₑ uₑ − fₑ (bending + tension stiffness and the weight of the
 /// element's own section).
 fn fe_end_reactions(m: &FeModel, wire: WireId) -> f64 {
-    let g = contactline::catenary::spec::GRAVITY_M_PER_S2;
+    let g = contactline::catenary::line::spec::GRAVITY_M_PER_S2;
     let mesh = &m.mesh;
     let mut r = 0.0;
     for (e, row) in [(0, 0), (mesh.elements() - 1, 2)] {
@@ -108,7 +108,7 @@ fn fe_statics_of_a_heavier_section_match_the_series_statics_and_balance_the_weig
     let (lb, lh) = (Layout::new(&base), Layout::new(&heavy));
     let (sb, sh) = (solve_static(&lb), solve_static(&lh));
     let (fb, fh) = (fe(&base), fe(&heavy));
-    let g = contactline::catenary::spec::GRAVITY_M_PER_S2;
+    let g = contactline::catenary::line::spec::GRAVITY_M_PER_S2;
     let extra_per_m = (1.35 - 1.08) * g;
     let [x0, x1] = SECTION_M;
 

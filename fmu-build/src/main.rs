@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release -p fmu-build                               # build + package all FMUs and target/fmu/vehicle.ssp
-//! cargo run --release -p fmu-build -- --write-model-descriptions # regenerate modelDescription/*.xml and systems/vehicle.ssd
+//! cargo run --release -p fmu-build -- --write-model-descriptions # regenerate modelDescription/*.xml, docs/fmu-variables.md and systems/vehicle.ssd
 //! ```
 //!
 //! `target/fmu/vehicle.ssp` (SSP 1.0) holds `SystemStructure.ssd` (the vehicle system of
@@ -54,6 +54,9 @@ fn write_model_descriptions(root: &Path) -> Result<()> {
         std::fs::write(&p, (f.model_description)()).with_context(|| format!("writing {}", p.display()))?;
         println!("wrote {}", p.display());
     }
+    let p = root.join("docs/fmu-variables.md");
+    std::fs::write(&p, fmu::variables_reference()).with_context(|| format!("writing {}", p.display()))?;
+    println!("wrote {}", p.display());
     let p = root.join("systems/vehicle.ssd");
     std::fs::create_dir_all(p.parent().unwrap())?;
     std::fs::write(&p, fmu::system::committed_vehicle_ssd()).with_context(|| format!("writing {}", p.display()))?;

@@ -1,6 +1,6 @@
 //! The laws of the unknown loads at the end of a step, and their joint solve: one piece shared by
-//! both formulations (the modal [`super::dynamics`] and the finite-element
-//! [`super::fe::active_set`]), which differ only in how they get each unknown's free
+//! both formulations (the modal [`super::modal::stepping`] and the finite-element
+//! [`crate::catenary::fe::active_set`]), which differ only in how they get each unknown's free
 //! displacement and the flexibilities between unknowns.
 //!
 //! Each unknown load u acts on a load pattern whose displacement at the end of the step is
@@ -13,6 +13,26 @@
 //! The active ones satisfy their laws together: (G + D) u = r with D = diag(±1/k), a small dense
 //! system solved by LU. Every sum runs in a fixed order: the same inputs give the same bits.
 use nalgebra::{DMatrix, DVector};
+
+/// Which unknown load, with the data of its law: a strip's penalty contact or a slack dropper.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Kind {
+    /// Penalty contact `index` at `x_m`: stiffness k_c, N/m; strip height minus static wire
+    /// height, m.
+    Contact { k: f64, gap0: f64, index: usize, x_m: f64 },
+    /// Dropper d: stiffness EA/l₀, N/m; static tension T₀, N.
+    Dropper { k: f64, t0: f64, d: usize },
+}
+
+impl Kind {
+    /// Its law.
+    pub fn law(&self) -> LoadLaw {
+        match *self {
+            Kind::Contact { k, gap0, .. } => LoadLaw::Contact { k, gap0 },
+            Kind::Dropper { k, t0, .. } => LoadLaw::Dropper { k, t0 },
+        }
+    }
+}
 
 /// The law of one unknown load.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,30 +1,25 @@
 //! The catenary: messenger and contact wire, each a Fourier sine series over the whole length
 //! (paper §2.2, eqs. 8–29), joined by tension-only droppers, held by support springs, with
 //! dropper clamps and steady arms as point masses and Rayleigh damping (eq. 26).
-pub mod layout;
-pub mod limits;
-pub mod series;
-pub mod spec;
+//!
+//! One room per concern:
+//! - [`line`]: the line's description (JSON), its layout and limits; it knows no solver;
+//! - [`statics`]: the static state in the sine series (paper §3), the spring network of the
+//!   tension-only droppers, the relaxation and the elasticity;
+//! - [`modal`] and [`fe`]: the two formulations of the dynamics, named by the same roles
+//!   (`model`: built once; `stepping`: one line in time; `active_set`: the slack droppers);
+//! - [`model`]: the trait both implement, which the coupled run, the FMUs and `compare` use;
+//! - [`load_law`]: the one law of a contact or a dropper, shared by both active sets.
+pub mod fe;
+pub mod line;
+pub mod load_law;
+pub mod modal;
+pub mod model;
 pub mod statics;
 
-pub use layout::{Layout, WireId};
-pub use spec::CatenarySpec;
-pub use statics::{solve_static, StaticState};
-pub mod dynamics;
-pub mod elasticity;
-pub mod fe;
-pub mod integrator;
-pub mod kernels;
-pub mod load_law;
-pub mod modes;
-pub mod network;
-pub mod model;
-pub mod relaxation;
-pub mod residual;
-pub mod ritz;
-pub mod screen;
-
-pub use dynamics::Catenary;
 pub use fe::{FeCatenary, FeModel};
+pub use line::layout::{Layout, WireId};
+pub use line::spec::CatenarySpec;
+pub use modal::{Catenary, ModalModel};
 pub use model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
-pub use modes::ModalModel;
+pub use statics::{solve_static, StaticState};

@@ -1,11 +1,11 @@
 //! One interface for every formulation of the catenary's dynamics.
 //!
-//! The modal sine-series model ([`super::ModalModel`], the default) and the finite-element model
+//! The modal sine-series model ([`crate::catenary::ModalModel`], the default) and the finite-element model
 //! (the independent check) both implement [`CatenaryModel`] (what is built once from a
-//! [`super::CatenarySpec`] and shared) and [`CatenaryState`] (one line in time, with explicit
+//! [`crate::catenary::CatenarySpec`] and shared) and [`CatenaryState`] (one line in time, with explicit
 //! state). The coupled run, the Catenary FMU and `contactline compare` use only these traits, so
 //! neither formulation knows about the other.
-use super::layout::Layout;
+use crate::catenary::line::layout::Layout;
 use std::sync::Arc;
 
 /// A force on the contact wire at x (up positive), N.
@@ -67,7 +67,7 @@ pub enum CheckMode {
     /// reference for the screened one).
     Full,
     /// Every check is first decided from an f32 elongation with a proven error bound
-    /// ([`super::screen`] for the modal model), and after a solve from the last interval plus a bound of how far the
+    /// ([`super::modal::screen`] for the modal model), and after a solve from the last interval plus a bound of how far the
     /// solved loads can have moved it; the f64 dot only where that cannot decide. The same
     /// decisions as [`CheckMode::Full`], so the same bits.
     #[default]

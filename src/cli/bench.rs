@@ -51,25 +51,11 @@ pub struct Args {
 
 /// CPU time of the calling thread, s (wall time where the platform does not say).
 fn thread_time() -> f64 {
-    #[cfg(target_os = "linux")]
-    {
-        #[repr(C)]
-        struct Timespec {
-            sec: i64,
-            nsec: i64,
-        }
-        extern "C" {
-            fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
-        }
-        const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-        let mut t = Timespec { sec: 0, nsec: 0 };
-        // SAFETY: clock_gettime writes one timespec (two 64-bit fields on 64-bit Linux).
-        if std::mem::size_of::<usize>() == 8 && unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0 {
-            return t.sec as f64 + t.nsec as f64 * 1e-9;
-        }
-    }
     static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
-    START.get_or_init(Instant::now).elapsed().as_secs_f64()
+    match cpu_time::ThreadTime::try_now() {
+        Ok(t) => t.as_duration().as_secs_f64(),
+        Err(_) => START.get_or_init(Instant::now).elapsed().as_secs_f64(),
+    }
 }
 
 /// One stepping of the default scenario.
@@ -253,14 +239,14 @@ fn peak_rss_mib() -> f64 {
 
 fn long_section(spans: usize, formulation: contactline::catenary::Formulation) -> anyhow::Result<ExitCode> {
     let mut spec = CatenarySpec::benchmark();
-    spec.spans = contactline::catenary::spec::Spans::uniform(spans, 55.0);
+    spec.spans = contactline::catenary::line::spec::Spans::uniform(spans, 55.0);
     spec.discretization.sine_terms_per_wire = (2400.0 * spans as f64 / 10.0).round() as usize;
     let t = Instant::now();
     let m = contactline::sim::run::build_model(&spec, formulation)?;
     let build = t.elapsed().as_secs_f64();
     let rss_build = peak_rss_mib();
     let s = contactline::sim::Scenario { stats_spans: [4, spans - 3], ..Default::default() };
-    let r = contactline::sim::run(&s, Some(m.clone()), &mut |_| {})?;
+    let r = contactline::sim::run(&s, contactline::sim::RunOptions { model: Some(m.clone()), ..Default::default() })?;
     println!(
         "{{\"model\": \"{}\", \"spans\": {spans}, \"length_m\": {}, \"sine_terms_per_wire\": {}, \"dofs\": {}, \"build_s\": {build:.2}, \"peak_rss_after_build_mib\": {rss_build:.0}, \"peak_rss_mib\": {:.0}, \"run_simulated_s\": {:.2}, \"run_wall_s\": {:.2}, \"real_time_factor\": {:.1}, \"std_n\": {:.3}, \"mean_n\": {:.3}}}",
         formulation.name(),

@@ -1,34 +1,13 @@
-//! `contactline cosim`: the Rust co-simulation master. Loads Pantograph.fmu and Catenary.fmu
-//! through [`contactline::fmi2_import`], wires every output to the input of the same name of the
-//! other FMU (as `scripts/cosim.py` does with fmpy) and runs the default scenario, with the
-//! statistics of `contactline run`.
-//!
-//! Start: in initialization mode the values are exchanged `--init-passes` times (3); each
-//! exchange is one iteration of the joint static equilibrium (`--start equilibrium`, the FMUs'
-//! default), or the FMUs start each in its own static state (`--start at-rest`).
-//!
-//! Couplings (`--coupling`):
-//! - `gauss-seidel` (default): per step the pantograph advances, then the catenary with its new
-//!   outputs (`--catenary-first`: the other way round); the Pantograph FMU applies the run's
-//!   predictor–corrector itself.
-//! - `jacobi` (libcosim's fixed-step algorithm, `scripts/cosim_libcosim.py`; also `--jacobi`):
-//!   both advance from the same communication point with each other's outputs of the last step.
-//! - `rollback`: the master's predictor–corrector (the pantograph's `coupling` = plain; its
-//!   state saved, its step redone under the mean of the old and new forces).
-//!
-//! `--ns-clock` takes libcosim's clock as well: communication points are whole nanoseconds,
-//! each converted to seconds (tᵢ = i·step_ns/10⁹), and the step passed to fmi2DoStep is
-//! tᵢ₊₁ − tᵢ, which differs from `--step-s` by an ulp now and then. `--jacobi --ns-clock`
-//! reproduces libcosim's run (`scripts/cosim_libcosim.py`) bit for bit.
-use anyhow::Context;
+//! `contactline cosim`: the Rust co-simulation master ([`contactline::master::cosim`]) on the
+//! default scenario, with the statistics of `contactline run`. The couplings, the start and the
+//! nanosecond clock are described there.
 use contactline::csv_out::OutDir;
-use contactline::fmi2_import::Fmu;
+use contactline::master::cosim::{cosimulate, Coupling, InitOrder, Setup};
 use contactline::sim::Scenario;
 use contactline::stats::{lowpass_20hz, window_by_position, ContactStats};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -42,8 +21,8 @@ pub struct Args {
     #[arg(long = "step-s", default_value_t = 1e-3)]
     step_s: f64,
     /// The coupling: gauss-seidel, jacobi or rollback.
-    #[arg(long, value_enum, default_value_t = Coupling::GaussSeidel)]
-    coupling: Coupling,
+    #[arg(long, default_value = "gauss-seidel", value_parser = Coupling::NAMES)]
+    coupling: String,
     /// The same as `--coupling jacobi` (libcosim's order).
     #[arg(long)]
     jacobi: bool,
@@ -75,14 +54,6 @@ pub struct Args {
     force: bool,
 }
 
-/// How the master couples the two FMUs.
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Coupling {
-    GaussSeidel,
-    Jacobi,
-    Rollback,
-}
-
 /// The statistics, with the keys of scripts/cosim.py's JSON.
 #[derive(Serialize)]
 pub struct CosimResult {
@@ -99,15 +70,6 @@ pub struct CosimResult {
     pub wall_s: f64,
     pub real_time_factor: f64,
     pub dt_s: f64,
-}
-
-/// The recorded series: one sample per communication step, after it.
-#[derive(Default)]
-struct Record {
-    time_s: Vec<f64>,
-    position_m: Vec<f64>,
-    strip_force_n: [Vec<f64>; 2],
-    total_force_n: Vec<f64>,
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {
@@ -128,115 +90,23 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let x_end = layout.span_end_m(layout.span_count()) - 2.0;
     let (h, v) = (a.step_s, a.speed_kmh / 3.6);
     let steps = ((x_end - x0) / (v * h)).floor() as usize;
-    let step_ns = (h * 1e9).round();
-    if a.ns_clock && (step_ns * 1e-9 - h).abs() > 1e-15 * h {
-        anyhow::bail!("--ns-clock: --step-s {h} is not a whole number of nanoseconds");
-    }
-    // Communication point and step size of step i, s.
-    let clock = |i: usize| -> (f64, f64) {
-        if a.ns_clock {
-            let t = (i as f64 * step_ns) / 1e9;
-            (t, ((i + 1) as f64 * step_ns) / 1e9 - t)
-        } else {
-            (i as f64 * h, h)
-        }
+    let coupling: Coupling = if a.jacobi { Coupling::Jacobi } else { a.coupling.parse().map_err(anyhow::Error::msg)? };
+    let setup = Setup {
+        fmus: a.fmus.clone(),
+        coupling,
+        catenary_first: a.catenary_first,
+        start: a.start.clone(),
+        speed_kmh: a.speed_kmh,
+        step_s: h,
+        ns_clock: a.ns_clock,
+        steps,
+        init_passes: a.init_passes,
+        init_order: if a.init_order == "jacobi" { InitOrder::Jacobi } else { InitOrder::GaussSeidel },
+        start_position_m: x0,
     };
-
-    let pan_fmu = Fmu::open(a.fmus.join("Pantograph.fmu")).context("Pantograph FMU")?;
-    let cat_fmu = Fmu::open(a.fmus.join("Catenary.fmu")).context("Catenary FMU")?;
-    let coupling = if a.jacobi { Coupling::Jacobi } else { a.coupling };
-    let p_force = pan_fmu.vrs(["strip1_contact_force_n", "strip2_contact_force_n"])?;
-    let c_start = cat_fmu.vr("start_position_m")?;
-    let c_force = cat_fmu.vrs(["strip1_contact_force_n", "strip2_contact_force_n"])?;
-    let c_position = cat_fmu.vr("position_m")?;
-    let c_uplift_max = cat_fmu.vr("max_support_uplift_m")?;
-    let (p2c, c2p) = (pan_fmu.links_to(&cat_fmu), cat_fmu.links_to(&pan_fmu));
-
-    // Instances borrow their FMUs: they are freed before the libraries are unloaded.
-    let mut pan = pan_fmu.instantiate("pantograph", false)?;
-    let mut cat = cat_fmu.instantiate("catenary", false)?;
-    for (s, f) in [(&mut pan, &pan_fmu), (&mut cat, &cat_fmu)] {
-        s.setup_experiment(0.0, None)?;
-        s.set_string(f.vr("start")?, &a.start)?;
-        // the pantograph's uplift follows its speed input (EN 50367, as `contactline run`)
-        s.set_real(&[f.vr("speed_kmh")?], &[a.speed_kmh])?;
-    }
-    if coupling == Coupling::Rollback {
-        pan.set_string(pan_fmu.vr("coupling")?, "plain")?;
-    }
-    for s in [&mut pan, &mut cat] {
-        s.enter_initialization_mode()?;
-    }
-    for _ in 0..a.init_passes {
-        if a.init_order == "jacobi" {
-            let to_cat = outputs(&pan, &p2c)?;
-            let to_pan = outputs(&cat, &c2p)?;
-            set_inputs(&mut cat, &p2c, &to_cat)?;
-            set_inputs(&mut pan, &c2p, &to_pan)?;
-        } else {
-            exchange(&pan, &mut cat, &p2c)?;
-            exchange(&cat, &mut pan, &c2p)?;
-        }
-    }
-    for s in [&mut pan, &mut cat] {
-        s.exit_initialization_mode()?;
-    }
-    let [start] = cat.get_reals(&[c_start])?;
-    if start != x0 {
-        anyhow::bail!("the Catenary FMU starts at {start} m, the default scenario at {x0} m");
-    }
-
-    let mut rec = Record::default();
-    let t0 = Instant::now();
-    for i in 0..steps {
-        let (t, hi) = clock(i);
-        match coupling {
-            Coupling::Jacobi => {
-                exchange(&pan, &mut cat, &p2c)?;
-                exchange(&cat, &mut pan, &c2p)?;
-                pan.do_step(t, hi)?;
-                cat.do_step(t, hi)?;
-            }
-            Coupling::GaussSeidel if a.catenary_first => {
-                exchange(&pan, &mut cat, &p2c)?;
-                cat.do_step(t, hi)?;
-                exchange(&cat, &mut pan, &c2p)?;
-                pan.do_step(t, hi)?;
-            }
-            Coupling::GaussSeidel => {
-                exchange(&cat, &mut pan, &c2p)?;
-                pan.do_step(t, hi)?;
-                exchange(&pan, &mut cat, &p2c)?;
-                cat.do_step(t, hi)?;
-            }
-            Coupling::Rollback => {
-                // The master's predictor–corrector: predict the strips under the last forces,
-                // solve the contact, then redo the pantograph's step under the mean force.
-                let old = cat.get_reals(&c_force)?;
-                pan.save_state()?;
-                exchange(&cat, &mut pan, &c2p)?;
-                pan.do_step(t, hi)?;
-                exchange(&pan, &mut cat, &p2c)?;
-                cat.do_step(t, hi)?;
-                let new = cat.get_reals(&c_force)?;
-                pan.restore_state()?;
-                pan.set_real(&p_force, &[0.5 * (old[0] + new[0]), 0.5 * (old[1] + new[1])])?;
-                pan.do_step(t, hi)?;
-            }
-        }
-        let [x] = cat.get_reals(&[c_position])?;
-        let forces = cat.get_reals(&c_force)?;
-        rec.time_s.push(t + hi);
-        rec.position_m.push(x);
-        rec.strip_force_n[0].push(forces[0]);
-        rec.strip_force_n[1].push(forces[1]);
-        rec.total_force_n.push(forces[0] + forces[1]);
-    }
-    let wall_s = t0.elapsed().as_secs_f64();
-    let [uplift_max_m] = cat.get_reals(&[c_uplift_max])?;
-    pan.terminate()?;
-    cat.terminate()?;
-    drop((pan, cat));
+    let rec = cosimulate(&setup)?;
+    let wall_s = rec.wall_s;
+    let uplift_max_m = rec.uplift_max_m;
 
     let filtered = lowpass_20hz(&rec.total_force_n, h)?;
     let window = window_by_position(&rec.position_m, xa, xb)?;
@@ -280,8 +150,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         println!(
             "Rust co-simulation master ({} coupling) of {} and {} at {} km/h, step {} s, mean uplift {:.1} N, statistics over spans {first}–{last} (20 Hz low-pass)",
             r.coupling,
-            pan_fmu.path().display(),
-            cat_fmu.path().display(),
+            rec.pantograph_fmu.display(),
+            rec.catenary_fmu.display(),
             r.speed_kmh,
             h,
             uplift
@@ -291,31 +161,4 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         println!("  {:.1} s simulated in {:.2} s of stepping: {:.0}× real time", r.simulated_s, r.wall_s, r.real_time_factor);
     }
     Ok(ExitCode::SUCCESS)
-}
-
-use contactline::fmi2_import::Instance;
-
-/// Copies the outputs of `from` to the inputs of `to` along `links` (value-reference pairs).
-fn exchange(from: &Instance<'_>, to: &mut Instance<'_>, links: &[(u32, u32)]) -> anyhow::Result<()> {
-    let values = outputs(from, links)?;
-    set_inputs(to, links, &values)
-}
-
-/// The values of the outputs of `links` (their first value references) in `from`.
-fn outputs(from: &Instance<'_>, links: &[(u32, u32)]) -> anyhow::Result<Vec<f64>> {
-    let src: Vec<u32> = links.iter().map(|l| l.0).collect();
-    let mut values = vec![0.0; src.len()];
-    if !src.is_empty() {
-        from.get_real(&src, &mut values)?;
-    }
-    Ok(values)
-}
-
-/// Sets the inputs of `links` (their second value references) in `to`.
-fn set_inputs(to: &mut Instance<'_>, links: &[(u32, u32)], values: &[f64]) -> anyhow::Result<()> {
-    let dst: Vec<u32> = links.iter().map(|l| l.1).collect();
-    if !dst.is_empty() {
-        to.set_real(&dst, values)?;
-    }
-    Ok(())
 }

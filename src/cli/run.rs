@@ -35,8 +35,7 @@ pub struct ScenarioArgs {
     /// Train speed, km/h.
     #[arg(long = "speed-kmh")]
     speed_kmh: Option<f64>,
-    /// Pantograph: a preset (multibody, en50318-2002, benchmark-3mass, dsa380) or a JSON file.
-    #[arg(long)]
+    #[arg(long, help = format!("Pantograph: a preset ({}) or a JSON file.", contactline::pantograph::preset_list()))]
     pantograph: Option<String>,
     /// Catenary description (JSON file).
     #[arg(long)]
@@ -231,11 +230,12 @@ pub fn run_with_progress(s: &Scenario, cache: &super::CacheArgs, record: sim::Re
         b.set_message(format!("{} km/h", s.speed_kmh));
         b
     });
-    let r = sim::run_recording(s, &pspec, Some(model), record, &mut |f| {
+    let mut progress = |f: f64| {
         if let Some(b) = &bar {
             b.set_position((f * 1000.0) as u64);
         }
-    });
+    };
+    let r = sim::run(s, sim::RunOptions { pantograph: Some(&pspec), model: Some(model), record, progress: Some(&mut progress), ..Default::default() });
     if let Some(b) = bar {
         b.finish_and_clear();
     }

@@ -1,7 +1,7 @@
 //! `contactline static`: dropper forces and lengths, support forces and the elasticity of the
 //! catenary in its static state.
 use anyhow::Context;
-use contactline::catenary::{elasticity, solve_static, CatenarySpec, Layout};
+use contactline::catenary::{statics::elasticity, solve_static, CatenarySpec, Layout};
 use serde::Serialize;
 use std::process::ExitCode;
 
@@ -24,7 +24,7 @@ pub struct Args {
 fn without_stitch(spec: &CatenarySpec) -> CatenarySpec {
     let mut s = spec.clone();
     s.stitch_wire = None;
-    if let contactline::catenary::spec::Spans::List(l) = &mut s.spans {
+    if let contactline::catenary::line::spec::Spans::List(l) = &mut s.spans {
         for sp in l {
             for o in [&mut sp.support, &mut sp.end_support].into_iter().flatten() {
                 o.stitch_wire = None;
@@ -126,6 +126,8 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     let spec = load_catenary(a.catenary.as_deref())?;
     spec.validate()?;
     spec.check_series_statics()?;
+    // the sine-series statics build the same sine tables as the modal model
+    contactline::catenary::modal::budget::check_budget(&spec)?;
     let layout = Layout::new(&spec);
     let s = solve_static(&layout);
     let droppers = layout

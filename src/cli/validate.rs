@@ -22,7 +22,7 @@ pub struct Args {
 pub fn en50318_2002_reconstruction() -> CatenarySpec {
     let mut s = CatenarySpec::benchmark();
     let span_m = 60.0;
-    s.spans = contactline::catenary::spec::Spans::uniform(10, span_m);
+    s.spans = contactline::catenary::line::spec::Spans::uniform(10, span_m);
     let (first, last) = (4.5, 55.5);
     let xs: Vec<f64> = (0..9).map(|i| first + (last - first) * i as f64 / 8.0).collect();
     let sag = span_m / 1000.0;
@@ -68,7 +68,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
             uplift_n: Some(VALIDATION_UPLIFT_N),
             ..Scenario::default()
         };
-        let r = sim::run(&sc, Some(model.clone()), &mut |_| {})?;
+        let r = sim::run(&sc, sim::RunOptions { model: Some(model.clone()), ..Default::default() })?;
         println!("\n{speed} km/h");
         for (name, unit, get, r250, r300) in CHECKS {
             let range = if col == 0 { r250 } else { r300 };

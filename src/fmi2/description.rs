@@ -479,3 +479,40 @@ pub fn documentation_html<M: Fmi2Model>() -> String {
     h.push_str("</body>\n</html>\n");
     h
 }
+
+/// The variables of a model as Markdown tables (for `docs/fmu-variables.md`, generated like the
+/// model description and checked by a test): one table per causality.
+pub fn variables_markdown<M: Fmi2Model>() -> String {
+    let info = M::info();
+    let table = match Table::new(M::variables()) {
+        Ok(t) => t,
+        Err(e) => panic!("{}: {e}", M::MODEL_IDENTIFIER),
+    };
+    let cell = |s: &str| s.replace('|', "\\|").replace('\n', " ");
+    let mut m = format!("## {}\n\n{}\n", info.model_name, cell(info.description));
+    for (title, pick) in [
+        ("Parameters", &[Causality::Parameter, Causality::CalculatedParameter][..]),
+        ("Inputs", &[Causality::Input][..]),
+        ("Outputs", &[Causality::Output][..]),
+        ("Locals", &[Causality::Local][..]),
+    ] {
+        let vars: Vec<_> = table.variables.iter().filter(|v| pick.contains(&v.causality)).collect();
+        if vars.is_empty() {
+            continue;
+        }
+        m.push_str(&format!("\n### {title}\n\n| name | vr | type | unit | variability | start | description |\n| --- | ---: | --- | --- | --- | --- | --- |\n"));
+        for v in vars {
+            m.push_str(&format!(
+                "| `{}` | {} | {} | {} | {} | {} | {} |\n",
+                v.name,
+                v.vr,
+                v.ty().name(),
+                v.unit.map(|u| u.name()).unwrap_or(""),
+                variability(v.variability),
+                if v.has_start() { cell(&v.start.to_string()) } else { "(calculated)".into() },
+                cell(&v.description)
+            ));
+        }
+    }
+    m
+}

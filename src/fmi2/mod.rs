@@ -5,7 +5,7 @@
 //! ([`Variable`]) and a mapping to its physics (`initialize`, `do_step`, `save_state`,
 //! `load_state`). The layer owns the rest:
 //! - every `fmi2*` C function of Co-Simulation ([`abi`]), emitted for a model by
-//!   [`export_fmi2!`] in the model's cdylib crate;
+//!   [`crate::export_fmi2!`] in the model's cdylib crate;
 //! - the call-order state machine (§4.2.4), logging through the master's callback (§2.1.5),
 //!   panics caught at every entry;
 //! - the values of all variables ([`Values`]) and the get/set rules (causality, variability,
@@ -22,13 +22,12 @@ pub mod description;
 pub mod instance;
 pub mod model;
 pub mod state;
-pub mod test_model;
 pub mod variables;
 
 /// The FMI 2.0 C types and typedefs generated from the official headers (`fmi-sys`).
 pub use fmi_sys::fmi2 as sys;
 
-pub use description::{documentation_html, generate, guid, model_description_xml};
+pub use description::{documentation_html, generate, guid, model_description_xml, variables_markdown};
 pub use instance::LOG_CATEGORIES;
 pub use model::{decode_f64s, encode_f64s, DefaultExperiment, Fmi2Model, InstantiateContext, ModelInfo};
 pub use variables::{Causality, Initial, Table, Type, Unit, Value, Values, Variability, Variable};

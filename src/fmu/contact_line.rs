@@ -155,8 +155,8 @@ impl Fmi2Model for ContactLine {
             Variable::parameter(
                 PANTOGRAPH,
                 "pantograph",
-                "multibody",
-                "Pantograph: a preset (multibody: the paper's frame, eqs. 1-7; en50318-2002, benchmark-3mass, dsa380) or a pantograph JSON file (relative paths are looked up in the FMU's resources)",
+                PRESETS[0],
+                &format!("Pantograph: a preset ({}; the first: the paper's multibody frame, eqs. 1-7) or a pantograph JSON file (relative paths are looked up in the FMU's resources)", crate::pantograph::preset_list()),
             ),
             Variable::parameter(
                 CATENARY_FILE,

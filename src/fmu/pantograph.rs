@@ -120,7 +120,7 @@ impl Fmi2Model for Pantograph {
     fn variables() -> Vec<Variable> {
         use vr::*;
         let mut vars = vec![
-            Variable::parameter(PRESET, "preset", "multibody", "Pantograph model: multibody (the paper's frame, eqs. 1-7), en50318-2002, benchmark-3mass or dsa380"),
+            Variable::parameter(PRESET, "preset", PRESETS[0], &format!("Pantograph model, a preset: {} (the first: the paper's multibody frame, eqs. 1-7)", crate::pantograph::preset_list())),
             Variable::parameter(WORKING_HEIGHT_M, "working_height_m", 5.3, "Height of the strips' working position above rail level")
                 .unit(Unit::M),
             Variable::parameter(

@@ -181,7 +181,7 @@ fn strings(model: &str) -> Vec<String> {
             "x".repeat(5000),
         ]]
         .concat(),
-        "Pantograph" => vec!["multibody".into(), "en50318-2002".into(), "dsa380".into(), "benchmark-3mass".into(), "nonsense".into(), "".into()],
+        "Pantograph" => crate::pantograph::PRESETS.iter().map(|p| p.to_string()).chain(["nonsense".into(), "".into()]).collect(),
         _ => vec!["".into(), "label".into(), "ü%s%n".into(), "x".repeat(70_000)],
     }
 }

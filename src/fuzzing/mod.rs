@@ -9,7 +9,7 @@
 
 pub mod fmi_calls;
 
-use crate::catenary::{limits, CatenarySpec, CatenaryState, ModalModel, PenaltyContact};
+use crate::catenary::{modal::budget as limits, CatenarySpec, CatenaryState, ModalModel, PenaltyContact};
 use crate::pantograph::{PantographSpec, RoofMotion};
 use crate::sim::Scenario;
 use std::sync::Arc;
@@ -76,7 +76,7 @@ pub fn scenario_bytes(data: &[u8]) {
 /// wrapped in a valid header and checksum (so the fuzzer reaches `load_state`); each accepted
 /// state is set and stepped.
 pub fn fmu_state_bytes(data: &[u8]) {
-    fmi_calls::state_blob::<crate::fmi2::test_model::Oscillator>(data);
+    fmi_calls::state_blob::<crate::fmu::oscillator::Oscillator>(data);
     fmi_calls::state_blob::<crate::fmu::pantograph::Pantograph>(data);
     fmi_calls::state_blob::<crate::fmu::catenary::Catenary>(data);
     fmi_calls::state_blob::<crate::fmu::train_body::TrainBody>(data);
@@ -88,7 +88,7 @@ pub fn fmi_calls_bytes(data: &[u8]) {
     let calls = fmi_calls::decode(data);
     let which = data.first().copied().unwrap_or(0) % 4;
     let r = match which {
-        0 => fmi_calls::run::<crate::fmi2::test_model::Oscillator>(&calls),
+        0 => fmi_calls::run::<crate::fmu::oscillator::Oscillator>(&calls),
         1 => fmi_calls::run::<crate::fmu::pantograph::Pantograph>(&calls),
         2 => fmi_calls::run::<crate::fmu::catenary::Catenary>(&calls),
         _ => fmi_calls::run::<crate::fmu::train_body::TrainBody>(&calls),

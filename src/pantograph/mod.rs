@@ -19,7 +19,7 @@ pub use geometry::{FrameAngles, FrameGeometry, FrameJoints, FrameParameter, Fram
 pub use lumped::{LumpedPantograph, LumpedStage};
 pub use multibody::{EquivalentLumped, Linearized, MultibodyOptions, MultibodyPantograph};
 pub use relax::{relax_against_wire, relax_with_stiffness};
-pub use spec::{LumpedSpec, MultibodySpec, PantographSpec, PRESETS};
+pub use spec::{preset_list, LumpedSpec, MultibodySpec, PantographSpec, PRESETS};
 pub use torque::{FrameMasses, StaticForces};
 
 /// Vertical motion of the car roof under the pantograph base, up positive.
@@ -93,9 +93,9 @@ impl Clone for Box<dyn Pantograph> {
 pub enum Error {
     #[error("invalid `{field}` = {value}: {reason}")]
     Invalid { field: String, value: String, reason: String },
-    #[error("unknown pantograph preset `{0}` (known: multibody, en50318-2002, benchmark-3mass, dsa380)")]
+    #[error("unknown pantograph preset `{0}` (known: {known})", known = preset_list())]
     UnknownPreset(String),
-    #[error("`{0}` is neither a pantograph preset (known: multibody, en50318-2002, benchmark-3mass, dsa380) nor a readable file")]
+    #[error("`{0}` is neither a pantograph preset (known: {known}) nor a readable file", known = preset_list())]
     NotPresetOrFile(String),
     #[error("frame geometry infeasible: {0}")]
     Infeasible(#[from] Infeasible),

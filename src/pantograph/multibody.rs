@@ -328,19 +328,9 @@ impl MultibodyPantograph {
     pub fn raising_torque_nm(&self) -> f64 {
         self.torque_nm
     }
-    /// Overrides the raising torque (e.g. to study a mis-sized drive), N·m.
-    pub fn set_raising_torque_nm(&mut self, t: f64) {
-        self.torque_nm = t;
-        self.torque_offset_nm = t - self.sized_torque_nm(self.drive_n);
-    }
     pub fn strip_stiffness_n_per_m(&self) -> f64 {
         self.k
     }
-    /// Sets the strip damping (both strips), N·s/m.
-    pub fn set_strip_damping_n_s_per_m(&mut self, c: f64) {
-        self.c = c;
-    }
-
     fn kin(&self, q: &[f64]) -> Kin {
         let (s1, c1) = sin_cos(self.geom.theta10_rad + q[0]);
         let (s2, c2) = sin_cos(self.geom.theta20_rad + q[0] + q[1]);

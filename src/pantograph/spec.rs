@@ -23,8 +23,14 @@ use super::multibody::{MultibodyOptions, MultibodyPantograph};
 use super::torque::FrameMasses;
 use super::{non_negative, positive, Error, Pantograph};
 
-/// Preset names accepted by [`PantographSpec::preset`]; the first is the default.
+/// Preset names accepted by [`PantographSpec::preset`]; the first is the default. The one list
+/// of them: the CLI's help, the FMUs' variable descriptions and the errors read it.
 pub const PRESETS: [&str; 4] = ["multibody", "en50318-2002", "benchmark-3mass", "dsa380"];
+
+/// The preset names as a reader sees them: "multibody, en50318-2002, …".
+pub fn preset_list() -> String {
+    PRESETS.join(", ")
+}
 
 /// The multibody frame: geometry (Table 3), masses and head suspension.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -25,8 +25,8 @@
 //! name in the same directory and renamed into place, so a reader never sees a partial file and
 //! concurrent writers leave one complete file.
 use crate::catenary::model::{CatenaryModel, Formulation};
-use crate::catenary::modes::{ModalModel, GRID_SPACING_M, LOW_TERMS_PER_CUTOFF_TERM, MODEL_FORMAT_VERSION};
-use crate::catenary::residual::{DROPPER_REACH_M, PAIR_REACH_M};
+use crate::catenary::modal::model::{ModalModel, GRID_SPACING_M, LOW_TERMS_PER_CUTOFF_TERM, MODEL_FORMAT_VERSION};
+use crate::catenary::modal::residual::{DROPPER_REACH_M, PAIR_REACH_M};
 use crate::catenary::CatenarySpec;
 use std::io::Write;
 use std::path::{Path, PathBuf};

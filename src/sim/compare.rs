@@ -1,7 +1,7 @@
 //! EN 50318:2018's "comparison between simulation methods", built in: the same scenario run with
 //! the modal and the finite-element catenary, every statistic side by side.
 use super::cache::ModelCache;
-use super::run::{run_recording, Record, RunError, RunResult};
+use super::run::{run, Record, RunError, RunOptions, RunResult};
 use super::scenario::Scenario;
 use crate::catenary::Formulation;
 use crate::pantograph::PantographSpec;
@@ -67,7 +67,7 @@ pub fn compare(s: &Scenario, cache: &ModelCache) -> Result<Comparison, RunError>
     let one = |f: Formulation| -> Result<RunResult, RunError> {
         let sc = Scenario { catenary_model: f, ..s.clone() };
         let (model, _) = cache.build_model(&spec, f)?;
-        run_recording(&sc, &pspec, Some(model), Record::All, &mut |_| {})
+        run(&sc, RunOptions { pantograph: Some(&pspec), model: Some(model), record: Record::All, ..Default::default() })
     };
     let (modal, fe) = rayon::join(|| one(Formulation::Modal), || one(Formulation::Fe));
     Ok(Comparison::new(modal?, fe?))

@@ -10,6 +10,6 @@ pub mod scenario;
 
 pub use cache::{CacheOutcome, ModelCache};
 pub use compare::{compare, Comparison};
-pub use run::{run, run_recording, run_with, PantographResult, PantographSeries, Record, RunError, RunResult, Series};
+pub use run::{run, PantographResult, PantographSeries, Record, RunError, RunOptions, RunResult, Series};
 pub use scenario::{en50367_mean_force_n, Scenario};
 pub mod study;

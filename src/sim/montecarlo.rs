@@ -14,9 +14,9 @@
 //! [−t, +t] (a dropper longer by δ holds the wire δ lower: its pre-sag grows by δ), which
 //! changes the static state; those samples build their own model.
 use super::deviation::{DeviationProfile, Psd};
-use super::run::{build_model, run_prepared, Record, RunError};
+use super::run::{build_model, run, Record, RunError, RunOptions};
 use super::scenario::Scenario;
-use crate::catenary::spec::Spans;
+use crate::catenary::line::spec::Spans;
 use crate::catenary::CatenaryModel;
 use crate::pantograph::PantographSpec;
 use rand_chacha::ChaCha8Rng;
@@ -196,7 +196,7 @@ impl MonteCarloSpec {
             spec.contact_wire.tension_n *= factors[1];
             // a wire change that repeats the tension keeps repeating it (a wire has one tension)
             for c in &mut spec.wire_changes {
-                let f = factors[usize::from(c.wire == crate::catenary::spec::WireName::ContactWire)];
+                let f = factors[usize::from(c.wire == crate::catenary::line::spec::WireName::ContactWire)];
                 if let Some(t) = c.tension_n.as_mut() {
                     *t *= f;
                 }
@@ -229,7 +229,7 @@ impl MonteCarloSpec {
         let layout = model.layout();
         let length = layout.span_end_m(layout.span_count()) - layout.spec.extra_length_m;
         let profile = DeviationProfile::random(&self.psd, self.seed, i, length).map_err(RunError::Invalid)?;
-        let r = run_prepared(&s, pspec, model, Record::ContactForce, None, &mut |_| {}, Some(Arc::new(profile)))?;
+        let r = run(&s, RunOptions { pantograph: Some(pspec), model: Some(model), record: Record::ContactForce, deviation: Some(Arc::new(profile)), ..Default::default() })?;
         Ok(SampleRow {
             sample: i,
             deviation_rms_mm: r.deviation.as_ref().map_or(0.0, |d| d.rms_mm),

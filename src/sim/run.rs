@@ -438,11 +438,55 @@ pub fn supports_within(support_x_m: &[f64], xa: f64, xb: f64) -> Vec<usize> {
     (0..support_x_m.len()).filter(|&j| support_x_m[j] >= xa - 1e-6 && support_x_m[j] <= xb + 1e-6).collect()
 }
 
-/// Run a scenario. `model` may be given to share one catenary between runs (it must be the
-/// scenario's catenary); `progress` is called with the fraction done.
-pub fn run(s: &Scenario, model: Option<Arc<dyn CatenaryModel>>, progress: &mut dyn FnMut(f64)) -> Result<RunResult, RunError> {
-    let pspec = PantographSpec::from_arg(&s.pantograph)?;
-    run_with(s, &pspec, model, progress)
+/// What a run is given besides its scenario; every field has a default
+/// (`RunOptions { model: Some(m), ..Default::default() }`).
+#[derive(Default)]
+pub struct RunOptions<'a> {
+    /// The pantograph in place of the scenario's `pantograph` (which is then not read): e.g. a
+    /// multibody frame with varied size parameters.
+    pub pantograph: Option<&'a PantographSpec>,
+    /// A catenary model shared between runs (it must be the scenario's catenary); built from
+    /// the scenario when absent.
+    pub model: Option<Arc<dyn CatenaryModel>>,
+    /// The time series kept in [`RunResult::series`].
+    pub record: Record,
+    /// The joint static equilibria found by earlier runs ([`StartMemo`]).
+    pub memo: Option<&'a StartMemo>,
+    /// The contact-wire deviation already drawn, in place of the scenario's
+    /// `contact_wire_deviation` (the Monte Carlo draws each sample's own).
+    pub deviation: Option<Arc<DeviationProfile>>,
+    /// Called with the fraction done.
+    pub progress: Option<&'a mut dyn FnMut(f64)>,
+}
+
+/// Run a scenario: check it (errors name the key), build or take its catenary, start the
+/// pantographs in equilibrium (or at rest), step to the end and compute the statistics.
+pub fn run(s: &Scenario, o: RunOptions<'_>) -> Result<RunResult, RunError> {
+    let own;
+    let pspec = match o.pantograph {
+        Some(p) => p,
+        None => {
+            own = PantographSpec::from_arg(&s.pantograph)?;
+            &own
+        }
+    };
+    check_inputs(s)?;
+    let model = match o.model {
+        Some(m) => m,
+        None => build_model(&s.catenary_spec().map_err(invalid)?, s.catenary_model)?,
+    };
+    check_scenario(s, pspec, model.as_ref())?;
+    let profile = match (o.deviation, &s.contact_wire_deviation) {
+        (Some(p), _) => Some(p),
+        (None, None) => None,
+        (None, Some(d)) => {
+            let layout = model.layout();
+            Some(Arc::new(DeviationProfile::from_spec(d, layout.span_end_m(layout.span_count()) - layout.spec.extra_length_m).map_err(invalid)?))
+        }
+    };
+    let mut quiet = |_: f64| {};
+    let progress = o.progress.unwrap_or(&mut quiet);
+    simulate(s, pspec, model, o.record, o.memo, progress, profile)
 }
 
 /// Which time series a run keeps in [`RunResult::series`]. The statistics are the same either way.
@@ -455,28 +499,6 @@ pub enum Record {
     /// `roof_displacement_m` stay empty (about a fifth less work per step; for sweeps that need
     /// only the statistics).
     ContactForce,
-}
-
-/// Run a scenario with the pantograph `pspec` in place of the scenario's `pantograph` (which is
-/// not read): e.g. a multibody frame with varied size parameters. Otherwise as [`run`].
-pub fn run_with(
-    s: &Scenario,
-    pspec: &PantographSpec,
-    model: Option<Arc<dyn CatenaryModel>>,
-    progress: &mut dyn FnMut(f64),
-) -> Result<RunResult, RunError> {
-    run_recording(s, pspec, model, Record::All, progress)
-}
-
-/// [`run_with`], keeping the time series `record` asks for.
-pub fn run_recording(
-    s: &Scenario,
-    pspec: &PantographSpec,
-    model: Option<Arc<dyn CatenaryModel>>,
-    record: Record,
-    progress: &mut dyn FnMut(f64),
-) -> Result<RunResult, RunError> {
-    run_memo(s, pspec, model, record, None, progress)
 }
 
 /// The joint static equilibria found so far, by everything they depend on (catenary model,
@@ -514,29 +536,6 @@ impl StartMemo {
         }
         Ok(())
     }
-}
-
-/// [`run_recording`], the start from `memo` when it has it (see [`StartMemo`]).
-pub fn run_memo(
-    s: &Scenario,
-    pspec: &PantographSpec,
-    model: Option<Arc<dyn CatenaryModel>>,
-    record: Record,
-    memo: Option<&StartMemo>,
-    progress: &mut dyn FnMut(f64),
-) -> Result<RunResult, RunError> {
-    check_inputs(s)?;
-    let model = match model {
-        Some(m) => m,
-        None => build_model(&s.catenary_spec().map_err(invalid)?, s.catenary_model)?,
-    };
-    check_scenario(s, pspec, model.as_ref())?;
-    let layout = model.layout();
-    let profile = match &s.contact_wire_deviation {
-        None => None,
-        Some(d) => Some(Arc::new(DeviationProfile::from_spec(d, layout.span_end_m(layout.span_count()) - layout.spec.extra_length_m).map_err(invalid)?)),
-    };
-    run_prepared(s, pspec, model, record, memo, progress, profile)
 }
 
 /// The checks of a scenario that need no catenary (errors name the key).
@@ -661,10 +660,9 @@ pub fn check_scenario(s: &Scenario, pspec: &PantographSpec, model: &dyn Catenary
     Ok(())
 }
 
-/// [`run_memo`] with the deviation profile already drawn (`None`: the perfect line) and
-/// the scenario checked ([`check_scenario`]): the Monte Carlo draws each sample's profile itself
-/// and runs it on the shared model.
-pub fn run_prepared(
+/// The run itself, on a checked scenario ([`run`]) with its deviation profile drawn (`None`:
+/// the perfect line).
+fn simulate(
     s: &Scenario,
     pspec: &PantographSpec,
     model: Arc<dyn CatenaryModel>,

@@ -13,12 +13,6 @@ pub fn en50367_mean_force_n(speed_kmh: f64) -> f64 {
     70.0 + 0.00097 * speed_kmh * speed_kmh
 }
 
-/// The aerodynamic part 0.00097·v² of [`en50367_mean_force_n`], N (the same operations, so
-/// that 70 + this is the same number).
-pub fn en50367_aero_n(speed_kmh: f64) -> f64 {
-    EN50367_AERO_N_PER_KMH2 * speed_kmh * speed_kmh
-}
-
 /// Spans of the benchmark line for runs with two or more pantographs ([`benchmark_long`]).
 pub const LONG_LINE_SPANS: usize = 20;
 
@@ -28,7 +22,7 @@ pub const LONG_LINE_SPANS: usize = 20;
 pub fn benchmark_long() -> CatenarySpec {
     let mut s = CatenarySpec::benchmark();
     let base = s.spans.count();
-    s.spans = crate::catenary::spec::Spans::uniform(LONG_LINE_SPANS, s.spans.length_m(0));
+    s.spans = crate::catenary::line::spec::Spans::uniform(LONG_LINE_SPANS, s.spans.length_m(0));
     s.discretization.sine_terms_per_wire = s.discretization.sine_terms_per_wire * LONG_LINE_SPANS / base;
     s
 }

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
-use super::run::{run_memo, Record, StartMemo};
+use super::run::{run, Record, RunOptions, StartMemo};
 use super::scenario::{en50367_mean_force_n, Scenario};
 
 /// The static contact force of the paper's study (and of Table 4's torques), N.
@@ -205,7 +205,7 @@ impl StudySpec {
             let x0 = layout.spec.extra_length_m;
             s.end_m = Some((layout.span_end_m(last) - x0).min(layout.span_end_m(n) - x0 - 2.0));
         }
-        run_memo(&s, &spec, Some(model.clone()), Record::ContactForce, memo, &mut |_| {}).map(|r| r.stats.std_n).map_err(|e| e.to_string())
+        run(&s, RunOptions { pantograph: Some(&spec), model: Some(model.clone()), record: Record::ContactForce, memo, ..Default::default() }).map(|r| r.stats.std_n).map_err(|e| e.to_string())
     }
 
     /// Number of coupled runs the study makes (the shared reference counted once per speed).

@@ -7,7 +7,7 @@ use std::ffi::{c_char, CStr, CString};
 use std::sync::{Mutex, Once};
 
 pub use contactline::fmi2::sys::*;
-use contactline::fmi2::test_model::Oscillator;
+use contactline::fmu::oscillator::Oscillator;
 
 pub const OK: fmi2Status = fmi2Status_fmi2OK;
 pub const ERROR: fmi2Status = fmi2Status_fmi2Error;
@@ -78,4 +78,4 @@ pub fn str_of(p: *const c_char) -> String {
 }
 
 #[allow(unused_imports)]
-pub use contactline::fmi2::test_model::vr;
+pub use contactline::fmu::oscillator::vr;

@@ -1,2 +1,2 @@
 //! The Oscillator test FMU's shared library (the FMI layer's test model).
-contactline::export_fmi2!(contactline::fmi2::test_model::Oscillator);
+contactline::export_fmi2!(contactline::fmu::oscillator::Oscillator);

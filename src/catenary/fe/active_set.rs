@@ -1,5 +1,5 @@
 //! The unknown loads at the end of a step, solved together: the same laws as the modal model
-//! ([`crate::catenary::dynamics`]), on the FE influence columns.
+//! ([`crate::catenary::modal::stepping`]), on the FE influence columns.
 //!
 //! - Penalty contact at x: F = k_c max(0, z − y_C(x)), compression only, y_C(x) = bᵀq with b the
 //!   Hermite weights of x's element.
@@ -15,26 +15,8 @@
 //! tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
 use super::newmark::{Column, Stepper};
 use crate::catenary::model::PenaltyContact;
-use crate::catenary::load_law::{solve_active, LoadLaw};
+use crate::catenary::load_law::{solve_active, Kind};
 use std::borrow::Cow;
-
-#[derive(Clone, Copy, Debug)]
-pub enum Kind {
-    /// Penalty contact `index`: stiffness, strip height minus static wire height.
-    Contact { k: f64, gap0: f64, index: usize },
-    /// Dropper d: stiffness, static tension.
-    Dropper { k: f64, t0: f64, d: usize },
-}
-
-impl Kind {
-    /// Its law ([`crate::catenary::load_law`]).
-    fn law(&self) -> LoadLaw {
-        match *self {
-            Kind::Contact { k, gap0, .. } => LoadLaw::Contact { k, gap0 },
-            Kind::Dropper { k, t0, .. } => LoadLaw::Dropper { k, t0 },
-        }
-    }
-}
 
 struct Unknown<'a> {
     /// The load pattern b: (unknown, weight).
@@ -105,7 +87,7 @@ pub fn solve(
 ) -> Solution {
     let mut unknowns: Vec<Unknown> = Vec::new();
     for (i, ((c, (b, col)), &y0)) in contacts.iter().zip(contact_loads).zip(static_heights).enumerate() {
-        let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - y0, index: i };
+        let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - y0, index: i, x_m: c.x_m };
         let un = Unknown::new(b, Cow::Owned(col), kind, &q_free, &unknowns);
         unknowns.push(un);
     }

@@ -23,8 +23,8 @@
 //!   cantilevers that swing along the track).
 use super::beam::{self, Mat4};
 use super::mesh::{Dof, Mesh};
-use crate::catenary::layout::{Layout, WireId};
-use crate::catenary::spec::GRAVITY_M_PER_S2;
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::line::spec::GRAVITY_M_PER_S2;
 
 /// A square sparse matrix, compressed by rows, entries of a row in increasing column order.
 #[derive(Clone, Debug)]

@@ -12,7 +12,7 @@
 //! at every dropper, which C¹ beam elements could not follow): its own w at the nodes between,
 //! the messenger's w at the clamps (the clamp ties them); its unknown follows the contact wire's
 //! at each node. The droppers that hang from it join its w to the contact wire's.
-use crate::catenary::layout::{Layout, WireId};
+use crate::catenary::line::layout::{Layout, WireId};
 
 /// Nodal unknown of a wire: displacement or slope.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -212,7 +212,7 @@ impl Point {
         &self.terms[..self.len]
     }
 
-    /// Σ weight × u[unknown], in a fixed order.
+    /// Σ weight × `u[unknown]`, in a fixed order.
     #[inline]
     pub fn dot(&self, u: &[f64]) -> f64 {
         self.terms().iter().map(|&(i, c)| c * u[i]).sum()

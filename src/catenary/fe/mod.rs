@@ -19,13 +19,13 @@
 pub mod active_set;
 pub mod assembly;
 pub mod beam;
-pub mod catenary;
 pub mod mesh;
 pub mod model;
 pub mod newmark;
 pub mod solver;
 pub mod statics;
+pub mod stepping;
 
-pub use catenary::FeCatenary;
+pub use stepping::FeCatenary;
 pub use model::FeModel;
 pub use statics::FeStatics;

@@ -1,13 +1,13 @@
 //! The built FE catenary: mesh, static state, assembled matrices, and the factorized steps.
 use super::active_set::{self, DropperLaw, Solution};
 use super::assembly::{Assembly, Csr, CsrPair};
-use super::catenary::FeCatenary;
+use super::stepping::FeCatenary;
 use super::mesh::{Dof, Mesh};
 use super::newmark::Stepper;
 use super::statics::FeStatics;
-use crate::catenary::layout::{Layout, WireId};
+use crate::catenary::line::layout::{Layout, WireId};
 use crate::catenary::model::{CatenaryModel, CatenaryState, Formulation, PointForce};
-use crate::catenary::spec::{CatenarySpec, SpecError};
+use crate::catenary::line::spec::{CatenarySpec, SpecError};
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, OnceLock};
 

@@ -16,7 +16,7 @@
 use super::assembly::Csr;
 use super::mesh::{Dof, Mesh};
 use super::solver::Factor;
-use crate::catenary::layout::WireId;
+use crate::catenary::line::layout::WireId;
 use std::sync::OnceLock;
 
 /// Entries of an influence column below this fraction of its largest are dropped: within a

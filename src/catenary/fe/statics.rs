@@ -18,7 +18,7 @@
 use super::assembly::Assembly;
 use super::mesh::{Dof, Mesh};
 use super::solver::Factor;
-use crate::catenary::layout::{Layout, WireId};
+use crate::catenary::line::layout::{Layout, WireId};
 use nalgebra::{DMatrix, DVector};
 
 /// The static state on the mesh.

@@ -5,7 +5,7 @@
 use super::active_set;
 use super::model::FeModel;
 use super::newmark::Stepper;
-use crate::catenary::layout::WireId;
+use crate::catenary::line::layout::WireId;
 use crate::catenary::model::{CatenaryState, PenaltyContact, PointForce};
 use std::sync::Arc;
 

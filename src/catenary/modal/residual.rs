@@ -3,7 +3,7 @@
 //! cancelling load of a slack dropper).
 //!
 //! The exact static flexibility of the linear line (all droppers taut, the full n₀-term series)
-//! follows from the spring network of [`super::network`]: with G the bare wires' pattern
+//! follows from the spring network of [`crate::catenary::statics::network`]: with G the bare wires' pattern
 //! flexibility, D = diag(1/k) the springs' and H = (D + G)⁻¹,
 //! - force at x to force at y on the contact wire:   F(x, y) = C(x, y) − g(x)ᵀ H g(y),
 //! - force at x to the elongation pattern of dropper d: F(x, d) = (H g(x))_d / k_d,
@@ -17,10 +17,11 @@
 //! The droppers are stiff (EA/l₀ ≈ 2·10⁵ N/m): the modes that stretch them lie at 100–200 Hz, far
 //! above any cut-off, so almost all of a contact force's effect on a dropper's tension — and the
 //! give that lets a slack dropper's contact wire rise apart from the messenger — is residual.
-use super::layout::{Layout, WireId};
-use super::modes::{catmull_rom_weights, Grid};
-use super::network::Network;
-use super::statics::{flexibility, StaticState};
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::statics::series::SineSeries;
+use crate::catenary::modal::model::{catmull_rom_weights, Grid};
+use crate::catenary::statics::network::Network;
+use crate::catenary::statics::{flexibility, StaticState};
 use rayon::prelude::*;
 
 /// Largest distance between two contact-wire points whose residual cross flexibility is kept, m.
@@ -105,7 +106,7 @@ impl Residual {
 
         // Contact point to contact point, for offsets up to the reach.
         let offsets = (PAIR_REACH_M / grid.dx).ceil() as usize + 1;
-        let series = layout.wire(WireId::Contact);
+        let series = SineSeries::of(layout, WireId::Contact);
         let inv_sqrt_k: Vec<f64> = series.stiffnesses().iter().map(|k| 1.0 / k.sqrt()).collect();
         let rows: Vec<Vec<f64>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()

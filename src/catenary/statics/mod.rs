@@ -9,12 +9,18 @@
 //! hangs at its prescribed pre-sag at every dropper and at the support height at every steady
 //! arm; the dropper forces and steady-arm forces that hold it there, the messenger shape under
 //! those dropper forces, and from it the dropper lengths, follow.
-use super::layout::{Layout, WireId};
+pub mod elasticity;
+pub mod network;
+pub mod relaxation;
+pub mod series;
+
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::statics::series::SineSeries;
 use nalgebra::{DMatrix, DVector};
 
 /// Sine values of all terms at each point: one row per point.
 pub fn sine_rows(layout: &Layout, w: WireId, xs: &[f64]) -> DMatrix<f64> {
-    let series = layout.wire(w);
+    let series = SineSeries::of(layout, w);
     let mut m = DMatrix::zeros(xs.len(), series.terms);
     let mut s = vec![0.0; series.terms];
     for (i, &x) in xs.iter().enumerate() {
@@ -28,7 +34,7 @@ pub fn sine_rows(layout: &Layout, w: WireId, xs: &[f64]) -> DMatrix<f64> {
 
 /// Flexibility of the bare wire between two point sets, Σₙ sin(kₙxₐ) sin(kₙx_b)/Kₙₙ, m/N.
 pub fn flexibility(layout: &Layout, w: WireId, xa: &[f64], xb: &[f64]) -> DMatrix<f64> {
-    let inv_sqrt: Vec<f64> = layout.wire(w).stiffnesses().iter().map(|k| 1.0 / k.sqrt()).collect();
+    let inv_sqrt: Vec<f64> = SineSeries::of(layout, w).stiffnesses().iter().map(|k| 1.0 / k.sqrt()).collect();
     let scale = |mut m: DMatrix<f64>| {
         for (j, f) in inv_sqrt.iter().enumerate() {
             m.column_mut(j).scale_mut(*f);
@@ -43,8 +49,8 @@ pub fn flexibility(layout: &Layout, w: WireId, xa: &[f64], xb: &[f64]) -> DMatri
 /// Static coefficients of a wire under its weight and the given point forces (up positive):
 /// Aₙ = (Qₙ + Σ F sin(kₙx))/Kₙₙ.
 pub fn wire_coefficients(layout: &Layout, w: WireId, point_forces: &[(f64, f64)]) -> Vec<f64> {
-    let series = layout.wire(w);
-    let mut q = layout.weight_load(w);
+    let series = SineSeries::of(layout, w);
+    let mut q = crate::catenary::statics::series::weight_load(layout, w);
     let mut s = vec![0.0; series.terms];
     for &(x, f) in point_forces {
         series.sines_into(x, &mut s);
@@ -99,7 +105,7 @@ pub struct StaticState {
 impl StaticState {
     /// Contact-wire (or messenger) static height at x relative to the support level, m.
     pub fn height_m(&self, layout: &Layout, w: WireId, x_m: f64) -> f64 {
-        layout.wire(w).eval(&self.coefficients[w as usize], x_m)
+        SineSeries::of(layout, w).eval(&self.coefficients[w as usize], x_m)
     }
 
     /// Sum of all support forces and anchor reactions, N.
@@ -123,7 +129,7 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     let target: Vec<f64> = layout.droppers.iter().map(|d| -d.presag_m).chain(sx.iter().map(|_| 0.0)).collect();
     let c_cc = flexibility(layout, WireId::Contact, &cx, &cx);
     let a_w = wire_coefficients(layout, WireId::Contact, &[]);
-    let series_c = layout.wire(WireId::Contact);
+    let series_c = SineSeries::of(layout, WireId::Contact);
     let rhs = DVector::from_iterator(cx.len(), cx.iter().zip(&target).map(|(&x, &t)| t - series_c.eval(&a_w, x)));
     let f_c = c_cc.cholesky().expect("contact-wire flexibility is positive definite").solve(&rhs);
     let tension: Vec<f64> = f_c.iter().take(nd).copied().collect();
@@ -133,10 +139,10 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     // wire they hang from (a taut string: each clamp takes its lever share of the hung
     // droppers' tensions and masses, half the stitch wire's weight and its own mass);
     // unknown support forces hold it at height 0.
-    let g = super::spec::GRAVITY_M_PER_S2;
+    let g = crate::catenary::line::spec::GRAVITY_M_PER_S2;
     let stitches = layout.stitch_wires();
     // Downward load of each dropper on what it hangs from: its tension and its messenger-side mass.
-    let hung_load = |d: &super::layout::DropperSite, t: f64| t + layout.dropper_point_mass_kg(WireId::Messenger, d) * g;
+    let hung_load = |d: &crate::catenary::line::layout::DropperSite, t: f64| t + layout.dropper_point_mass_kg(WireId::Messenger, d) * g;
     let mut dropper_loads: Vec<(f64, f64)> =
         layout.droppers.iter().zip(dx.iter().zip(&tension)).filter(|(d, _)| d.stitch_support.is_none()).map(|(_, (&x, &t))| (x, -t)).collect();
     for s in &stitches {
@@ -151,7 +157,7 @@ pub fn solve_static(layout: &Layout) -> StaticState {
         dropper_loads.push((s.x1_m, -r1));
     }
     let a_m0 = wire_coefficients(layout, WireId::Messenger, &dropper_loads);
-    let series_m = layout.wire(WireId::Messenger);
+    let series_m = SineSeries::of(layout, WireId::Messenger);
     let messenger_support: Vec<f64> = if sx.is_empty() {
         Vec::new()
     } else {

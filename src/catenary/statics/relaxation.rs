@@ -7,13 +7,14 @@
 //! 2. Messenger: loaded by its weight, its clamps and the dropper forces, held by stiff springs at
 //!    the supports, relaxed the same way. The dropper lengths follow from the two wires' heights.
 //!
-//! This is a second, independent path to the static state of [`super::statics::solve_static`]
+//! This is a second, independent path to the static state of [`crate::catenary::statics::solve_static`]
 //! (time integration of the modal equations instead of a direct solve); a test compares them.
-use super::integrator::ModeStep;
-use super::layout::{Layout, WireId};
-use super::modes::eigenmodes;
-use super::ritz::WireBasis;
-use super::spec::GRAVITY_M_PER_S2;
+use crate::catenary::modal::integrator::ModeStep;
+use crate::catenary::statics::series::SineSeries;
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::modal::model::eigenmodes;
+use crate::catenary::modal::ritz::WireBasis;
+use crate::catenary::line::spec::GRAVITY_M_PER_S2;
 use nalgebra::DVector;
 
 /// Stiffness of the springs that hold the wires at their prescribed heights, N/m.
@@ -30,10 +31,10 @@ pub struct Relaxed {
 /// Relax one wire held by pins at `pins` (x, target height) under the generalized load `q` and
 /// point loads; returns the wire heights at `probe` and the pin forces, and the steps taken.
 fn relax_wire(layout: &Layout, w: WireId, pins: &[(f64, f64)], point_loads: &[(f64, f64)], probe: &[f64]) -> (Vec<f64>, Vec<f64>, usize) {
-    let series = layout.wire(w);
+    let series = SineSeries::of(layout, w);
     let g = GRAVITY_M_PER_S2;
     // Full-series generalized load: weight, point weights and point loads (eq. 28/29).
-    let mut q = layout.weight_load(w);
+    let mut q = crate::catenary::statics::series::weight_load(layout, w);
     let mut s = vec![0.0; series.terms];
     for &(x, f) in point_loads {
         series.sines_into(x, &mut s);
@@ -45,7 +46,7 @@ fn relax_wire(layout: &Layout, w: WireId, pins: &[(f64, f64)], point_loads: &[(f
     let mut attach = pin_x.clone();
     attach.extend(point_loads.iter().map(|p| p.0).filter(|x| !pin_x.contains(x)));
     let nc = ((2.0 * layout.length_m * 40.0 / (series.tension_n / series.rho_kg_per_m).sqrt()).ceil() as usize).min(series.terms);
-    let basis = WireBasis::new(layout, w, nc, attach).with_load_tail(layout, &layout.weight_load(w));
+    let basis = WireBasis::new(layout, w, nc, attach).with_load_tail(layout, &crate::catenary::statics::series::weight_load(layout, w));
     let (mut m, mut k) = basis.bare_matrices(layout);
     // Point masses (eqs. 19/23).
     let dx: Vec<f64> = layout.droppers.iter().map(|d| d.x_m).collect();

@@ -4,9 +4,7 @@
 //! description gives them, the top-level ones otherwise), so a formulation iterates the sites
 //! and reads them there ([`DropperSite`], [`SupportSite`], [`Layout::support_stiffness_at`],
 //! [`Layout::support_point_mass_at`]).
-use crate::math;
-use super::series::SineSeries;
-use super::spec::{CatenarySpec, StitchWire, Wire, WireName, GRAVITY_M_PER_S2};
+use crate::catenary::line::spec::{CatenarySpec, StitchWire, Wire, WireName, GRAVITY_M_PER_S2};
 
 /// Messenger (index 0) or contact wire (index 1).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,9 +117,6 @@ pub struct Layout {
     pub spans: Vec<SpanSite>,
     pub droppers: Vec<DropperSite>,
     pub supports: Vec<SupportSite>,
-    /// The two wires' sine series, messenger first (with the wire's own data, that of its
-    /// first section).
-    pub wires: [SineSeries; 2],
     /// Each wire's sections along the line, messenger first: one section covering the whole
     /// length unless `wire_changes` change the data ([`CatenarySpec::wire_sections`]).
     pub sections: [Vec<WireSection>; 2],
@@ -176,11 +171,6 @@ impl Layout {
                 }
             })
             .collect();
-        let n = spec.discretization.sine_terms_per_wire;
-        let wires = [
-            SineSeries::new(&spec.messenger, length_m, n),
-            SineSeries::new(&spec.contact_wire, length_m, n),
-        ];
         let sections_of = |name: WireName| {
             let s = spec.wire_sections(name);
             let start = |k: usize| if k == 0 { 0.0 } else { spec.extra_length_m + s[k].0 };
@@ -189,11 +179,15 @@ impl Layout {
                 .collect::<Vec<_>>()
         };
         let sections = [sections_of(WireName::Messenger), sections_of(WireName::ContactWire)];
-        Layout { spec: spec.clone(), length_m, spans, droppers, supports, wires, sections }
+        Layout { spec: spec.clone(), length_m, spans, droppers, supports, sections }
     }
 
-    pub fn wire(&self, w: WireId) -> &SineSeries {
-        &self.wires[w as usize]
+    /// The wire's own data (that of its first section).
+    pub fn wire_data(&self, w: WireId) -> &Wire {
+        match w {
+            WireId::Messenger => &self.spec.messenger,
+            WireId::Contact => &self.spec.contact_wire,
+        }
     }
 
     /// The sections of wire `w` ([`Layout::sections`]).
@@ -208,10 +202,10 @@ impl Layout {
         &s[k].data
     }
 
-    /// The sections of wire `w` whose density differs from the series' (the first section's):
-    /// (x₀, x₁, Δρ = ρ_section − ρ_series), kg/m.
+    /// The sections of wire `w` whose density differs from the wire's own (the first
+    /// section's): (x₀, x₁, Δρ = ρ_section − ρ_wire), kg/m.
     pub fn density_steps(&self, w: WireId) -> impl Iterator<Item = (f64, f64, f64)> + '_ {
-        let rho = self.wire(w).rho_kg_per_m;
+        let rho = self.wire_data(w).mass_per_length_kg_per_m;
         self.wire_sections(w).iter().filter(move |s| s.data.mass_per_length_kg_per_m != rho).map(move |s| (s.x0_m, s.x1_m, s.data.mass_per_length_kg_per_m - rho))
     }
 
@@ -219,7 +213,7 @@ impl Layout {
     /// W = g∫ρ dx, M = g∫ρ x dx. The series' uniform part first, then each section's Δρ.
     pub fn wire_weight_and_moment(&self, w: WireId) -> (f64, f64) {
         let (g, l) = (GRAVITY_M_PER_S2, self.length_m);
-        let weight = self.wire(w).rho_kg_per_m * g * l;
+        let weight = self.wire_data(w).mass_per_length_kg_per_m * g * l;
         let (mut total, mut moment) = (weight, weight * l / 2.0);
         for (a, b, d) in self.density_steps(w) {
             total += d * g * (b - a);
@@ -301,23 +295,6 @@ impl Layout {
         it.all(|v| v == first).then_some(first)
     }
 
-    /// Mass lumped on wire `w` at an interior support, when it is the same at all of them (the
-    /// uniform description; a line without interior supports gives the top-level value), kg.
-    ///
-    /// # Panics
-    /// When the supports differ: use [`Layout::support_point_mass_at`].
-    pub fn support_point_mass_kg(&self, w: WireId) -> f64 {
-        let top = match w {
-            WireId::Messenger => 0.0,
-            WireId::Contact => self.spec.supports.steady_arm_mass_kg,
-        };
-        if self.interior_supports().next().is_none() {
-            return top;
-        }
-        self.common_support_value(|s| self.support_point_mass_at(w, s))
-            .expect("support masses differ between supports: use Layout::support_point_mass_at(w, support)")
-    }
-
     /// Support spring on wire `w`, when it is the same at all interior supports, N/m.
     ///
     /// # Panics
@@ -332,43 +309,6 @@ impl Layout {
         }
         self.common_support_value(|s| self.support_stiffness_at(w, s))
             .expect("support stiffnesses differ between supports: use Layout::support_stiffness_at(w, support)")
-    }
-
-    /// Eq. (28)/(29) gravity part: generalized load of the wire's weight and of the point masses
-    /// on it (droppers and interior supports), N. The messenger-side masses of droppers that hang
-    /// from a stitch wire are not on the messenger (the statics carry them through the stitch
-    /// wire's clamps).
-    pub fn weight_load(&self, w: WireId) -> Vec<f64> {
-        let series = self.wire(w);
-        let g = GRAVITY_M_PER_S2;
-        let mut q = series.weight_load(g);
-        // A section of density ρ + Δρ on [a, b] adds −gΔρ ∫ₐᵇ sin(kₙx) dx = −gΔρ (cos kₙa − cos kₙb)/kₙ.
-        for (a, b, d) in self.density_steps(w) {
-            for (i, qn) in q.iter_mut().enumerate() {
-                let k = series.wavenumber(i + 1);
-                *qn -= g * d * (math::cos(k * a) - math::cos(k * b)) / k;
-            }
-        }
-        let mut s = vec![0.0; series.terms];
-        let mut add_point = |x: f64, m: f64, q: &mut Vec<f64>| {
-            if m == 0.0 {
-                return;
-            }
-            series.sines_into(x, &mut s);
-            for (qn, sn) in q.iter_mut().zip(&s) {
-                *qn -= m * g * sn;
-            }
-        };
-        for d in &self.droppers {
-            if w == WireId::Messenger && d.stitch_support.is_some() {
-                continue;
-            }
-            add_point(d.x_m, self.dropper_point_mass_kg(w, d), &mut q);
-        }
-        for sup in self.interior_supports() {
-            add_point(sup.x_m, self.support_point_mass_at(w, sup), &mut q);
-        }
-        q
     }
 
     /// Total weight of the line (both wires, all droppers, clamps and steady arms, stitch wires

@@ -1,8 +1,8 @@
 //! Static elasticity: the uplift of the contact wire under an upward point force, droppers in
 //! tension only — the quantity a catenary designer reads off first.
-use super::layout::Layout;
-use super::network::Network;
-use super::statics::StaticState;
+use crate::catenary::line::layout::Layout;
+use crate::catenary::statics::network::Network;
+use crate::catenary::statics::StaticState;
 
 /// Uplift of the contact wire under `force_n` (up) at each x, m.
 pub fn elasticity_m(layout: &Layout, statics: &StaticState, xs: &[f64], force_n: f64) -> Vec<f64> {

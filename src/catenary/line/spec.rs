@@ -587,8 +587,8 @@ impl CatenarySpec {
         self.validate_supports()?;
         self.validate_damping()?;
         self.validate_discretization()?;
-        // ranges of the physical values, cut-off against the terms, memory budget
-        super::limits::check_budget(self)
+        // the ranges of the physical values
+        super::limits::check_ranges(self)
     }
 
     /// Span count and lengths, anchors, encumbrance.
@@ -807,9 +807,7 @@ impl CatenarySpec {
                 format!("{n} terms cannot resolve the {spacing:.3} m spacing of droppers and supports over {} m; use at least {needed}", crate::limits::short(self.total_length_m())),
             ));
         }
-        // ranges of the physical values, cut-off against the terms, memory budget
-        super::limits::check_budget(self)
-
+        Ok(())
     }
 
     /// The data of wire `name` section by section along the line: (start from the first
@@ -900,7 +898,7 @@ impl CatenarySpec {
     /// What the finite-element model does not carry: a change of tension along a wire
     /// ([`CatenarySpec::check_wire_tensions`]). Density and bending stiffness per section it
     /// carries (a node at each change, each element with its section's data), and stitch wires
-    /// ([`super::fe::mesh`]).
+    /// ([`crate::catenary::fe::mesh`]).
     pub fn check_fe(&self) -> Result<(), SpecError> {
         self.check_wire_tensions()
     }

@@ -6,8 +6,8 @@
 //! obeys u = −k m with m its own displacement pattern (y_C − y_M for a dropper, the wire height
 //! for a support), so (diag(1/k) + G) u = −m_ext with G the pattern flexibility. A slack dropper
 //! carries nothing: its tension change is −T₀.
-use super::layout::{Layout, WireId};
-use super::statics::{flexibility, StaticState};
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::statics::{flexibility, StaticState};
 use nalgebra::{DMatrix, DVector};
 
 /// What one unknown acts on: (contact point, weight)s, (messenger point, weight)s, and

@@ -2,15 +2,16 @@
 //! coordinates of [`super::ritz`]), truncated at the cut-off frequency, with tables of the mode
 //! shapes along the contact wire and at the droppers and supports, and the static flexibility
 //! of the dropped modes at every loaded point (residual flexibility).
-use super::layout::{Layout, WireId};
-use super::network::Network;
-use super::ritz::Assembly;
-use super::spec::{CatenarySpec, SpecError};
-use super::statics::{solve_static, StaticState};
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::statics::series::SineSeries;
+use crate::catenary::statics::network::Network;
+use crate::catenary::modal::ritz::Assembly;
+use crate::catenary::line::spec::{CatenarySpec, SpecError};
+use crate::catenary::statics::{solve_static, StaticState};
 use nalgebra::DMatrix;
-use super::residual::Residual;
-use super::screen::{Screen, BANDS};
-pub use super::residual::{DROPPER_REACH_M, PAIR_REACH_M};
+use crate::catenary::modal::residual::Residual;
+use crate::catenary::modal::screen::{Screen, BANDS};
+pub use crate::catenary::modal::residual::{DROPPER_REACH_M, PAIR_REACH_M};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::sync::Mutex;
@@ -94,11 +95,12 @@ impl ModalModel {
     pub fn new(spec: &CatenarySpec) -> Result<Self, SpecError> {
         spec.validate()?;
         spec.check_modal()?;
+        super::budget::check_budget(spec)?;
         let layout = Layout::new(spec);
         let statics = solve_static(&layout);
         let cutoff = spec.discretization.modal_cutoff_hz;
         let low_terms = [WireId::Messenger, WireId::Contact].map(|w| {
-            let s = layout.wire(w);
+            let s = SineSeries::of(&layout, w);
             // the slowest waves (the heaviest section, `wire_changes`) size the low terms
             let rho = layout.wire_sections(w).iter().map(|sec| sec.data.mass_per_length_kg_per_m).fold(s.rho_kg_per_m, f64::max);
             let c = (s.tension_n / rho).sqrt();
@@ -212,6 +214,7 @@ impl ModalModel {
     pub fn from_bytes(spec: &CatenarySpec, bytes: &[u8]) -> Result<Self, String> {
         spec.validate().map_err(|e| e.to_string())?;
         spec.check_modal().map_err(|e| e.to_string())?;
+        super::budget::check_budget(spec).map_err(|e| e.to_string())?;
         let layout = Layout::new(spec);
         let nd = layout.droppers.len();
         let mut r = Reader { b: bytes, pos: 0 };
@@ -224,7 +227,7 @@ impl ModalModel {
             let number = r.len(usize::MAX)?;
             let v = r.f64s()?;
             let [x_m, messenger_n, steady_arm_n] = v[..].try_into().map_err(|_| "support record of the wrong size")?;
-            supports.push(super::statics::SupportForces { number, x_m, messenger_n, steady_arm_n });
+            supports.push(crate::catenary::statics::SupportForces { number, x_m, messenger_n, steady_arm_n });
         }
         let a = r.f64s()?;
         let anchor: [f64; 4] = a[..].try_into().map_err(|_| "anchor reactions of the wrong size")?;
@@ -346,17 +349,12 @@ impl ModalModel {
         let k = self.modes();
         let (idx, w) = self.grid.stencil(x_m);
         let r = |j: usize| &self.grid_modes[idx[j] * k..(idx[j] + 1) * k];
-        super::kernels::interpolate4(w, r(0), r(1), r(2), r(3), &mut out[..k]);
+        crate::catenary::modal::kernels::interpolate4(w, r(0), r(1), r(2), r(3), &mut out[..k]);
     }
 
     /// Static contact-wire height at x relative to the support level, m.
     pub fn static_height_m(&self, x_m: f64) -> f64 {
         self.grid.interpolate(&self.grid_static, x_m)
-    }
-
-    /// Residual flexibility of the contact wire at x, m/N.
-    pub fn residual_flexibility(&self, x_m: f64) -> f64 {
-        self.residual.contact_pair(&self.grid, x_m, x_m)
     }
 
     /// Residual flexibility between contact-wire points x and y (a force at one, the
@@ -438,7 +436,7 @@ pub const MODEL_FORMAT_VERSION: u32 = 4;
 /// `k mod BANDS` one mode longer), and the bands are interleaved: position p holds the
 /// (p div BANDS)-th mode of band p mod BANDS. A sum over the modes in [`BANDS`] lanes then
 /// gathers one band per lane, which the dropper screening's bound works with
-/// ([`super::screen::ScreenReference`]); everything else is the same in any order of the modes.
+/// ([`crate::catenary::modal::screen::ScreenReference`]); everything else is the same in any order of the modes.
 pub fn interleaved_by_band(k: usize) -> Vec<usize> {
     let size = |b: usize| (k + BANDS - 1 - b) / BANDS; // positions p < k with p mod BANDS = b
     let mut start = [0usize; BANDS];

@@ -13,8 +13,9 @@
 //! stiffness, and with it the static flexibility every static solve uses, non-diagonal: not
 //! carried.)
 use crate::math;
-use super::layout::{Layout, WireId};
-use super::statics::StaticState;
+use crate::catenary::statics::series::SineSeries;
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::statics::StaticState;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
@@ -33,7 +34,7 @@ pub struct WireBasis {
 
 impl WireBasis {
     pub fn new(layout: &Layout, wire: WireId, low_terms: usize, points_m: Vec<f64>) -> Self {
-        let series = layout.wire(wire);
+        let series = SineSeries::of(layout, wire);
         let n0 = series.terms;
         let nc = low_terms.min(n0);
         let ntail = n0 - nc;
@@ -59,7 +60,7 @@ impl WireBasis {
     /// Add one more function: the tail (terms above n_c) of the static response to the
     /// generalized load `q` (all n₀ terms), normalized to unit largest coefficient.
     pub fn with_load_tail(mut self, layout: &Layout, q: &[f64]) -> Self {
-        let k = layout.wire(self.wire).stiffnesses();
+        let k = SineSeries::of(layout, self.wire).stiffnesses();
         let nc = self.low_terms;
         let tail: Vec<f64> = (nc..k.len()).map(|n| q[n] / k[n]).collect();
         let big = tail.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -100,7 +101,7 @@ impl WireBasis {
 
     /// Values of all basis functions at the points `xs`: one row per point.
     pub fn values(&self, layout: &Layout, xs: &[f64]) -> DMatrix<f64> {
-        let series = layout.wire(self.wire);
+        let series = SineSeries::of(layout, self.wire);
         let n0 = series.terms;
         let nc = self.low_terms;
         let mut sines = DMatrix::zeros(xs.len(), n0);
@@ -122,7 +123,7 @@ impl WireBasis {
 
     /// Eqs. (20)/(21) (and 24/25) in this basis: the bare wire's mass and stiffness.
     pub fn bare_matrices(&self, layout: &Layout) -> (DMatrix<f64>, DMatrix<f64>) {
-        let series = layout.wire(self.wire);
+        let series = SineSeries::of(layout, self.wire);
         let nc = self.low_terms;
         let m0 = series.modal_mass();
         let k: Vec<f64> = series.stiffnesses();
@@ -161,7 +162,7 @@ impl WireBasis {
     /// sine coordinates ([I, 0; 0, Tᵀ], T the tails), formed row by row of S (memory n₀ × basis).
     /// Exact for the basis: the Ritz (Galerkin) mass of the piecewise density.
     fn density_section_mass(&self, layout: &Layout, a: f64, b: f64, d_rho: f64) -> DMatrix<f64> {
-        let series = layout.wire(self.wire);
+        let series = SineSeries::of(layout, self.wire);
         let (n0, nc, p) = (series.terms, self.low_terms, self.points_m.len());
         let ntail = n0 - nc;
         let c: Vec<f64> = (0..=2 * n0)
@@ -289,11 +290,11 @@ impl Assembly {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catenary::spec::CatenarySpec;
+    use crate::catenary::line::spec::CatenarySpec;
 
     fn small_layout() -> Layout {
         let mut spec = CatenarySpec::benchmark();
-        spec.spans = crate::catenary::spec::Spans::uniform(2, 55.0);
+        spec.spans = crate::catenary::line::spec::Spans::uniform(2, 55.0);
         spec.discretization.sine_terms_per_wire = 120;
         Layout::new(&spec)
     }
@@ -305,7 +306,7 @@ mod tests {
         let (m, _) = basis.bare_matrices(&layout);
         let dm = basis.density_section_mass(&layout, 0.0, layout.length_m, 0.27);
         // the bare mass is linear in ρ: ΔM = (0.27/ρ) M
-        let expect = &m * (0.27 / layout.wire(WireId::Contact).rho_kg_per_m);
+        let expect = &m * (0.27 / SineSeries::of(&layout, WireId::Contact).rho_kg_per_m);
         let err = (&dm - &expect).abs().max() / expect.abs().max();
         assert!(err < 1e-12, "relative error {err}");
     }

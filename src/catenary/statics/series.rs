@@ -5,7 +5,8 @@
 //! F π² n²/(2L) + EI π⁴ n⁴/(2L³) (eqs. 21, 25); point masses and springs add low-rank terms
 //! sin(iπxⱼ/L) sin(kπxⱼ/L) (eqs. 19, 23) and point forces load the terms by F sin(nπxⱼ/L) (eq. 27).
 use crate::math;
-use super::spec::Wire;
+use crate::catenary::line::layout::{Layout, WireId};
+use crate::catenary::line::spec::{Wire, GRAVITY_M_PER_S2};
 
 /// The sine series of one wire.
 #[derive(Clone, Debug)]
@@ -23,6 +24,12 @@ pub struct SineSeries {
 }
 
 impl SineSeries {
+    /// The series of wire `w` of a line: its own data (that of its first section), the line's
+    /// length and the description's `discretization.sine_terms_per_wire`.
+    pub fn of(layout: &Layout, w: WireId) -> Self {
+        SineSeries::new(layout.wire_data(w), layout.length_m, layout.spec.discretization.sine_terms_per_wire)
+    }
+
     pub fn new(wire: &Wire, length_m: f64, terms: usize) -> Self {
         SineSeries {
             length_m,
@@ -97,10 +104,6 @@ impl SineSeries {
         a.iter().zip(&s).map(|(a, s)| a * s).sum()
     }
 
-    /// Lowest natural frequency of term n of the bare wire (taut string with bending), Hz.
-    pub fn bare_frequency_hz(&self, n: usize) -> f64 {
-        (self.stiffness(n) / self.modal_mass()).sqrt() / (2.0 * std::f64::consts::PI)
-    }
 }
 
 #[cfg(test)]
@@ -118,4 +121,41 @@ mod tests {
             }
         }
     }
+}
+
+/// Eq. (28)/(29) gravity part: generalized load of the wire's weight and of the point masses
+/// on it (droppers and interior supports), N. The messenger-side masses of droppers that hang
+/// from a stitch wire are not on the messenger (the statics carry them through the stitch
+/// wire's clamps).
+pub fn weight_load(layout: &Layout, w: WireId) -> Vec<f64> {
+    let series = SineSeries::of(layout, w);
+    let g = GRAVITY_M_PER_S2;
+    let mut q = series.weight_load(g);
+    // A section of density ρ + Δρ on [a, b] adds −gΔρ ∫ₐᵇ sin(kₙx) dx = −gΔρ (cos kₙa − cos kₙb)/kₙ.
+    for (a, b, d) in layout.density_steps(w) {
+        for (i, qn) in q.iter_mut().enumerate() {
+            let k = series.wavenumber(i + 1);
+            *qn -= g * d * (math::cos(k * a) - math::cos(k * b)) / k;
+        }
+    }
+    let mut s = vec![0.0; series.terms];
+    let mut add_point = |x: f64, m: f64, q: &mut Vec<f64>| {
+        if m == 0.0 {
+            return;
+        }
+        series.sines_into(x, &mut s);
+        for (qn, sn) in q.iter_mut().zip(&s) {
+            *qn -= m * g * sn;
+        }
+    };
+    for d in &layout.droppers {
+        if w == WireId::Messenger && d.stitch_support.is_some() {
+            continue;
+        }
+        add_point(d.x_m, layout.dropper_point_mass_kg(w, d), &mut q);
+    }
+    for sup in layout.interior_supports() {
+        add_point(sup.x_m, layout.support_point_mass_at(w, sup), &mut q);
+    }
+    q
 }

@@ -6,8 +6,8 @@
 //! m·x'' + d·x' + k·x = F, integrated with semi-implicit (symplectic) Euler substeps of at most
 //! `max_substep_s`.
 
-use super::{decode_f64s, encode_f64s, Fmi2Model, InstantiateContext, ModelInfo};
-use super::{Type, Unit, Value, Values, Variable};
+use crate::fmi2::{decode_f64s, encode_f64s, Fmi2Model, InstantiateContext, ModelInfo};
+use crate::fmi2::{Type, Unit, Value, Values, Variable};
 
 /// Value references of the Oscillator (stable: they are part of the FMU's interface).
 pub mod vr {

@@ -1,7 +1,7 @@
 //! Reduced-precision screening of the dropper tension check, with a proven error bound.
 //!
 //! The tension check of dropper d asks whether t₀ − k·m < 0, where m = χ_d·η is its elongation
-//! in the kept modes (computed by the f64 [`super::kernels::dot`], plus the residual terms of the
+//! in the kept modes (computed by the f64 [`crate::catenary::modal::kernels::dot`], plus the residual terms of the
 //! loads already solved for). Only the decision matters: the value is not used otherwise. So the
 //! check can be decided from any interval that is *proven* to contain the f64 value the plain
 //! check would compute, and the f64 dot is needed only when the interval straddles the threshold.
@@ -37,7 +37,7 @@
 //!
 //! Most steps need no pass over all rows either. A pass sums each row with η and with v band by
 //! band ([`BANDS`] bands of neighbouring frequencies, one per lane of the sums: the model stores
-//! the modes interleaved by band, [`super::modes::interleaved_by_band`]), and
+//! the modes interleaved by band, [`crate::catenary::modal::model::interleaved_by_band`]), and
 //! [`ScreenReference`] carries these sums forward: each band of a later state is fitted, by least
 //! squares, as C η_r + S v_r of the reference's band (a band turns at nearly one frequency), and
 //! the fit's miss is bounded by Cauchy–Schwarz per band. Only the droppers that the widened
@@ -45,7 +45,7 @@
 //! open, the next pass sets a new reference. In the benchmark a pass comes every seventh or
 //! eighth step and the check reads 16 rows per step instead of 90.
 use crate::math;
-use super::kernels::multiversion;
+use crate::catenary::modal::kernels::multiversion;
 use half::f16;
 
 /// Padding of the rows (two AVX-512 registers of f32).
@@ -231,7 +231,7 @@ impl ScreenReference {
     pub fn pass(&mut self, screen: &Screen, eta: &[f64], eta32: &[f32], vel: &[f64], center: &mut Vec<f64>, radius: &mut Vec<f64>) {
         let n = screen.droppers();
         self.vel32.resize(screen.padded, 0.0);
-        super::kernels::to_f32(vel, &mut self.vel32);
+        crate::catenary::modal::kernels::to_f32(vel, &mut self.vel32);
         (self.p.resize(n * BANDS, 0.0), self.q.resize(n * BANDS, 0.0));
         dot16_rows2(&screen.chi16, screen.padded, eta32, &self.vel32, &mut self.p, &mut self.q);
         let (ee, _, ev) = lane_dots3(eta, eta, vel);
@@ -712,12 +712,12 @@ mod x86 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catenary::kernels::dot;
+    use crate::catenary::modal::kernels::dot;
 
     /// `v` in f32, padded to the screen's row length (as the free step writes η).
     fn padded32(s: &Screen, v: &[f64]) -> Vec<f32> {
         let mut out = vec![0.0f32; s.padded];
-        crate::catenary::kernels::to_f32(v, &mut out);
+        crate::catenary::modal::kernels::to_f32(v, &mut out);
         out
     }
 
@@ -748,7 +748,7 @@ mod tests {
     #[test]
     fn the_bands_interleave_neighbouring_frequencies() {
         for k in [1, 5, 16, 17, 993, 1024] {
-            let order = crate::catenary::modes::interleaved_by_band(k);
+            let order = crate::catenary::modal::model::interleaved_by_band(k);
             let mut seen = order.clone();
             seen.sort_unstable();
             assert_eq!(seen, (0..k).collect::<Vec<_>>(), "a permutation of {k}");
@@ -814,7 +814,7 @@ mod tests {
     /// Modes with frequencies ascending in the natural order, stored interleaved by band as the
     /// model stores them: (ω, ζ) per stored position.
     fn spectrum(k: usize) -> Vec<(f64, f64)> {
-        let order = crate::catenary::modes::interleaved_by_band(k);
+        let order = crate::catenary::modal::model::interleaved_by_band(k);
         order.iter().map(|&i| (3.0 + 380.0 * i as f64 / k as f64, 0.01)).collect()
     }
 

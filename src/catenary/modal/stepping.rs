@@ -15,13 +15,13 @@
 //! under a constant force it reproduces the exact tension-only network statics. Given point
 //! forces are held constant over the step. The order of every sum is fixed: the same inputs give
 //! the same bits.
-use super::integrator::ModeStep;
-use super::layout::Layout;
-use super::load_law::{solve_active, LoadLaw};
-use super::model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
-use super::modes::ModalModel;
-use super::kernels::{add_scaled_product, axpy, commit, contact_unknown, dist2, dot, dot_rows, free_step, mul_into};
-use super::screen::{round_up, ScreenReference};
+use crate::catenary::modal::integrator::ModeStep;
+use crate::catenary::line::layout::Layout;
+use crate::catenary::load_law::{solve_active, Kind};
+use crate::catenary::model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
+use crate::catenary::modal::model::ModalModel;
+use crate::catenary::modal::kernels::{add_scaled_product, axpy, commit, contact_unknown, dist2, dot, dot_rows, free_step, mul_into};
+use crate::catenary::modal::screen::{round_up, ScreenReference};
 use std::sync::Arc;
 
 /// The modal catenary's state and scratch space.
@@ -202,39 +202,29 @@ impl Unknown {
     }
 }
 
-#[derive(Clone, Copy)]
-enum Kind {
-    /// Penalty contact: stiffness, strip height minus static wire height, position.
-    Contact { k: f64, gap0: f64, index: usize, x: f64 },
-    /// Slack dropper: stiffness, static tension, which dropper.
-    Dropper { k: f64, t0: f64, d: usize },
+/// The modal model's residual (dropped-mode) flexibilities of an unknown load's pattern.
+trait Residuals {
+    /// Residual deflection of this unknown's pattern by given point forces on the contact wire, m.
+    fn known_residual(&self, model: &ModalModel, forces: &[PointForce]) -> f64;
+    /// Residual (dropped-mode) static flexibility between two unknown loads, m/N.
+    fn residual(&self, model: &ModalModel, other: &Kind) -> f64;
 }
 
-impl Kind {
-    /// Its law ([`super::load_law`]).
-    fn law(&self) -> LoadLaw {
-        match *self {
-            Kind::Contact { k, gap0, .. } => LoadLaw::Contact { k, gap0 },
-            Kind::Dropper { k, t0, .. } => LoadLaw::Dropper { k, t0 },
-        }
-    }
-
-    /// Residual deflection of this unknown's pattern by given point forces on the contact wire, m.
+impl Residuals for Kind {
     fn known_residual(&self, model: &ModalModel, forces: &[PointForce]) -> f64 {
         forces
             .iter()
             .map(|f| match *self {
-                Kind::Contact { x, .. } => model.residual_contact_pair(x, f.x_m) * f.force_n,
+                Kind::Contact { x_m: x, .. } => model.residual_contact_pair(x, f.x_m) * f.force_n,
                 Kind::Dropper { d, .. } => model.residual_contact_dropper(f.x_m, d) * f.force_n,
             })
             .sum()
     }
 
-    /// Residual (dropped-mode) static flexibility between two unknown loads, m/N.
     fn residual(&self, model: &ModalModel, other: &Kind) -> f64 {
         match (*self, *other) {
-            (Kind::Contact { x: a, .. }, Kind::Contact { x: b, .. }) => model.residual_contact_pair(a, b),
-            (Kind::Contact { x, .. }, Kind::Dropper { d, .. }) | (Kind::Dropper { d, .. }, Kind::Contact { x, .. }) => {
+            (Kind::Contact { x_m: a, .. }, Kind::Contact { x_m: b, .. }) => model.residual_contact_pair(a, b),
+            (Kind::Contact { x_m: x, .. }, Kind::Dropper { d, .. }) | (Kind::Dropper { d, .. }, Kind::Contact { x_m: x, .. }) => {
                 model.residual_contact_dropper(x, d)
             }
             (Kind::Dropper { d, .. }, Kind::Dropper { d: e, .. }) => model.residual_dropper_pair(d, e),
@@ -318,7 +308,7 @@ fn taut_mask(model: &ModalModel, forces: &[PointForce], c: &[f64], r: &[f64], et
     }
 }
 
-super::kernels::multiversion! {
+crate::catenary::modal::kernels::multiversion! {
     /// `out[d]`: whether c ± (r + g‖χ‖) proves dropper d taut (`cols`: c, r, ‖χ‖, t₀, k per
     /// dropper) — the loop of [`taut_mask`] without given forces, in vector lanes.
     fn taut_flags(cols: [&[f64]; 5], g: f64, out: &mut [bool]) {
@@ -388,11 +378,6 @@ impl Catenary {
 
     pub fn profile(&self) -> Option<StepProfile> {
         self.profile
-    }
-
-    /// Modal displacements (for tests and diagnostics).
-    pub fn modal_displacement(&self) -> &[f64] {
-        &self.eta
     }
 
     /// Set modal displacements and velocities (for tests: initial conditions).
@@ -546,15 +531,75 @@ impl Catenary {
         CatenaryState::step_with_contacts(self, dt, forces, &[]);
     }
 
-    /// One step with the propagator `prop`: free motion, then the implicit solve of the unknown
-    /// loads, then the commit of the end state.
+    /// One step with the propagator `prop`, in four phases: the free motion
+    /// ([`Catenary::free_motion`]), the contacts as unknown loads ([`Catenary::contact_unknowns`]),
+    /// the active set of contacts and slack droppers solved together ([`Solve`],
+    /// [`Catenary::check_droppers`]), and the commit of the end state
+    /// ([`Catenary::commit_end_state`]).
     fn advance(&mut self, prop: &mut Propagator, forces: &[PointForce], contacts: &[PenaltyContact]) {
         let model = Arc::clone(&self.model);
         let mut sc = std::mem::take(&mut self.scratch);
         let clock = self.profile.is_some().then(std::time::Instant::now);
+        let same_contacts = self.contact_x.len() == contacts.len();
+        let (eta_f, eta_f_dot) = self.free_motion(&model, &mut sc, prop, forces, same_contacts);
+        let t_free = clock.map(|c| c.elapsed().as_secs_f64());
+        let unknowns = self.contact_unknowns(&model, &mut sc, &prop.e[3], &eta_f, forces, contacts, same_contacts);
+
+        let nd = model.statics.dropper_tension_n.len();
+        let mut solve = Solve::new(&mut sc, unknowns, contacts, forces, nd);
+        let t_screen = clock.map(|c| c.elapsed().as_secs_f64());
+        // ‖η‖ < 10³⁰ keeps every element within f32's range (and rules out NaN); eta32 already
+        // holds eta_f in f32 (from the free step).
+        let eta_f_norm = round_up(eta_f_dot.sqrt());
+        let screened = self.tension_only && self.check_mode == CheckMode::Screened && nd > 0 && eta_f_norm < 1e30;
+        sc.exact0.clear();
+        sc.exact0.resize(nd, None);
+        sc.refined.clear();
+        sc.refined.resize(nd, false);
+        if screened {
+            self.screen_free_motion(&mut sc, prop.dt, &eta_f, eta_f_norm, forces);
+        }
+        // The screening counts as checking time.
+        let mut t_check = match (clock, t_screen) {
+            (Some(c), Some(t)) => c.elapsed().as_secs_f64() - t,
+            _ => 0.0,
+        };
+        sc.near.clear();
+        sc.near.resize(nd, false);
+        for iter in 0..50 {
+            let mut changed = solve.update_active();
+            // All droppers against the free motion; after a solve only those near a load.
+            if self.tension_only {
+                let t_loop = clock.map(|c| c.elapsed().as_secs_f64());
+                let free = FreeMotion { eta: &eta_f, norm: eta_f_norm, screened };
+                changed |= self.check_droppers(&model, &mut sc, prop, &mut solve, &free, forces, iter, clock, &mut t_check);
+                if let (Some(c), Some(t)) = (clock, t_loop) {
+                    t_check += c.elapsed().as_secs_f64() - t;
+                }
+            }
+            if !changed {
+                break;
+            }
+            solve.solve(&model, &mut sc, &prop.e[3], &eta_f, eta_f_norm, !screened && self.tension_only);
+        }
+        self.commit_end_state(&model, &mut sc, prop, contacts, forces, eta_f, solve);
+        self.scratch = sc;
+        if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
+            let end = c.elapsed().as_secs_f64();
+            let tf = t_free.unwrap_or(0.0);
+            p.steps += 1;
+            p.free_s += tf;
+            p.check_s += t_check;
+            p.solve_s += (end - tf - t_check).max(0.0);
+        }
+    }
+
+    /// Phase 1, the free motion: the modal state at the end of the step under the loads held
+    /// over it (the given forces) and the unknown loads' values at its start (the last step's
+    /// contact forces on their shapes, kept from that step, and the slack droppers' loads).
+    /// Returns η_free and ‖η_free‖²; leaves v_free and η_free in f32 in the scratch.
+    fn free_motion(&self, model: &ModalModel, sc: &mut Scratch, prop: &Propagator, forces: &[PointForce], same_contacts: bool) -> (Vec<f64>, f64) {
         let k = model.modes();
-        // Loads held over the step, and the unknown loads' values at its start (the last step's
-        // contact forces on their shapes, kept from that step, and the slack droppers' loads).
         let held = if forces.is_empty() {
             None
         } else {
@@ -567,7 +612,6 @@ impl Catenary {
             }
             Some(&sc.held[..])
         };
-        let same_contacts = self.contact_x.len() == contacts.len();
         if same_contacts {
             sc.start_phi.resize_with(self.contact_x.len(), Vec::new);
             for (i, (&x, &f)) in self.contact_x.iter().zip(&self.contact_forces).enumerate() {
@@ -577,7 +621,7 @@ impl Catenary {
                 }
             }
         }
-        let mut terms: Vec<(f64, &[f64])> = Vec::with_capacity(contacts.len() + 8);
+        let mut terms: Vec<(f64, &[f64])> = Vec::with_capacity(self.contact_x.len() + 8);
         if same_contacts {
             for (i, (&x, &f)) in self.contact_x.iter().zip(&self.contact_forces).enumerate() {
                 if f != 0.0 {
@@ -601,243 +645,189 @@ impl Catenary {
         drop(terms);
         sc.eta32 = eta32;
         sc.vel_f = vel_f;
-        let resp = &prop.e[3]; // end displacement per unit modal load at the end of the step
-        let t_free = clock.map(|c| c.elapsed().as_secs_f64());
+        (eta_f, eta_f_dot)
+    }
 
-        // Unknown loads: every contact, and droppers as they slacken.
+    /// Phase 2, the contacts as unknown loads: each one's shape χ, its displacement in the free
+    /// motion and its flexibility to the earlier contacts (`resp`: the end displacement per unit
+    /// modal load at the end of the step).
+    #[allow(clippy::too_many_arguments)]
+    fn contact_unknowns(&self, model: &ModalModel, sc: &mut Scratch, resp: &[f64], eta_f: &[f64], forces: &[PointForce], contacts: &[PenaltyContact], same_contacts: bool) -> Vec<Unknown> {
+        let k = model.modes();
         let mut unknowns: Vec<Unknown> = Vec::with_capacity(contacts.len() + 8);
         sc.contact_chi.resize_with(contacts.len(), Vec::new);
         for (i, c) in contacts.iter().enumerate() {
             let mut chi = std::mem::take(&mut sc.contact_chi[i]);
             chi.resize(k, 0.0);
-            let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i, x: c.x_m };
+            let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - model.static_height_m(c.x_m), index: i, x_m: c.x_m };
             let (wt, rows) = model.contact_stencil(c.x_m);
             sc.w.resize(k, 0.0);
-            let first = unknowns.first().map(|b| chi_of(b.chi, &model, &sc.contact_chi));
+            let first = unknowns.first().map(|b| chi_of(b.chi, model, &sc.contact_chi));
             // the row this contact enters next, brought into the caches as the lanes run
             let ahead = if same_contacts { model.next_row(self.contact_x[i], c.x_m) } else { None };
             // w is read again only for the cross terms with the second and later unknowns
-            let dots = contact_unknown(wt, rows, resp, &eta_f, first, ahead, &mut chi, &mut sc.w, unknowns.len() >= 2);
+            let dots = contact_unknown(wt, rows, resp, eta_f, first, ahead, &mut chi, &mut sc.w, unknowns.len() >= 2);
             let mut g: Vec<f64> = Vec::with_capacity(unknowns.len() + 1);
             for (j, b) in unknowns.iter().enumerate() {
                 let x = match (j, dots.cross) {
                     (0, Some(x)) => x,
-                    _ => dot(chi_of(b.chi, &model, &sc.contact_chi), &sc.w),
+                    _ => dot(chi_of(b.chi, model, &sc.contact_chi), &sc.w),
                 };
-                g.push(x + kind.residual(&model, &b.kind));
+                g.push(x + kind.residual(model, &b.kind));
             }
-            g.push(dots.own + kind.residual(&model, &kind));
+            g.push(dots.own + kind.residual(model, &kind));
             let w_norm = round_up(dots.ww.sqrt());
             sc.contact_chi[i] = chi;
-            unknowns.push(Unknown { free: dots.free + kind.known_residual(&model, forces), chi: ChiRef::Contact(i), kind, g, w_norm });
+            unknowns.push(Unknown { free: dots.free + kind.known_residual(model, forces), chi: ChiRef::Contact(i), kind, g, w_norm });
         }
-        let nd = model.statics.dropper_tension_n.len();
-        sc.is_unknown.clear();
-        sc.is_unknown.resize(nd, false);
-        let mut active = std::mem::take(&mut sc.active);
-        active.clear();
-        active.resize(unknowns.len(), false);
-        let mut u = std::mem::take(&mut sc.u);
-        u.clear();
-        u.resize(unknowns.len(), 0.0);
-        let mut load_x = std::mem::take(&mut sc.load_x);
-        load_x.clear();
-        load_x.extend(contacts.iter().map(|c| c.x_m).chain(forces.iter().map(|f| f.x_m)));
-        // The end state of the last solve is eta_f plus the loads `act` (materialized only when
-        // an f64 check needs it); `delta` bounds its distance from eta_f.
-        let mut act = std::mem::take(&mut sc.act);
-        act.clear();
-        let mut eta_end_valid = false;
-        let mut delta = 0.0f64;
-        let t_screen = clock.map(|c| c.elapsed().as_secs_f64());
-        let screened = self.tension_only && self.check_mode == CheckMode::Screened && nd > 0;
-        let screen = &model.screen;
-        let eta_f_norm = round_up(eta_f_dot.sqrt());
-        // ‖η‖ < 10³⁰ keeps every element within f32's range (and rules out NaN); eta32 already
-        // holds eta_f in f32 (from the free step).
-        let screened = screened && eta_f_norm < 1e30;
-        sc.exact0.clear();
-        sc.exact0.resize(nd, None);
-        sc.refined.clear();
-        sc.refined.resize(nd, false);
-        if screened {
-            self.screen_free_motion(&mut sc, prop.dt, &eta_f, eta_f_norm, forces);
-        }
-        // The screening counts as checking time.
-        let mut t_check = match (clock, t_screen) {
-            (Some(c), Some(t)) => c.elapsed().as_secs_f64() - t,
-            _ => 0.0,
-        };
-        // droppers within RECHECK_DISTANCE_M of the first `marked` loads
-        sc.near.clear();
-        sc.near.resize(nd, false);
-        let mut marked = 0;
-        let (mut near_lo, mut near_hi) = (nd, 0);
-        for iter in 0..50 {
-            // Check every unknown against the current end state (its own and the others' loads).
-            let mut changed = false;
-            for a in 0..unknowns.len() {
-                let m = unknowns[a].free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(&unknowns, a, b) * u[b]).sum::<f64>();
-                let ua = if active[a] { u[a] } else { 0.0 };
-                let unloaded = unknowns[a].kind.law().unloaded(m);
-                if active[a] && ua < 0.0 {
-                    active[a] = false;
-                    changed = true;
-                } else if !active[a] && unloaded {
-                    active[a] = true;
-                    changed = true;
-                }
-            }
-            // All droppers against the free motion; after a solve only those near a load.
-            if self.tension_only {
-                let t_loop = clock.map(|c| c.elapsed().as_secs_f64());
-                let n_loads = load_x.len();
-                if iter > 0 {
-                    // mark the droppers near the loads added since the last marking
-                    for &xa in &load_x[marked..n_loads] {
-                        let (lo, hi) = self.dropper_x.mark_near(xa, &mut sc.near);
-                        if lo < hi {
-                            (near_lo, near_hi) = (near_lo.min(lo), near_hi.max(hi));
-                        }
-                    }
-                    marked = n_loads;
-                }
-                // after the first iteration only the marked droppers, all within near_lo..near_hi
-                let checked = if iter == 0 { 0..nd } else { near_lo..near_hi.max(near_lo) };
-                for d in checked {
-                    if sc.is_unknown[d] {
-                        continue;
-                    }
-                    if iter == 0 && screened && sc.taut0[d] {
-                        self.counts.checks += 1;
-                        continue;
-                    }
-                    let xd = self.dropper_x.x_m[d];
-                    if iter > 0 && !sc.near[d] {
-                        continue;
-                    }
-                    let t0 = model.statics.dropper_tension_n[d];
-                    let kd = model.statics.dropper_stiffness_n_per_m[d];
-                    let probe = Kind::Dropper { k: kd, t0, d };
-                    self.counts.checks += 1;
-                    let mut slack = None;
-                    if screened {
-                        let cn = screen.chi_norm[d];
-                        let (c, r) = if iter == 0 {
-                            (sc.m_screen[d], sc.r_screen[d] + screen.g64 * cn * eta_f_norm)
-                        } else {
-                            let (c, r0) = match sc.exact0[d] {
-                                Some(m0) => (m0, screen.g64 * cn * eta_f_norm),
-                                None => (sc.m_screen[d], sc.r_screen[d]),
-                            };
-                            (c, r0 + cn * delta + screen.g64 * cn * (eta_f_norm + delta))
-                        };
-                        let kr = probe.known_residual(&model, forces);
-                        let residual_sum = |lo: &mut f64, hi: &mut f64| {
-                            *lo += kr;
-                            *hi += kr;
-                            for (b, un) in unknowns.iter().enumerate() {
-                                if active[b] && u[b] != 0.0 {
-                                    let t = probe.residual(&model, &un.kind) * u[b];
-                                    *lo += t;
-                                    *hi += t;
-                                }
-                            }
-                        };
-                        let (mut lo, mut hi) = interval(c, r);
-                        residual_sum(&mut lo, &mut hi);
-                        slack = verdict(lo, hi, kd, t0).slack();
-                        if slack.is_none() && !sc.refined[d] && sc.exact0[d].is_none() {
-                            // the sharper bound of this dropper's row
-                            sc.refined[d] = true;
-                            self.counts.refined += 1;
-                            let (c1, r1) = screen.refine(d, &sc.eta32, eta_f_norm);
-                            sc.m_screen[d] = c1;
-                            sc.r_screen[d] = r1;
-                            let r = if iter == 0 { r1 + screen.g64 * cn * eta_f_norm } else { r1 + cn * delta + screen.g64 * cn * (eta_f_norm + delta) };
-                            let (mut lo, mut hi) = interval(c1, r);
-                            residual_sum(&mut lo, &mut hi);
-                            slack = verdict(lo, hi, kd, t0).slack();
-                        }
-                    }
-                    let mut free = None;
-                    let slack = match slack {
-                        Some(s) => s,
-                        None => {
-                            // The plain check.
-                            self.counts.exact += 1;
-                            let eta_end: &[f64] = if iter == 0 {
-                                &eta_f
-                            } else {
-                                if !eta_end_valid {
-                                    sc.eta_end.clear();
-                                    sc.eta_end.extend_from_slice(&eta_f);
-                                    for &ai in &act {
-                                        add_scaled_product(u[ai], resp, chi_of(unknowns[ai].chi, &model, &sc.contact_chi), &mut sc.eta_end);
-                                    }
-                                    eta_end_valid = true;
-                                }
-                                &sc.eta_end
-                            };
-                            let m0 = dot(model.dropper_modes(d), eta_end);
-                            let kr = probe.known_residual(&model, forces);
-                            if iter == 0 {
-                                sc.exact0[d] = Some(m0);
-                                free = Some(m0 + kr);
-                            }
-                            let mut m = m0 + kr;
-                            for (b, un) in unknowns.iter().enumerate() {
-                                if active[b] && u[b] != 0.0 {
-                                    m += probe.residual(&model, &un.kind) * u[b];
-                                }
-                            }
-                            t0 - kd * m < 0.0
-                        }
-                    };
-                    if slack {
-                        self.counts.slack += 1;
-                        sc.is_unknown[d] = true;
-                        let t = clock.map(|c| c.elapsed().as_secs_f64());
-                        let un = prop.cache.dropper_unknown(&model, resp, d, probe, free, &eta_f, forces, &unknowns, &sc.contact_chi);
-                        if let (Some(c), Some(t)) = (clock, t) {
-                            t_check -= c.elapsed().as_secs_f64() - t; // counted as solve
-                        }
-                        unknowns.push(un);
-                        active.push(true);
-                        u.push(0.0);
-                        load_x.push(xd);
-                        changed = true;
-                    }
-                }
-                if let (Some(c), Some(t)) = (clock, t_loop) {
-                    t_check += c.elapsed().as_secs_f64() - t;
-                }
-            }
-            if !changed {
-                break;
-            }
-            // Solve the active loads together.
-            act.clear();
-            act.extend((0..unknowns.len()).filter(|&a| active[a]));
-            let n = act.len();
-            solve_active(&act, |a, b| Unknown::flex(&unknowns, a, b), |a| (unknowns[a].kind.law(), unknowns[a].free), &mut u);
-            eta_end_valid = false;
-            if !screened && self.tension_only {
-                // The plain check reads the end state after every solve.
-                sc.eta_end.clear();
-                sc.eta_end.extend_from_slice(&eta_f);
-                for &ai in &act {
-                    add_scaled_product(u[ai], resp, chi_of(unknowns[ai].chi, &model, &sc.contact_chi), &mut sc.eta_end);
-                }
-                eta_end_valid = true;
-            }
-            // ‖eta_end − eta_f‖ ≤ Σ|u_a|‖r∘χ_a‖(1 + γ) + γ‖eta_f‖, γ = γ(n + 2) of the sums per mode.
-            let gam = (n + 2) as f64 * f64::EPSILON / (1.0 - (n + 2) as f64 * f64::EPSILON);
-            let s: f64 = act.iter().map(|&ai| u[ai].abs() * unknowns[ai].w_norm).sum();
-            delta = round_up(s * (1.0 + gam) + gam * eta_f_norm);
-        }
+        unknowns
+    }
 
-        // Commit: the end state.
+    /// Phase 3, the droppers against the current end state: every dropper against the free
+    /// motion in the first iteration (screened when `free.screened`), after a solve only those
+    /// near a load added since. A dropper found slack becomes an unknown load of the step.
+    /// Returns whether any did.
+    #[allow(clippy::too_many_arguments)]
+    fn check_droppers(
+        &mut self,
+        model: &ModalModel,
+        sc: &mut Scratch,
+        prop: &mut Propagator,
+        solve: &mut Solve,
+        free: &FreeMotion<'_>,
+        forces: &[PointForce],
+        iter: usize,
+        clock: Option<std::time::Instant>,
+        t_check: &mut f64,
+    ) -> bool {
+        let (eta_f, eta_f_norm, screened) = (free.eta, free.norm, free.screened);
+        let nd = model.statics.dropper_tension_n.len();
+        let screen = &model.screen;
+        let resp = &prop.e[3];
+        let mut changed = false;
+        let n_loads = solve.load_x.len();
+        if iter > 0 {
+            // mark the droppers near the loads added since the last marking
+            for &xa in &solve.load_x[solve.marked..n_loads] {
+                let (lo, hi) = self.dropper_x.mark_near(xa, &mut sc.near);
+                if lo < hi {
+                    (solve.near_lo, solve.near_hi) = (solve.near_lo.min(lo), solve.near_hi.max(hi));
+                }
+            }
+            solve.marked = n_loads;
+        }
+        // after the first iteration only the marked droppers, all within near_lo..near_hi
+        let checked = if iter == 0 { 0..nd } else { solve.near_lo..solve.near_hi.max(solve.near_lo) };
+        for d in checked {
+            if sc.is_unknown[d] {
+                continue;
+            }
+            if iter == 0 && screened && sc.taut0[d] {
+                self.counts.checks += 1;
+                continue;
+            }
+            let xd = self.dropper_x.x_m[d];
+            if iter > 0 && !sc.near[d] {
+                continue;
+            }
+            let t0 = model.statics.dropper_tension_n[d];
+            let kd = model.statics.dropper_stiffness_n_per_m[d];
+            let probe = Kind::Dropper { k: kd, t0, d };
+            self.counts.checks += 1;
+            let (unknowns, active, u, delta) = (&solve.unknowns, &solve.active, &solve.u, solve.delta);
+            let mut slack = None;
+            if screened {
+                let cn = screen.chi_norm[d];
+                let (c, r) = if iter == 0 {
+                    (sc.m_screen[d], sc.r_screen[d] + screen.g64 * cn * eta_f_norm)
+                } else {
+                    let (c, r0) = match sc.exact0[d] {
+                        Some(m0) => (m0, screen.g64 * cn * eta_f_norm),
+                        None => (sc.m_screen[d], sc.r_screen[d]),
+                    };
+                    (c, r0 + cn * delta + screen.g64 * cn * (eta_f_norm + delta))
+                };
+                let kr = probe.known_residual(model, forces);
+                let residual_sum = |lo: &mut f64, hi: &mut f64| {
+                    *lo += kr;
+                    *hi += kr;
+                    for (b, un) in unknowns.iter().enumerate() {
+                        if active[b] && u[b] != 0.0 {
+                            let t = probe.residual(model, &un.kind) * u[b];
+                            *lo += t;
+                            *hi += t;
+                        }
+                    }
+                };
+                let (mut lo, mut hi) = interval(c, r);
+                residual_sum(&mut lo, &mut hi);
+                slack = verdict(lo, hi, kd, t0).slack();
+                if slack.is_none() && !sc.refined[d] && sc.exact0[d].is_none() {
+                    // the sharper bound of this dropper's row
+                    sc.refined[d] = true;
+                    self.counts.refined += 1;
+                    let (c1, r1) = screen.refine(d, &sc.eta32, eta_f_norm);
+                    sc.m_screen[d] = c1;
+                    sc.r_screen[d] = r1;
+                    let r = if iter == 0 { r1 + screen.g64 * cn * eta_f_norm } else { r1 + cn * delta + screen.g64 * cn * (eta_f_norm + delta) };
+                    let (mut lo, mut hi) = interval(c1, r);
+                    residual_sum(&mut lo, &mut hi);
+                    slack = verdict(lo, hi, kd, t0).slack();
+                }
+            }
+            let mut free_m = None;
+            let slack = match slack {
+                Some(s) => s,
+                None => {
+                    // The plain check.
+                    self.counts.exact += 1;
+                    let eta_end: &[f64] = if iter == 0 {
+                        eta_f
+                    } else {
+                        if !solve.eta_end_valid {
+                            solve.materialize_end(model, sc, resp, eta_f);
+                        }
+                        &sc.eta_end
+                    };
+                    let m0 = dot(model.dropper_modes(d), eta_end);
+                    let kr = probe.known_residual(model, forces);
+                    if iter == 0 {
+                        sc.exact0[d] = Some(m0);
+                        free_m = Some(m0 + kr);
+                    }
+                    let mut m = m0 + kr;
+                    for (b, un) in solve.unknowns.iter().enumerate() {
+                        if solve.active[b] && solve.u[b] != 0.0 {
+                            m += probe.residual(model, &un.kind) * solve.u[b];
+                        }
+                    }
+                    t0 - kd * m < 0.0
+                }
+            };
+            if slack {
+                self.counts.slack += 1;
+                sc.is_unknown[d] = true;
+                let t = clock.map(|c| c.elapsed().as_secs_f64());
+                let un = prop.cache.dropper_unknown(model, resp, d, probe, free_m, eta_f, forces, &solve.unknowns, &sc.contact_chi);
+                if let (Some(c), Some(t)) = (clock, t) {
+                    *t_check -= c.elapsed().as_secs_f64() - t; // counted as solve
+                }
+                solve.unknowns.push(un);
+                solve.active.push(true);
+                solve.u.push(0.0);
+                solve.load_x.push(xd);
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// Phase 4, the commit: the contact forces and heights, the slack droppers' loads, the modal
+    /// state at the end of the step (η_free plus the solved loads), and this step's contact
+    /// shapes kept as the next step's start loads.
+    #[allow(clippy::too_many_arguments)]
+    fn commit_end_state(&mut self, model: &ModalModel, sc: &mut Scratch, prop: &Propagator, contacts: &[PenaltyContact], forces: &[PointForce], eta_f: Vec<f64>, solve: Solve) {
+        let Solve { unknowns, active, u, load_x, act, .. } = solve;
         self.contact_forces.clear();
         self.contact_forces.resize(contacts.len(), 0.0);
         self.contact_heights.clear();
@@ -853,10 +843,10 @@ impl Catenary {
         for (a, un) in unknowns.iter().enumerate() {
             let ua = if active[a] { u[a] } else { 0.0 };
             if ua != 0.0 {
-                added.push((ua, chi_of(un.chi, &model, &sc.contact_chi)));
+                added.push((ua, chi_of(un.chi, model, &sc.contact_chi)));
             }
             match un.kind {
-                Kind::Contact { index, x, .. } => {
+                Kind::Contact { index, x_m: x, .. } => {
                     self.contact_forces[index] = ua;
                     let m = un.free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(&unknowns, a, b) * u[b]).sum::<f64>();
                     self.contact_heights[index] = model.static_height_m(x) + m;
@@ -870,8 +860,7 @@ impl Catenary {
                 }
             }
         }
-        let resp_v = &prop.v[3];
-        commit(&eta_f, &sc.vel_f, resp, resp_v, &added, &mut self.eta, &mut self.vel);
+        commit(&eta_f, &sc.vel_f, &prop.e[3], &prop.v[3], &added, &mut self.eta, &mut self.vel);
         drop(added);
         self.slack_count = slack;
         // ascending, as `index_loaded` lists them (each dropper is an unknown at most once)
@@ -884,19 +873,110 @@ impl Catenary {
         }
         sc.eta_f = eta_f;
         (sc.active, sc.u, sc.load_x, sc.act) = (active, u, load_x, act);
-        self.scratch = sc;
         self.held.clear();
         self.held.extend_from_slice(forces);
-        if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
-            let end = c.elapsed().as_secs_f64();
-            let tf = t_free.unwrap_or(0.0);
-            p.steps += 1;
-            p.free_s += tf;
-            p.check_s += t_check;
-            p.solve_s += (end - tf - t_check).max(0.0);
-        }
+    }
+}
+
+/// The free motion of a step as the dropper checks read it.
+struct FreeMotion<'a> {
+    /// η_free.
+    eta: &'a [f64],
+    /// ‖η_free‖₂, rounded up.
+    norm: f64,
+    /// Whether the checks are screened this step.
+    screened: bool,
+}
+
+/// The unknown loads of one step and their active set (phase 3 of [`Catenary::advance`]).
+struct Solve {
+    unknowns: Vec<Unknown>,
+    /// Per unknown: whether its load is active, and its value.
+    active: Vec<bool>,
+    u: Vec<f64>,
+    /// Positions of the loads (contacts, given forces, slack droppers).
+    load_x: Vec<f64>,
+    /// The active unknowns of the last solve. The end state of the last solve is η_free plus
+    /// their loads (materialized in `Scratch::eta_end` only when an f64 check needs it).
+    act: Vec<usize>,
+    eta_end_valid: bool,
+    /// Bound of ‖η_end − η_free‖.
+    delta: f64,
+    /// Droppers within [`RECHECK_DISTANCE_M`] of the first `marked` loads are marked, all within
+    /// `near_lo..near_hi`.
+    marked: usize,
+    near_lo: usize,
+    near_hi: usize,
+}
+
+impl Solve {
+    /// The contacts as the first unknowns, none active yet (the vectors reused from `sc`).
+    fn new(sc: &mut Scratch, unknowns: Vec<Unknown>, contacts: &[PenaltyContact], forces: &[PointForce], nd: usize) -> Self {
+        sc.is_unknown.clear();
+        sc.is_unknown.resize(nd, false);
+        let mut active = std::mem::take(&mut sc.active);
+        active.clear();
+        active.resize(unknowns.len(), false);
+        let mut u = std::mem::take(&mut sc.u);
+        u.clear();
+        u.resize(unknowns.len(), 0.0);
+        let mut load_x = std::mem::take(&mut sc.load_x);
+        load_x.clear();
+        load_x.extend(contacts.iter().map(|c| c.x_m).chain(forces.iter().map(|f| f.x_m)));
+        let mut act = std::mem::take(&mut sc.act);
+        act.clear();
+        Solve { unknowns, active, u, load_x, act, eta_end_valid: false, delta: 0.0, marked: 0, near_lo: nd, near_hi: 0 }
     }
 
+    /// Check every unknown against the current end state (its own and the others' loads): a
+    /// load that pulls leaves the active set, an unloaded one that its law wants enters it.
+    /// Returns whether the set changed.
+    fn update_active(&mut self) -> bool {
+        let mut changed = false;
+        let (unknowns, active, u) = (&self.unknowns, &mut self.active, &self.u);
+        for a in 0..unknowns.len() {
+            let m = unknowns[a].free + (0..unknowns.len()).filter(|&b| active[b]).map(|b| Unknown::flex(unknowns, a, b) * u[b]).sum::<f64>();
+            let ua = if active[a] { u[a] } else { 0.0 };
+            let unloaded = unknowns[a].kind.law().unloaded(m);
+            if active[a] && ua < 0.0 {
+                active[a] = false;
+                changed = true;
+            } else if !active[a] && unloaded {
+                active[a] = true;
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    /// Solve the active loads together ([`solve_active`]); `plain`: the plain check reads the end
+    /// state after every solve, so it is materialized at once.
+    fn solve(&mut self, model: &ModalModel, sc: &mut Scratch, resp: &[f64], eta_f: &[f64], eta_f_norm: f64, plain: bool) {
+        self.act.clear();
+        self.act.extend((0..self.unknowns.len()).filter(|&a| self.active[a]));
+        let n = self.act.len();
+        let unknowns = &self.unknowns;
+        solve_active(&self.act, |a, b| Unknown::flex(unknowns, a, b), |a| (unknowns[a].kind.law(), unknowns[a].free), &mut self.u);
+        self.eta_end_valid = false;
+        if plain {
+            self.materialize_end(model, sc, resp, eta_f);
+        }
+        // ‖eta_end − eta_f‖ ≤ Σ|u_a|‖r∘χ_a‖(1 + γ) + γ‖eta_f‖, γ = γ(n + 2) of the sums per mode.
+        let gam = (n + 2) as f64 * f64::EPSILON / (1.0 - (n + 2) as f64 * f64::EPSILON);
+        let s: f64 = self.act.iter().map(|&ai| self.u[ai].abs() * self.unknowns[ai].w_norm).sum();
+        self.delta = round_up(s * (1.0 + gam) + gam * eta_f_norm);
+    }
+
+    /// η_end = η_free + Σ u_a (r ∘ χ_a) over the active loads of the last solve, into
+    /// `sc.eta_end`.
+    fn materialize_end(&mut self, model: &ModalModel, sc: &mut Scratch, resp: &[f64], eta_f: &[f64]) {
+        sc.eta_end.clear();
+        sc.eta_end.extend_from_slice(eta_f);
+        for &ai in &self.act {
+            add_scaled_product(self.u[ai], resp, chi_of(self.unknowns[ai].chi, model, &sc.contact_chi), &mut sc.eta_end);
+        }
+        self.eta_end_valid = true;
+    }
 }
 
 impl CatenaryState for Catenary {
