@@ -146,3 +146,28 @@ fn a_full_disk_is_reported_and_earlier_results_stay() {
     assert!(left.is_empty(), "temporary files left: {left:?}");
     let _ = fs::remove_dir_all(&d);
 }
+
+/// PNG signature and IHDR size of `path`; its length in bytes.
+fn png_size(path: &Path) -> ((u32, u32), usize) {
+    let b = fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(b.len() > 24 && &b[..8] == b"\x89PNG\r\n\x1a\n" && &b[12..16] == b"IHDR", "{} is not a PNG", path.display());
+    ((u32::from_be_bytes(b[16..20].try_into().unwrap()), u32::from_be_bytes(b[20..24].try_into().unwrap())), b.len())
+}
+
+#[test]
+fn run_out_writes_the_force_and_uplift_plots() {
+    // one pantograph: one force panel; two: a panel each (taller); the uplift figure has two panels
+    for (tag, extra, force_px) in [("plots-one", &[][..], (1400, 620)), ("plots-two", &["--pantographs", "2", "--spacing-m", "30"][..], (1400, 940))] {
+        let d = tmp(tag);
+        let out = d.join("out");
+        let o = run(&out, extra);
+        assert!(o.status.success(), "{tag}: {}", stderr(&o));
+        for (name, px) in [("contact_force.png", force_px), ("uplift.png", (1400, 900))] {
+            let (size, bytes) = png_size(&out.join(name));
+            assert_eq!(size, px, "{tag} {name}");
+            // curves, shading, text: far more than a blank or text-only image (a few kB)
+            assert!(bytes > 80_000, "{tag} {name}: only {bytes} bytes");
+        }
+        fs::remove_dir_all(&d).unwrap();
+    }
+}

@@ -326,29 +326,177 @@ pub fn write_outputs(out: &mut OutDir, r: &RunResult) -> anyhow::Result<()> {
     let named: Vec<(&str, &[f64])> = cols.iter().map(|(n, c)| (n.as_str(), *c)).collect();
     out.write_csv("run.csv", &named)?;
 
-    let every = (s.time_s.len() / 4000).max(1);
-    let pick = |y: &[f64]| -> Vec<(f64, f64)> { s.position_m.iter().zip(y).step_by(every).map(|(x, y)| (*x, *y)).collect() };
-    let mut p = LinePlot::new(format!("Contact force at {} km/h ({})", r.speed_kmh, r.pantograph), "position x (m)", "contact force (N)");
-    if s.pantographs.len() > 1 {
-        // each pantograph's filtered force over its own position
-        for (k, ps) in s.pantographs.iter().enumerate() {
-            let pts = ps.position_m.iter().zip(&ps.filtered_force_n).step_by(every).map(|(x, y)| (*x, *y)).collect();
-            p.series.push(PlotSeries::new(format!("pantograph {} (20 Hz low-pass)", k + 1), pts));
-        }
+    let title = format!("Contact force at {} km/h ({}), EN 50317 statistics of the 20 Hz low-pass force", r.speed_kmh, r.pantograph);
+    let mut panels = force_panels(r);
+    if panels.len() == 1 {
+        let p = LinePlot { title, ..panels.remove(0) };
+        out.write_with("contact_force.png", |tmp| p.save_png(tmp, (1400, 620)))?;
     } else {
-        p.series.push(PlotSeries::new("raw", pick(&s.total_force_n)));
-        p.series.push(PlotSeries::new("20 Hz low-pass", pick(&s.filtered_force_n)));
+        let n = panels.len();
+        let g = contactline::plot::PanelGrid { title, rows: n, cols: 1, panels: panels.into_iter().map(Into::into).collect() };
+        out.write_with("contact_force.png", |tmp| g.save_png(tmp, (1400, 60 + 440 * n as u32)))?;
     }
-    p.vlines = s.support_x_m.clone();
-    out.write_with("contact_force.png", |tmp| p.save_png(tmp, (1400, 600)))?;
-
-    let mut u = LinePlot::new("Uplift of the contact wire at the steady arms", "time t (s)", "uplift (mm)");
-    for (x, up) in s.support_x_m.iter().zip(&s.support_uplift_m) {
-        let pts = s.time_s.iter().zip(up).step_by(every).map(|(t, v)| (*t, v * 1e3)).collect();
-        u.series.push(PlotSeries::new(format!("support at {x:.0} m"), pts));
-    }
-    out.write_with("uplift.png", |tmp| u.save_png(tmp, (1400, 600)))?;
+    let u = uplift_plot(r);
+    out.write_with("uplift.png", |tmp| u.save_png(tmp, (1400, 900)))?;
     Ok(())
+}
+
+/// Points (x, y) of two series, thinned to about 4000 (peaks kept).
+fn xy(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    let pts: Vec<(f64, f64)> = x.iter().copied().zip(y.iter().copied()).collect();
+    contactline::plot::decimate(&pts, 4000)
+}
+
+/// The statistics window [a, b) in the plot's positions, if the window of `st` (m from the
+/// first support) is also one in positions: the same samples and mean (true when the line has
+/// no extra length before its first support, every line of data/); else `None` (not drawn).
+fn window_in_positions(position: &[f64], filtered: &[f64], window_m: [f64; 2], st: &contactline::stats::ContactStats) -> Option<[f64; 2]> {
+    let w = contactline::stats::window_by_position(position, window_m[0], window_m[1]).ok()?;
+    let mean = filtered[w.clone()].iter().sum::<f64>() / w.len() as f64;
+    (w.len() == st.samples && (mean - st.mean_n).abs() <= 1e-9 * st.mean_n.abs().max(1.0)).then_some(window_m)
+}
+
+/// The EN 50317 statistics as rows of a plot's text box.
+fn stats_rows(st: &contactline::stats::ContactStats) -> Vec<(String, String)> {
+    vec![
+        ("mean Fm".into(), format!("{:.1} N", st.mean_n)),
+        ("σ".into(), format!("{:.1} N", st.std_n)),
+        ("Fm + 3σ".into(), format!("{:.1} N", st.stat_max_n)),
+        ("Fm − 3σ".into(), format!("{:.1} N", st.stat_min_n)),
+        ("max".into(), format!("{:.1} N", st.max_n)),
+        ("min".into(), format!("{:.1} N", st.min_n)),
+        ("contact loss".into(), format!("{:.2} %", st.loss_pct)),
+    ]
+}
+
+const WINDOW_COLOUR: (u8, u8, u8) = (250, 236, 204);
+
+/// Contact force against position, one panel per pantograph (over its own position): raw and
+/// 20 Hz low-pass, the supports, its statistics window shaded, mean Fm and Fm ± 3σ, and its
+/// statistics in the side box; every panel on the same axes.
+fn force_panels(r: &RunResult) -> Vec<LinePlot> {
+    use contactline::plot::{HLine, Legend, XBand};
+    let s = &r.series;
+    let one = s.pantographs.len() <= 1;
+    // (title, position, raw, filtered, window, statistics) of each pantograph
+    type Each<'a> = (String, &'a [f64], &'a [f64], &'a [f64], [f64; 2], &'a contactline::stats::ContactStats);
+    let each: Vec<Each> = if one {
+        vec![(String::new(), &s.position_m, &s.total_force_n, &s.filtered_force_n, r.stats_window_m, &r.stats)]
+    } else {
+        s.pantographs
+            .iter()
+            .zip(&r.pantographs)
+            .map(|(ps, q)| (if q.behind_m > 0.0 { format!("pantograph {} ({} m behind the lead)", q.pantograph, q.behind_m) } else { format!("pantograph {} (the lead)", q.pantograph) }, &ps.position_m[..], &ps.total_force_n[..], &ps.filtered_force_n[..], q.window_m, &q.stats))
+            .collect()
+    };
+    let mut panels: Vec<LinePlot> = each
+        .iter()
+        .map(|&(ref title, x, raw, filtered, window_m, st)| {
+            let mut p = LinePlot::new(title.clone(), "position of the pantograph x (m)", "contact force (N)");
+            p.legend = Legend::Side;
+            p.series.push(PlotSeries::new("raw", xy(x, raw)).styled((158, 202, 225), 1));
+            p.series.push(PlotSeries::new("20 Hz low-pass", xy(x, filtered)).styled((31, 78, 156), 2));
+            if let Some(w) = window_in_positions(x, filtered, window_m, st) {
+                p.bands.push(XBand { from: w[0], to: w[1], label: "statistics window".into(), colour: WINDOW_COLOUR });
+            }
+            p.vlines = s.support_x_m.clone();
+            p.vlines_label = "supports".into();
+            p.hlines.push(HLine { y: st.mean_n, label: "Fm".into(), colour: (0, 0, 0), dashed: false });
+            p.hlines.push(HLine { y: st.stat_max_n, label: "Fm + 3σ".into(), colour: (192, 57, 43), dashed: true });
+            p.hlines.push(HLine { y: st.stat_min_n, label: "Fm − 3σ".into(), colour: (192, 57, 43), dashed: true });
+            p.text_box.push((format!("statistics, {:.0}–{:.0} m", window_m[0], window_m[1]), String::new()));
+            p.text_box.extend(stats_rows(st));
+            p
+        })
+        .collect();
+    // the same axes in every panel
+    let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for p in &panels {
+        for q in p.series.iter().flat_map(|s| &s.points) {
+            (x_lo, x_hi, y_lo, y_hi) = (x_lo.min(q.0), x_hi.max(q.0), y_lo.min(q.1), y_hi.max(q.1));
+        }
+        for h in &p.hlines {
+            (y_lo, y_hi) = (y_lo.min(h.y), y_hi.max(h.y));
+        }
+    }
+    if x_lo < x_hi && y_lo < y_hi {
+        let pad = 0.03 * (y_hi - y_lo);
+        for p in &mut panels {
+            p.x_range = Some(x_lo..x_hi);
+            p.y_range = Some(y_lo - pad..y_hi + pad);
+        }
+    }
+    panels
+}
+
+/// Uplift of the steady arms against the (lead) pantograph's position: above, each support's
+/// uplift from one span before to one span after it (neighbours in alternating colours, the
+/// maximum of each marked with its value); below, each support's largest uplift over the run
+/// against its position.
+fn uplift_plot(r: &RunResult) -> contactline::plot::PanelGrid {
+    use contactline::plot::{Dot, Legend, PanelGrid, XBand};
+    let s = &r.series;
+    let sx = &s.support_x_m;
+    let first = |v: &[f64]| v.first().copied().unwrap_or(0.0);
+    let last = |v: &[f64]| v.last().copied().unwrap_or(1.0);
+    let (lo, hi) = (first(&s.position_m).min(first(sx)), last(&s.position_m).max(last(sx)));
+    let x_range = lo - 0.01 * (hi - lo)..hi + 0.01 * (hi - lo);
+    let colours = [(31, 119, 180), (214, 39, 40)];
+    let panel = |title: &str, x_label: &str, y_label: &str, window: Option<[f64; 2]>| {
+        let mut p = LinePlot::new(title, x_label, y_label);
+        p.legend = Legend::Side;
+        p.vlines = sx.clone();
+        p.vlines_label = "supports".into();
+        p.x_range = Some(x_range.clone());
+        if let Some(w) = window {
+            p.bands.push(XBand { from: w[0], to: w[1], label: "statistics window".into(), colour: WINDOW_COLOUR });
+        }
+        p
+    };
+    // above, the lead's window in its positions; below, the steady arms of the statistics spans
+    // (the last pantograph's window, where `uplift_max_mm` is taken; the same with one)
+    let lead = window_in_positions(&s.position_m, &s.filtered_force_n, r.stats_window_m, &r.stats);
+    let arms = match (s.pantographs.last(), r.pantographs.last()) {
+        (Some(ps), Some(q)) if s.pantographs.len() > 1 => window_in_positions(&ps.position_m, &ps.filtered_force_n, q.window_m, &q.stats),
+        _ => lead,
+    };
+    let mut near = panel("Uplift of each steady arm while the pantograph passes it (one span either side)", "position of the (lead) pantograph x (m)", "uplift (mm)", lead);
+    let mut peaks = panel("Largest uplift of each steady arm over the run", "position of the steady arm x (m)", "largest uplift (mm)", arms);
+    let mut top = Vec::new();
+    for (k, (&x, up)) in sx.iter().zip(&s.support_uplift_m).enumerate() {
+        let before = if k > 0 { x - sx[k - 1] } else { sx.get(1).map_or(50.0, |n| n - x) };
+        let after = sx.get(k + 1).map_or(before, |n| n - x);
+        let pts: Vec<(f64, f64)> = s.position_m.iter().zip(up).filter(|(p, _)| **p >= x - before && **p <= x + after).map(|(p, u)| (*p, u * 1e3)).collect();
+        let c = colours[k % 2];
+        if let Some(&(px, pu)) = pts.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+            near.dots.push(Dot { x: px, y: pu, text: format!("{pu:.0}"), colour: c });
+        }
+        near.series.push(PlotSeries::new("", contactline::plot::decimate(&pts, 1500)).styled(c, 2));
+        let m = up.iter().copied().fold(f64::NEG_INFINITY, f64::max) * 1e3;
+        if m.is_finite() {
+            top.push((x, m));
+            peaks.dots.push(Dot { x, y: m, text: format!("{m:.1}"), colour: (31, 78, 156) });
+        }
+    }
+    peaks.series.push(PlotSeries::new("largest uplift", top.clone()).styled((31, 78, 156), 2));
+    near.text_box = vec![
+        ("one curve per steady arm,".into(), String::new()),
+        ("while the pantograph is".into(), String::new()),
+        ("within a span of it; dot:".into(), String::new()),
+        ("its largest uplift (mm)".into(), String::new()),
+    ];
+    if let Some(&(x, m)) = top.iter().max_by(|a, b| a.1.total_cmp(&b.1)) {
+        peaks.text_box.push(("largest".into(), format!("{m:.1} mm at {x:.0} m")));
+    }
+    peaks.text_box.push(("in the statistics window".into(), String::new()));
+    peaks.text_box.push(("(spans' steady arms)".into(), format!("{:.1} mm", r.uplift_max_mm)));
+    // one scale of millimetres in both panels (room above for the dots' values)
+    let hi = top.iter().map(|t| t.1).fold(0.0f64, f64::max);
+    let lo = near.series.iter().flat_map(|s| s.points.iter().map(|q| q.1)).fold(0.0f64, f64::min);
+    let pad = 0.06 * (hi - lo).max(1.0);
+    near.y_range = Some(lo - pad..hi + 2.0 * pad);
+    peaks.y_range = Some(0.0..hi + 2.0 * pad);
+    PanelGrid { title: format!("Uplift of the contact wire at the steady arms, {} km/h ({})", r.speed_kmh, r.pantograph), rows: 2, cols: 1, panels: vec![near.into(), peaks.into()] }
 }
 
 pub fn run(a: Args) -> anyhow::Result<ExitCode> {

@@ -72,6 +72,7 @@ fn write_elasticity(dir: &std::path::Path, spec: &CatenarySpec, layout: &Layout,
         }
     }
     p.vlines = layout.droppers.iter().filter(|d| d.span == central).map(|d| d.x_m - x0).collect();
+    p.vlines_label = "droppers".into();
     let named: Vec<(&str, &[f64])> = cols.iter().map(|(n, c)| (n.as_str(), c.as_slice())).collect();
     out.write_csv("elasticity.csv", &named)?;
     p.save_png(out.claim("elasticity.png")?, (1200, 600))?;
