@@ -28,8 +28,10 @@ metres shifted by its distance ahead of the last, so that all run on fully devel
                               [--set COMPONENT.VARIABLE=VALUE ...] [--out DIR] [--json]
 
 Prints each pantograph's statistics, the last line a one-line summary of all; writes
-DIR/vehicle.csv and a plot of the contact forces (DIR/vehicle.svg, and vehicle.png if matplotlib
-is installed); without --out DIR is a new temporary directory (never inside the repository).
+DIR/vehicle.csv and DIR/vehicle.png (matplotlib: each pantograph's raw and filtered contact force
+against its position, its statistics window, mean, mean ± 3σ and the statistics; the y range from
+the data after the first 0.5 s, so the start spike does not flatten the plot); without --out, DIR
+is a new temporary directory (never inside the repository). Prints where it wrote.
 """
 import argparse
 import json
@@ -148,32 +150,64 @@ def stats(raw, filtered, x, x0, x1):
                 min_n=fw.min(), loss_pct=100.0 * np.mean(raw[win] <= 0.0), samples=int(win.sum()), window_m=[x0, x1])
 
 
-def write_svg(path, series, title):
-    """A plain SVG line plot (no plotting library needed): series = [(label, x, y, colour)]."""
-    w, h, m = 1200, 420, 60
-    xs = np.concatenate([s[1] for s in series])
-    ys = np.concatenate([s[2] for s in series])
-    x0, x1, y0, y1 = xs.min(), xs.max(), min(0.0, ys.min()), ys.max() * 1.05
-    px = lambda v: m + (v - x0) / (x1 - x0) * (w - 2 * m)  # noqa: E731
-    py = lambda v: h - m - (v - y0) / (y1 - y0) * (h - 2 * m)  # noqa: E731
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">',
-           f'<rect width="{w}" height="{h}" fill="white"/>', f'<text x="{w / 2}" y="20" text-anchor="middle" font-size="14">{title}</text>',
-           f'<rect x="{m}" y="{m}" width="{w - 2 * m}" height="{h - 2 * m}" fill="none" stroke="black"/>']
-    for k in range(6):
-        yv = y0 + (y1 - y0) * k / 5
-        out.append(f'<text x="{m - 5}" y="{py(yv) + 4:.1f}" text-anchor="end">{yv:.0f}</text>')
-        xv = x0 + (x1 - x0) * k / 5
-        out.append(f'<text x="{px(xv):.1f}" y="{h - m + 16}" text-anchor="middle">{xv:.0f}</text>')
-    out.append(f'<text x="{w / 2}" y="{h - 15}" text-anchor="middle">position x (m)</text>')
-    out.append(f'<text x="15" y="{h / 2}" transform="rotate(-90 15 {h / 2})" text-anchor="middle">contact force (N)</text>')
-    for i, (label, x, y, colour) in enumerate(series):
-        every = max(1, len(x) // 3000)
-        pts = " ".join(f"{px(a):.1f},{py(b):.1f}" for a, b in zip(x[::every], y[::every]))
-        out.append(f'<polyline fill="none" stroke="{colour}" stroke-width="1" points="{pts}"/>')
-        out.append(f'<text x="{m + 10}" y="{m + 16 + 16 * i}" fill="{colour}">{label}</text>')
-    out.append("</svg>")
-    with open(path, "w") as f:
-        f.write("\n".join(out) + "\n")
+def plot_range(values, t, skip_s=0.5, pad=0.08):
+    """y range of `values` after the start transient (the first `skip_s` seconds: the filter's
+    and the contact's settling, a spike of several kN that would flatten the rest), padded."""
+    keep = t >= min(skip_s, 0.5 * t[-1])
+    lo, hi = float(np.min(values[keep])), float(np.max(values[keep]))
+    w = max(hi - lo, 1.0)
+    return lo - pad * w, hi + pad * w
+
+
+def write_png(path, data, filtered, per, title):
+    """One panel per pantograph: its raw and 20 Hz low-pass contact force against its position,
+    the supports (every SPAN_M metres), its statistics window shaded, mean and mean ± 3σ as lines and the statistics in a box right of
+    the plot; y range from the data after the first 0.5 s (the start spike excluded)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(per)
+    t = data[:, 0]
+    fig, axes = plt.subplots(n, 1, figsize=(13, 1.2 + 2.9 * n), sharex=True, squeeze=False)
+    # one y range for all panels: every force after the start, and every mean ± 3σ
+    lo = min(min(plot_range(data[:, 2 + 4 * k], t)[0], plot_range(filtered[k], t)[0], per[k]["stat_min_n"]) for k in range(n))
+    hi = max(max(plot_range(data[:, 2 + 4 * k], t)[1], plot_range(filtered[k], t)[1], per[k]["stat_max_n"]) for k in range(n))
+    lo, hi = lo - 0.03 * (hi - lo), hi + 0.03 * (hi - lo)
+    x_lo, x_hi = float(np.min(data[:, 1::4])), float(np.max(data[:, 1::4]))
+    for k, (ax, p) in enumerate(zip(axes[:, 0], per)):
+        x, raw = data[:, 1 + 4 * k], data[:, 2 + 4 * k]
+        every = max(1, len(x) // 4000)
+        w0, w1 = p["window_m"]
+        ax.axvspan(w0, w1, color="#f2e6c9", zorder=0, label="statistics window")
+        for k_s, xs in enumerate(np.arange(SPAN_M, x_hi, SPAN_M)):
+            ax.axvline(xs, color="#777777", lw=0.6, zorder=1, label="supports" if k_s == 0 else None)
+        ax.plot(x[::every], raw[::every], lw=0.6, color="#9ecae1", label="raw", zorder=2)
+        ax.plot(x[::every], filtered[k][::every], lw=1.3, color="#1f4e9c", label="20 Hz low-pass", zorder=3)
+        m, sd = p["mean_n"], p["std_n"]
+        ax.axhline(m, color="black", lw=1.0, zorder=4, label="mean")
+        for y in (m - 3 * sd, m + 3 * sd):
+            ax.axhline(y, color="#c0392b", lw=1.0, ls="--", zorder=4)
+        ax.plot([], [], color="#c0392b", lw=1.0, ls="--", label="mean ± 3σ")
+        ax.set_ylim(lo, hi)
+        ax.set_ylabel("contact force (N)")
+        where = f"{p['behind_m']:g} m behind the lead" if p["behind_m"] > 0 else "the lead"
+        ax.set_title(f"pantograph {p['pantograph']} ({where})", fontsize=10, loc="left")
+        ax.grid(True, color="#e6e6e6", lw=0.6)
+        box = (f"window {w0:.0f}–{w1:.0f} m\n"
+               f"mean   {m:7.1f} N\nσ      {sd:7.1f} N\n"
+               f"m + 3σ {p['stat_max_n']:7.1f} N\nm − 3σ {p['stat_min_n']:7.1f} N\n"
+               f"max    {p['max_n']:7.1f} N\nmin    {p['min_n']:7.1f} N\n"
+               f"loss   {p['loss_pct']:7.2f} %")
+        ax.text(1.01, 1.0, box, transform=ax.transAxes, va="top", ha="left", family="monospace", fontsize=9,
+                bbox=dict(boxstyle="round", facecolor="white", edgecolor="#999999"))
+    axes[0, 0].legend(loc="lower left", bbox_to_anchor=(0.0, 1.12), ncol=6, frameon=False, fontsize=9)
+    axes[-1, 0].set_xlabel("position of the pantograph x (m)")
+    axes[0, 0].set_xlim(x_lo, x_hi)
+    fig.suptitle(title, fontsize=12)
+    fig.tight_layout(rect=(0, 0, 0.87, 1))
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
 
 
 def summary_line(res):
@@ -358,21 +392,8 @@ def main():
                    f"pantograph{n}_roof_force_n", f"pantograph{n}_roof_displacement_m"]
         cols += [data[:, 1 + 4 * k], data[:, 2 + 4 * k], filtered[k], data[:, 3 + 4 * k], data[:, 4 + 4 * k]]
     np.savetxt(os.path.join(a.out, "vehicle.csv"), np.column_stack(cols), delimiter=",", header=",".join(header), comments="")
-    colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"]
-    title = f"Contact force of the pantographs at {speed:g} km/h, {spacing:g} m apart (20 Hz low-pass)"
-    series = [(f"pantograph {k + 1} (std {per[k]['std_n']:.1f} N)", data[:, 1 + 4 * k], filtered[k], colours[k]) for k in range(len(pans))]
-    write_svg(os.path.join(a.out, "vehicle.svg"), series, title)
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        plt.figure(figsize=(12, 4))
-        for label, x, y, colour in series:
-            plt.plot(x, y, lw=0.8, color=colour, label=label)
-        plt.xlabel("position x (m)"), plt.ylabel("contact force (N)"), plt.title(title), plt.legend()
-        plt.savefig(os.path.join(a.out, "vehicle.png"), dpi=100)
-    except ImportError:
-        pass
+    title = f"Contact force of the pantographs at {speed:g} km/h, {spacing:g} m apart (EN 50317 statistics, 20 Hz low-pass)"
+    write_png(os.path.join(a.out, "vehicle.png"), data, filtered, per, title)
 
     if a.json:
         print(json.dumps(res))
@@ -381,7 +402,7 @@ def main():
         print(f"pantograph {p['pantograph']} ({p['component']}, {p['behind_m']:g} m behind the lead, window {p['window_m'][0]:g}-{p['window_m'][1]:g} m): "
               f"mean {p['mean_n']:.2f} N, std {p['std_n']:.2f} N, max {p['max_n']:.1f} N, min {p['min_n']:.1f} N, "
               f"loss {p['loss_pct']:.2f} %, mean roof force {p['roof_force_mean_n']:.1f} N")
-    print(f"wrote {os.path.join(a.out, 'vehicle.csv')} and vehicle.svg")
+    print(f"wrote {os.path.join(a.out, 'vehicle.csv')} and {os.path.join(a.out, 'vehicle.png')}")
     print(summary_line(res))
 
 

@@ -129,8 +129,10 @@ def test_vehicle_py_prints_a_summary_and_writes_csv_and_plot(tmp_path):
     rows = list(csv.reader(open(out / "vehicle.csv")))
     assert rows[0][:3] == ["time_s", "pantograph1_position_m", "pantograph1_total_force_raw_n"]
     assert "pantograph2_total_force_filtered_n" in rows[0] and len(rows) == 1 + fm["steps"]
-    svg = (out / "vehicle.svg").read_text()
-    assert svg.count("<polyline") == 2 and "pantograph 2" in svg
+    png = (out / "vehicle.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000, len(png)
+    assert not (out / "vehicle.svg").exists()
+    assert f"wrote {out / 'vehicle.csv'} and {out / 'vehicle.png'}" in p.stdout
 
 
 def test_vehicle_py_writes_nothing_into_the_repository_by_default():
