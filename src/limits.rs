@@ -25,6 +25,15 @@ pub fn short(v: f64) -> String {
     }
 }
 
+/// [`short`] of a computed value rounded to 4 significant digits (a sag of 2.747 m, not
+/// 2.7472790039062502 m); for values the user gave, [`short`] shows them as given.
+pub fn short4(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return short(v);
+    }
+    short(format!("{v:.3e}").parse::<f64>().unwrap_or(v))
+}
+
 /// The memory budget in bytes: [`MEMORY_BUDGET_ENV`] if set to a positive whole number of MiB,
 /// else [`DEFAULT_MEMORY_BUDGET_MIB`].
 pub fn memory_budget_bytes() -> u64 {

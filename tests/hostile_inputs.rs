@@ -682,3 +682,56 @@ fn numbers_in_messages_are_short() {
     let _ = std::fs::remove_dir_all(&d);
     write_cases();
 }
+
+/// The benchmark catenary with each (path, value) set, written to `dir/name`.
+fn benchmark_with(dir: &std::path::Path, name: &str, sets: &[(&[&str], serde_json::Value)]) -> String {
+    let mut x: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("data/benchmark-catenary.json")).unwrap()).unwrap();
+    for (path, v) in sets {
+        let mut node = &mut x;
+        for k in &path[..path.len() - 1] {
+            node = &mut node[*k];
+        }
+        node[path[path.len() - 1]] = v.clone();
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, x.to_string()).unwrap();
+    p.display().to_string()
+}
+
+/// A catenary whose static state does not hang: a 10.5 kg/m messenger (`run` panicked after
+/// 6 s and 790 MB, "active set did not settle"; `static` printed dropper lengths of −1.4 m) and
+/// 2 spans of 1000 m (`static` printed a −185 m dropper, `run` exited 0 with 100 % loss, the
+/// Catenary FMU's first step failed on NaN). Both are refused before any model is built, by
+/// `static`, `run` and the Catenary FMU, naming the field and the reason.
+#[test]
+fn unphysical_static_states_are_refused() {
+    let d = tmp_dir("statics");
+    let heavy = benchmark_with(&d, "heavy.json", &[(&["messenger", "mass_per_length_kg_per_m"], serde_json::json!(10.5))]);
+    let long = benchmark_with(
+        &d,
+        "long.json",
+        &[(&["spans", "length_m"], serde_json::json!(1000.0)), (&["spans", "count"], serde_json::json!(2)), (&["discretization", "modal_cutoff_hz"], serde_json::json!(30.0))],
+    );
+    for (label, path, field) in [("messenger 10.5 kg/m", &heavy, "messenger.mass_per_length_kg_per_m"), ("2 spans × 1000 m", &long, "spans.length_m")] {
+        for cmd in [vec!["static", "--catenary", path.as_str()], vec!["run", "--no-cache", "--json", "--catenary", path.as_str()]] {
+            let t = std::time::Instant::now();
+            let (c, out, e) = cli_out(&cmd);
+            let first = e.lines().next().unwrap_or("").to_string();
+            assert_eq!(c, 2, "{label} {}: {first}", cmd[0]);
+            assert!(out.is_empty(), "{label} {}: nothing on stdout: {out}", cmd[0]);
+            assert!(first.contains(&format!("`{field}`")) && first.contains("dropper lengths must be positive") && first.contains("encumbrance_m"), "{label}: {first}");
+            assert!(!e.contains("panicked"), "{e}");
+            // refused before the build (the build took 6 s); a generous bound for a loaded machine
+            assert!(t.elapsed().as_secs_f64() < 5.0, "{label} {}: refused only after {:?}", cmd[0], t.elapsed());
+            record("command line", format!("`contactline {}` benchmark catenary, {label}", cmd[0]), format!("exit {c}: {first}"));
+        }
+        let f = Fmu::<Catenary>::new();
+        assert_eq!(f.set_string(0, path).0, OK);
+        let r = f.init();
+        assert_eq!(r.0, ERR, "{label}: the Catenary FMU must refuse it at initialization");
+        assert!(r.1.contains(field) && r.1.contains("dropper lengths must be positive"), "{label}: {}", r.1);
+        record("Catenary strings", format!("`catenary_file` benchmark catenary, {label}"), outcome(&r));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}

@@ -316,7 +316,10 @@ fn the_finite_element_model_reads_per_span_data_and_meshes_a_stitch_wire() {
     let m = FeModel::new(&stitched).unwrap(); // a third wire on its own nodes around each support
     assert!(m.mesh.dofs > base.mesh.dofs && m.mesh.stitch_nodes.len() == 9);
     // stitch wires at neighbouring supports that would share nodes are refused, naming the key
+    // (tensioned so that the 60 m wire still holds its droppers up: at 3500 N it would sag 2 m
+    // below the contact wire, which `validate` refuses)
     stitched.stitch_wire.as_mut().unwrap().length_m = 60.0;
+    stitched.stitch_wire.as_mut().unwrap().tension_n = 40_000.0;
     stitched.validate().unwrap();
     let e = FeModel::new(&stitched).err().unwrap();
     assert_eq!(e.field, "stitch_wire", "{e}");

@@ -588,7 +588,10 @@ impl CatenarySpec {
         self.validate_damping()?;
         self.validate_discretization()?;
         // ranges of the physical values, cut-off against the terms, memory budget
-        super::limits::check_budget(self)
+        super::limits::check_budget(self)?;
+        // a static state that hangs: every dropper taut and of positive length, the sag within
+        // the encumbrance (solved once here, before any model is built)
+        super::limits::check_statics(self)
     }
 
     /// Span count and lengths, anchors, encumbrance.

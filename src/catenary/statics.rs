@@ -111,8 +111,16 @@ impl StaticState {
 
 /// Solve for the static state: prescribed contact-wire heights at droppers and steady arms
 /// give dropper and steady-arm forces; the messenger, held at the support height at every
-/// interior support, carries the dropper forces; the dropper lengths follow.
+/// interior support, carries the dropper forces; the dropper lengths follow. For a
+/// description that passed [`super::CatenarySpec::validate`] (which solves it once,
+/// [`try_solve_static`], and checks the result, [`super::limits::check_static_state`]).
 pub fn solve_static(layout: &Layout) -> StaticState {
+    try_solve_static(layout).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`solve_static`], with an error instead of a panic when a flexibility matrix is not positive
+/// definite.
+pub fn try_solve_static(layout: &Layout) -> Result<StaticState, String> {
     let dx: Vec<f64> = layout.droppers.iter().map(|d| d.x_m).collect();
     let sx: Vec<f64> = layout.interior_supports().map(|s| s.x_m).collect();
     let nd = dx.len();
@@ -125,7 +133,7 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     let a_w = wire_coefficients(layout, WireId::Contact, &[]);
     let series_c = layout.wire(WireId::Contact);
     let rhs = DVector::from_iterator(cx.len(), cx.iter().zip(&target).map(|(&x, &t)| t - series_c.eval(&a_w, x)));
-    let f_c = c_cc.cholesky().expect("contact-wire flexibility is positive definite").solve(&rhs);
+    let f_c = c_cc.cholesky().ok_or("the contact wire's flexibility at the droppers and steady arms is not positive definite")?.solve(&rhs);
     let tension: Vec<f64> = f_c.iter().take(nd).copied().collect();
     let steady: Vec<f64> = f_c.iter().skip(nd).copied().collect();
 
@@ -157,7 +165,7 @@ pub fn solve_static(layout: &Layout) -> StaticState {
     } else {
         let c_ss = flexibility(layout, WireId::Messenger, &sx, &sx);
         let rhs = DVector::from_iterator(sx.len(), sx.iter().map(|&x| -series_m.eval(&a_m0, x)));
-        c_ss.cholesky().expect("messenger flexibility is positive definite").solve(&rhs).iter().copied().collect()
+        c_ss.cholesky().ok_or("the messenger's flexibility at the supports is not positive definite")?.solve(&rhs).iter().copied().collect()
     };
 
     // Final coefficients of both wires.
@@ -230,12 +238,12 @@ pub fn solve_static(layout: &Layout) -> StaticState {
         length.push(l);
         stiffness.push(ea / l0);
     }
-    StaticState {
+    Ok(StaticState {
         dropper_tension_n: tension,
         dropper_length_m: length,
         dropper_stiffness_n_per_m: stiffness,
         supports,
         anchor_reactions_n: anchors,
         coefficients: [a_m, a_c],
-    }
+    })
 }

@@ -57,8 +57,7 @@ impl FeModel {
         }
         let mesh = Mesh::new(&layout, spec.discretization.fe_element_length_m);
         let asm = Assembly::new(&layout, &mesh);
-        let fail = |m: String| SpecError { field: "<finite elements>".into(), message: m };
-        let statics = FeStatics::solve(&layout, &mesh, &asm).map_err(fail)?;
+        let statics = FeStatics::solve(&layout, &mesh, &asm).map_err(|m| crate::catenary::limits::static_state_error(spec, &m))?;
         let stiffness = asm.stiffness(&mesh, &statics.dropper_stiffness_n_per_m);
         let support_dofs: Vec<usize> = mesh.support_nodes.iter().map(|&n| mesh.dof(n, WireId::Contact, Dof::W).expect("supports lie inside the line")).collect();
         let dropper_dofs = mesh.dropper_dofs.clone();

@@ -78,7 +78,7 @@ impl FeStatics {
             let (m, c) = mesh.dropper_dofs[d];
             let l = enc + shape[m] - shape[c];
             if l.is_nan() || l <= 0.0 {
-                return Err(format!("dropper at {:.2} m has a non-positive length {l} m in the static state", mesh.x_m[node]));
+                return Err(format!("dropper lengths must be positive, but the dropper at {:.2} m would be {} m long", mesh.x_m[node], crate::limits::short4(l)));
             }
             length.push(l);
             stiffness.push(ea / (l / (1.0 + t / ea)));
