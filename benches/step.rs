@@ -17,7 +17,7 @@ fn coupled(model: &Arc<dyn CatenaryModel>, check: CheckMode) -> Coupled {
     c.catenary.set_check_mode(check);
     c.settle().unwrap();
     for _ in 0..500 {
-        c.step(s.dt_s);
+        c.step(s.dt_s).unwrap();
     }
     c
 }

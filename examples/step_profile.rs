@@ -32,7 +32,7 @@ fn main() {
         c.pantographs[0].restore(&pan).expect("its own state");
         c.position_m = pos;
         for _ in 0..4000 {
-            c.step(s.dt_s);
+            c.step(s.dt_s).unwrap();
             sum += c.forces_n().iter().sum::<f64>();
         }
     }

@@ -735,3 +735,49 @@ fn unphysical_static_states_are_refused() {
     let _ = std::fs::remove_dir_all(&d);
     write_cases();
 }
+
+/// A coupled step whose pantograph state is no longer finite ended in a panic inside
+/// `Coupled::step` (`expect("a state the pantograph itself returned")`: `--deviation-rms-mm
+/// 1e9`, or a scenario's `rms_m` of 1e6 m): it is an error naming the pantograph, the state and
+/// the position, and `run` ends with it (exit 2) naming the time.
+#[test]
+fn a_coupled_step_that_is_no_longer_finite_is_an_error() {
+    use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
+    use contactline::pantograph::{PantographSpec, RoofMotion};
+    use contactline::sim::run::Coupled;
+    use std::sync::Arc;
+    let spec = CatenarySpec::from_json_str(&std::fs::read_to_string(small_catenary()).unwrap()).unwrap();
+    let m: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&spec).unwrap());
+    for (preset, roof) in [("multibody", 1e300), ("multibody", f64::NAN), ("benchmark-3mass", f64::NAN)] {
+        let panto = PantographSpec::from_arg(preset).unwrap().build(157.3).unwrap();
+        let x0 = m.layout().spec.extra_length_m + 5.0;
+        let mut c = Coupled::new(m.clone(), panto, 157.3, x0, 300.0 / 3.6, 50_000.0);
+        c.settle().unwrap();
+        let wild = [RoofMotion { displacement_m: roof, velocity_m_s: roof }];
+        let mut err = None;
+        for _ in 0..5 {
+            if let Err(e) = c.step_on_roofs(1e-3, &wild) {
+                err = Some(e);
+                break;
+            }
+        }
+        let e = err.unwrap_or_else(|| panic!("{preset}: a roof at {roof} m must end the coupling with an error"));
+        assert!(e.contains("non-finite") || e.contains("no longer finite"), "{preset}: {e}");
+        assert!(e.contains("x = "), "{preset}: the position: {e}");
+        record("calls", format!("`Coupled::step_on_roofs` {preset}, roof at {roof} m"), format!("error: {e}"));
+    }
+    // through `run`: a scenario file with a huge deviation is refused or ends with an error, never a panic
+    let d = tmp_dir("diverge");
+    let scen = d.join("s.json");
+    let text = format!(
+        r#"{{"catenary": "{}", "stats_spans": [2, 3], "start_m": 5.0, "train_body": {{"irregularity_std_m": 1e6}}}}"#,
+        small_catenary()
+    );
+    std::fs::write(&scen, text).unwrap();
+    let (c, _, e) = cli_out(&["run", "--json", "--scenario", scen.to_str().unwrap()]);
+    assert_eq!(c, 2, "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    record("command line", "`contactline run` scenario with `train_body.irregularity_std_m` = 1e6", format!("exit {c}: {}", e.lines().next().unwrap_or("")));
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}

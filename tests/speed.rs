@@ -90,7 +90,7 @@ fn the_screening_decides_almost_every_check_without_the_f64_dot() {
     let s = Scenario::default();
     let mut c = settled_default(100.0);
     for _ in 0..2000 {
-        c.step(s.dt_s);
+        c.step(s.dt_s).unwrap();
     }
     let n = c.catenary.check_counts().expect("the modal catenary counts its checks");
     assert!(n.checks >= 2000 * 90, "{n:?}");
@@ -265,7 +265,7 @@ fn the_bounded_support_uplift_maximum_is_the_plain_fold() {
     let window = &supports[2..6];
     let (mut fast, mut plain) = (0.0f64, 0.0f64);
     for i in 0..4000 {
-        c.step(s.dt_s);
+        c.step(s.dt_s).unwrap();
         let cat: &mut dyn CatenaryState = c.catenary.as_mut();
         let fold = |cat: &dyn CatenaryState, start: f64| window.iter().fold(start, |a, &j| a.max(cat.support_uplift_at_m(j)));
         let p = fold(cat, plain);

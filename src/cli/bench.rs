@@ -133,7 +133,7 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
     let t_all = clock(false);
     for _ in 0..steps {
         let t = if profiled { clock(true) } else { 0.0 };
-        c.step(s.dt_s);
+        c.step(s.dt_s).map_err(anyhow::Error::msg)?;
         let t1 = if profiled { clock(true) } else { 0.0 };
         uplift_max = c.catenary.support_uplift_max(&window, uplift_max);
         if profiled {

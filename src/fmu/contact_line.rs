@@ -580,7 +580,7 @@ impl Physics {
             let x = self.c.position_m + self.c.speed_m_per_s * dt;
             self.check_on_line(x, "the step would take")?;
             self.fresh = false;
-            self.c.step_on_roofs(dt, &roofs);
+            self.c.step_on_roofs(dt, &roofs)?;
             for k in 0..self.c.pantographs.len() {
                 let f = self.c.pantograph_forces_n(k);
                 let roof = self.c.roof_force_n(k);

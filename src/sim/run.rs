@@ -369,7 +369,11 @@ impl Coupled {
     /// what its car gets next. The corrector makes the coupling converge in the step at second
     /// order rather than first (multibody σ at 1, 0.5, 0.25 ms: 81.37, 81.39, 81.34 N, against
     /// 83.08, 82.21, 81.75 N without it), for one extra pantograph step, which costs ~1 µs.
-    pub fn step(&mut self, dt: f64) {
+    ///
+    /// An error (never a panic) when a pantograph's state or a contact force is no longer
+    /// finite: an input drove the coupling beyond what the models carry; the message names the
+    /// pantograph, the state and the position.
+    pub fn step(&mut self, dt: f64) -> Result<(), String> {
         let np = self.pantographs.len();
         let mut roofs = std::mem::take(&mut self.scratch.roofs);
         roofs.clear();
@@ -378,8 +382,9 @@ impl Coupled {
             car.step(dt, self.speed_m_per_s, &self.roof_forces[k..k + 1]);
             roofs[k] = car.roof(0);
         }
-        self.step_on_roofs(dt, &roofs);
+        let r = self.step_on_roofs(dt, &roofs);
         self.scratch.roofs = roofs;
+        r
     }
 
     /// [`Coupled::step`] with the roof under pantograph k moving as `roofs[k]` gives it over
@@ -388,7 +393,7 @@ impl Coupled {
     /// as the ContactLine FMU's roof inputs. Afterwards [`Coupled::roof_force_n`] is each
     /// pantograph's force on the roof ([`Pantograph::roof_force_n_ahead`]), for the roof's next
     /// step. `step` is this after stepping the cars, so the two cannot drift apart.
-    pub fn step_on_roofs(&mut self, dt: f64, roofs: &[RoofMotion]) {
+    pub fn step_on_roofs(&mut self, dt: f64, roofs: &[RoofMotion]) -> Result<(), String> {
         let np = self.pantographs.len();
         assert_eq!(roofs.len(), np, "one roof motion per pantograph");
         let mut sc = std::mem::take(&mut self.scratch);
@@ -406,6 +411,11 @@ impl Coupled {
         self.position_m += self.speed_m_per_s * dt;
         self.contacts_into(&mut sc.contacts);
         let f = self.catenary.step_with_contacts(dt, &[], &sc.contacts);
+        if let Some(j) = f.iter().position(|v| !v.is_finite()) {
+            let v = f[j];
+            self.scratch = sc;
+            return Err(format!("the contact force on strip {} is {v} at x = {} m: the coupled state is no longer finite", j + 1, crate::limits::short4(self.position_m)));
+        }
         let mut first = 0;
         for fk in self.forces.iter_mut() {
             let n = fk.len();
@@ -413,7 +423,12 @@ impl Coupled {
             first += n;
         }
         for (k, p) in self.pantographs.iter_mut().enumerate() {
-            p.restore(&saved[k]).expect("a state the pantograph itself returned");
+            // the state saved at the step's start: refused only when it is no longer finite
+            if let Err(e) = p.restore(&saved[k]) {
+                let x = self.position_m - self.behind_m[k];
+                self.scratch = sc;
+                return Err(format!("pantograph {} at x = {} m: {e} (the input drove it beyond what the model carries)", k + 1, crate::limits::short4(x)));
+            }
             sc.mean.clear();
             sc.mean.extend(old[k].iter().zip(&self.forces[k]).map(|(a, b)| 0.5 * (a + b)));
             p.step(dt, roofs[k], &sc.mean);
@@ -422,6 +437,7 @@ impl Coupled {
         for (k, p) in self.pantographs.iter_mut().enumerate() {
             self.roof_forces[k] = p.roof_force_n_ahead();
         }
+        Ok(())
     }
 
     /// Sets the contact forces of the last step on pantograph k's strips, N (what its next
@@ -755,7 +771,7 @@ pub fn run_prepared(
         } else if i >= steps {
             break;
         }
-        c.step(s.dt_s);
+        c.step(s.dt_s).map_err(|e| invalid(format!("the run stopped at t = {} s: {e}", crate::limits::short4(i as f64 * s.dt_s))))?;
         series.time_s.push((i + 1) as f64 * s.dt_s);
         series.position_m.push(c.position_m);
         let f = c.forces_n();
