@@ -727,3 +727,102 @@ fn numbers_in_messages_are_short() {
     let _ = std::fs::remove_dir_all(&d);
     write_cases();
 }
+
+/// The benchmark catenary with each (path, value) set, written to `dir/name`.
+fn benchmark_with(dir: &std::path::Path, name: &str, sets: &[(&[&str], serde_json::Value)]) -> String {
+    let mut x: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("data/benchmark-catenary.json")).unwrap()).unwrap();
+    for (path, v) in sets {
+        let mut node = &mut x;
+        for k in &path[..path.len() - 1] {
+            node = &mut node[*k];
+        }
+        node[path[path.len() - 1]] = v.clone();
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, x.to_string()).unwrap();
+    p.display().to_string()
+}
+
+/// A catenary whose static state does not hang: a 10.5 kg/m messenger (`run` panicked after
+/// 6 s and 790 MB, "active set did not settle"; `static` printed dropper lengths of −1.4 m) and
+/// 2 spans of 1000 m (`static` printed a −185 m dropper, `run` exited 0 with 100 % loss, the
+/// Catenary FMU's first step failed on NaN). Both are refused before any model is built, by
+/// `static`, `run` and the Catenary FMU, naming the field and the reason.
+#[test]
+fn unphysical_static_states_are_refused() {
+    let d = tmp_dir("statics");
+    let heavy = benchmark_with(&d, "heavy.json", &[(&["messenger", "mass_per_length_kg_per_m"], serde_json::json!(10.5))]);
+    let long = benchmark_with(
+        &d,
+        "long.json",
+        &[(&["spans", "length_m"], serde_json::json!(1000.0)), (&["spans", "count"], serde_json::json!(2)), (&["discretization", "modal_cutoff_hz"], serde_json::json!(30.0))],
+    );
+    for (label, path, field) in [("messenger 10.5 kg/m", &heavy, "messenger.mass_per_length_kg_per_m"), ("2 spans × 1000 m", &long, "spans.length_m")] {
+        for cmd in [vec!["static", "--catenary", path.as_str()], vec!["run", "--no-cache", "--json", "--catenary", path.as_str()]] {
+            let t = std::time::Instant::now();
+            let (c, out, e) = cli_out(&cmd);
+            let first = e.lines().next().unwrap_or("").to_string();
+            assert_eq!(c, 2, "{label} {}: {first}", cmd[0]);
+            assert!(out.is_empty(), "{label} {}: nothing on stdout: {out}", cmd[0]);
+            assert!(first.contains(&format!("`{field}`")) && first.contains("dropper lengths must be positive") && first.contains("encumbrance_m"), "{label}: {first}");
+            assert!(!e.contains("panicked"), "{e}");
+            // refused before the build (the build took 6 s); a generous bound for a loaded machine
+            assert!(t.elapsed().as_secs_f64() < 5.0, "{label} {}: refused only after {:?}", cmd[0], t.elapsed());
+            record("command line", format!("`contactline {}` benchmark catenary, {label}", cmd[0]), format!("exit {c}: {first}"));
+        }
+        let f = Fmu::<Catenary>::new();
+        assert_eq!(f.set_string(0, path).0, OK);
+        let r = f.init();
+        assert_eq!(r.0, ERR, "{label}: the Catenary FMU must refuse it at initialization");
+        assert!(r.1.contains(field) && r.1.contains("dropper lengths must be positive"), "{label}: {}", r.1);
+        record("Catenary strings", format!("`catenary_file` benchmark catenary, {label}"), outcome(&r));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}
+
+/// A coupled step whose pantograph state is no longer finite ended in a panic inside
+/// `Coupled::step` (`expect("a state the pantograph itself returned")`: `--deviation-rms-mm
+/// 1e9`, or a scenario's `rms_m` of 1e6 m): it is an error naming the pantograph, the state and
+/// the position, and `run` ends with it (exit 2) naming the time.
+#[test]
+fn a_coupled_step_that_is_no_longer_finite_is_an_error() {
+    use contactline::catenary::{CatenaryModel, CatenarySpec, ModalModel};
+    use contactline::pantograph::{PantographSpec, RoofMotion};
+    use contactline::sim::run::Coupled;
+    use std::sync::Arc;
+    let spec = CatenarySpec::from_json_str(&std::fs::read_to_string(small_catenary()).unwrap()).unwrap();
+    let m: Arc<dyn CatenaryModel> = Arc::new(ModalModel::new(&spec).unwrap());
+    for (preset, roof) in [("multibody", 1e300), ("multibody", f64::NAN), ("benchmark-3mass", f64::NAN)] {
+        let panto = PantographSpec::from_arg(preset).unwrap().build(157.3).unwrap();
+        let x0 = m.layout().spec.extra_length_m + 5.0;
+        let mut c = Coupled::new(m.clone(), panto, 157.3, x0, 300.0 / 3.6, 50_000.0);
+        c.settle().unwrap();
+        let wild = [RoofMotion { displacement_m: roof, velocity_m_s: roof }];
+        let mut err = None;
+        for _ in 0..5 {
+            if let Err(e) = c.step_on_roofs(1e-3, &wild) {
+                err = Some(e);
+                break;
+            }
+        }
+        let e = err.unwrap_or_else(|| panic!("{preset}: a roof at {roof} m must end the coupling with an error"));
+        assert!(e.contains("non-finite") || e.contains("no longer finite"), "{preset}: {e}");
+        assert!(e.contains("x = "), "{preset}: the position: {e}");
+        record("calls", format!("`Coupled::step_on_roofs` {preset}, roof at {roof} m"), format!("error: {e}"));
+    }
+    // through `run`: a scenario file with a huge deviation is refused or ends with an error, never a panic
+    let d = tmp_dir("diverge");
+    let scen = d.join("s.json");
+    let text = format!(
+        r#"{{"catenary": "{}", "stats_spans": [2, 3], "start_m": 5.0, "train_body": {{"irregularity_std_m": 1e6}}}}"#,
+        small_catenary()
+    );
+    std::fs::write(&scen, text).unwrap();
+    let (c, _, e) = cli_out(&["run", "--json", "--scenario", scen.to_str().unwrap()]);
+    assert_eq!(c, 2, "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    record("command line", "`contactline run` scenario with `train_body.irregularity_std_m` = 1e6", format!("exit {c}: {}", e.lines().next().unwrap_or("")));
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}

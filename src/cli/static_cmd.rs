@@ -129,6 +129,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
     spec.check_series_statics()?;
     // the sine-series statics build the same sine tables as the modal model
     contactline::catenary::modal::budget::check_budget(&spec)?;
+    contactline::catenary::statics::plausibility::check_statics(&spec)?;
     let layout = Layout::new(&spec);
     let s = solve_static(&layout);
     let droppers = layout

@@ -96,6 +96,7 @@ impl ModalModel {
         spec.validate()?;
         spec.check_modal()?;
         super::budget::check_budget(spec)?;
+        crate::catenary::statics::plausibility::check_statics(spec)?;
         let layout = Layout::new(spec);
         let statics = solve_static(&layout);
         let cutoff = spec.discretization.modal_cutoff_hz;
