@@ -14,7 +14,7 @@ fn coupled(model: &Arc<dyn CatenaryModel>, check: CheckMode) -> Coupled {
     let panto = PantographSpec::from_arg(&s.pantograph).unwrap().build(uplift).unwrap();
     let x0 = model.layout().spec.extra_length_m + 200.0;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
-    c.catenary.set_check_mode(check);
+    contactline::catenary::modal::as_modal_mut(c.catenary.as_mut()).expect("the modal catenary").set_check_mode(check);
     c.settle().unwrap();
     for _ in 0..500 {
         c.step(s.dt_s).unwrap();

@@ -22,7 +22,7 @@ fn main() {
     let panto = PantographSpec::from_arg(&s.pantograph).expect("the default pantograph").build(uplift).expect("the default pantograph at its uplift");
     let x0 = model.layout().spec.extra_length_m + 100.0;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
-    c.catenary.set_check_mode(CheckMode::Screened);
+    contactline::catenary::modal::as_modal_mut(c.catenary.as_mut()).expect("the modal catenary").set_check_mode(CheckMode::Screened);
     c.settle().expect("the equilibrium start");
     let (cat, pan, pos) = (c.catenary.state(), c.pantographs[0].state(), c.position_m);
     let t = std::time::Instant::now();
@@ -37,5 +37,5 @@ fn main() {
         }
     }
     let us = t.elapsed().as_secs_f64() / (reps * 4000).max(1) as f64 * 1e6;
-    println!("{us:.2} µs per step, contact force checksum {sum}, {:?}", c.catenary.check_counts());
+    println!("{us:.2} µs per step, contact force checksum {sum}, {:?}", contactline::catenary::modal::as_modal(c.catenary.as_ref()).map(|m| m.check_counts()));
 }

@@ -92,7 +92,7 @@ fn the_screening_decides_almost_every_check_without_the_f64_dot() {
     for _ in 0..2000 {
         c.step(s.dt_s).unwrap();
     }
-    let n = c.catenary.check_counts().expect("the modal catenary counts its checks");
+    let n = contactline::catenary::modal::as_modal(c.catenary.as_ref()).expect("the modal catenary").check_counts();
     assert!(n.checks >= 2000 * 90, "{n:?}");
     assert!(n.slack > 0, "{n:?}");
     assert!((n.exact as f64) < 0.01 * n.checks as f64, "{} of {} checks needed the f64 dot", n.exact, n.checks);

@@ -20,6 +20,6 @@ pub mod statics;
 pub use fe::{FeCatenary, FeModel};
 pub use line::layout::{Layout, WireId};
 pub use line::spec::CatenarySpec;
-pub use modal::{Catenary, ModalModel};
-pub use model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
+pub use modal::{Catenary, CheckCounts, CheckMode, ModalModel, StepProfile};
+pub use model::{CatenaryModel, CatenaryState, Formulation, PenaltyContact, PointForce};
 pub use statics::{solve_static, StaticState};

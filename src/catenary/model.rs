@@ -59,70 +59,6 @@ impl std::str::FromStr for Formulation {
     }
 }
 
-/// How each step decides which droppers have gone slack.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CheckMode {
-    /// Every check computes the dropper's elongation with the f64 `dot` (the plain check, the
-    /// reference for the screened one).
-    Full,
-    /// Every check is first decided from an f32 elongation with a proven error bound
-    /// ([`super::modal::screen`] for the modal model), and after a solve from the last interval plus a bound of how far the
-    /// solved loads can have moved it; the f64 dot only where that cannot decide. The same
-    /// decisions as [`CheckMode::Full`], so the same bits.
-    #[default]
-    Screened,
-}
-
-impl CheckMode {
-    pub fn name(self) -> &'static str {
-        match self {
-            CheckMode::Full => "full",
-            CheckMode::Screened => "screened",
-        }
-    }
-}
-
-impl std::str::FromStr for CheckMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "full" => Ok(CheckMode::Full),
-            "screened" => Ok(CheckMode::Screened),
-            _ => Err(format!("unknown dropper check `{s}` (known: full, screened)")),
-        }
-    }
-}
-
-/// Counts of the dropper checks since the catenary was made (diagnostics and tests).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct CheckCounts {
-    /// Checks of a dropper's tension (one per dropper and solve iteration that looks at it).
-    pub checks: u64,
-    /// Of those, decided with the f64 dot (all of them under [`CheckMode::Full`]).
-    pub exact: u64,
-    /// Screened intervals refined with their own row's error bound.
-    pub refined: u64,
-    /// Droppers found slack (each becomes an unknown load of its step).
-    pub slack: u64,
-    /// Rows of the half-precision screening table dotted with the free motion (a pass over all
-    /// rows counts every dropper).
-    pub rows: u64,
-}
-
-/// Time spent per part of the step, s (only when switched on with
-/// [`CatenaryState::set_profiling`]; for `contactline bench`).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StepProfile {
-    pub steps: u64,
-    /// Loads at the start of the step and the free modal update.
-    pub free_s: f64,
-    /// The dropper checks (screening, bounds and f64 confirmations).
-    pub check_s: f64,
-    /// The contact unknowns, the slack droppers' unknowns, the implicit solves and the commit.
-    pub solve_s: f64,
-}
-
 /// A catenary built from its description: everything that does not change while it runs.
 pub trait CatenaryModel: Send + Sync {
     fn formulation(&self) -> Formulation;
@@ -187,19 +123,10 @@ pub trait CatenaryState: Send {
     fn slack_droppers(&self) -> usize;
     /// Droppers carry no compression (true, the default) or are linear springs (false).
     fn set_tension_only(&mut self, on: bool);
-    /// How the tension-only droppers are checked; the results are the same either way (a
-    /// formulation with a single way ignores it).
-    fn set_check_mode(&mut self, _mode: CheckMode) {}
-    /// Counts of the dropper checks so far, if the formulation keeps them.
-    fn check_counts(&self) -> Option<CheckCounts> {
-        None
-    }
-    /// Time the parts of every step from now on (a few clock reads per step), or stop.
-    fn set_profiling(&mut self, _on: bool) {}
-    /// The times of the parts of the steps since profiling was switched on.
-    fn step_profile(&self) -> Option<StepProfile> {
-        None
-    }
+    /// The formulation's own type, for what only it has (the modal model's dropper-check mode,
+    /// counts and step profile: [`crate::catenary::modal::as_modal_mut`]).
+    fn as_any(&self) -> &dyn std::any::Any;
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
     /// The complete state, flat; [`CatenaryState::restore`] reproduces the next step bit for bit.
     fn state(&self) -> Vec<f64>;
     fn restore(&mut self, s: &[f64]) -> Result<(), String>;

@@ -12,6 +12,7 @@
 //! catenary step (one contact at 300 km/h) against the modal cut-off, `--fe-element-lengths-m`
 //! against the element length. `--spans N` instead builds the benchmark line over N spans (build
 //! time, size, peak memory) and runs the default scenario over it.
+use contactline::catenary::modal::{as_modal, as_modal_mut};
 use contactline::catenary::{Catenary, CatenaryModel, CatenarySpec, CatenaryState, CheckMode, FeModel, Formulation, ModalModel, PenaltyContact, StepProfile};
 use contactline::pantograph::PantographSpec;
 use contactline::sim::run::{build_model, supports_within, Coupled};
@@ -105,12 +106,16 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
     let line_end = layout.span_end_m(layout.span_count()) - 2.0;
     let steps = ((line_end - x0) / (v * s.dt_s)).floor() as usize;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, v, s.contact_stiffness_n_per_m);
-    c.catenary.set_check_mode(check);
+    if let Some(m) = as_modal_mut(c.catenary.as_mut()) {
+        m.set_check_mode(check);
+    }
     c.settle()?;
-    c.catenary.set_profiling(profiled);
+    if let Some(m) = as_modal_mut(c.catenary.as_mut()) {
+        m.set_profiling(profiled);
+    }
     let wall = Instant::now();
     let clock = |p: bool| if p { wall.elapsed().as_secs_f64() } else { thread_time() };
-    let counts0 = c.catenary.check_counts();
+    let counts0 = as_modal(c.catenary.as_ref()).map(|m| m.check_counts());
     let (xa, xb) = s.stats_window_x_m(layout).map_err(anyhow::Error::msg)?;
     let window = supports_within(model.support_x_m(), xa, xb);
     let mut uplift_max = 0.0f64;
@@ -131,13 +136,13 @@ fn step_default(model: &Arc<dyn CatenaryModel>, check: CheckMode, profiled: bool
     let t_all = clock(false) - t_all;
     std::hint::black_box(uplift_max);
     let n = steps as f64;
-    let prof = c.catenary.step_profile().unwrap_or_default();
+    let prof = as_modal(c.catenary.as_ref()).and_then(|m| m.profile()).unwrap_or_default();
     let StepProfile { free_s, check_s, solve_s, .. } = prof;
     let split = prof.steps > 0;
     let cat = if split { free_s + check_s + solve_s } else { 0.0 };
     // Without a split the pantograph's share is not known apart from the catenary's.
     let (pantograph_us, catenary_us) = if split { ((t_step - cat) / n * 1e6, cat / n * 1e6) } else { (0.0, t_step / n * 1e6) };
-    let counts = match (counts0, c.catenary.check_counts()) {
+    let counts = match (counts0, as_modal(c.catenary.as_ref()).map(|m| m.check_counts())) {
         (Some(a), Some(b)) => Some((b.checks - a.checks, b.exact - a.exact, b.refined - a.refined, b.rows - a.rows)),
         _ => None,
     };

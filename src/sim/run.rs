@@ -707,7 +707,9 @@ fn simulate(
         c.set_surface(p, spec.extra_length_m);
     }
     c.catenary.set_tension_only(!s.linear_droppers);
-    c.catenary.set_check_mode(s.dropper_check);
+    if let Some(m) = crate::catenary::modal::as_modal_mut(c.catenary.as_mut()) {
+        m.set_check_mode(s.dropper_check);
+    }
     if s.uplift_n.is_none() {
         // EN 50367: 70 N from the drive, 0.00097·v² from the air (following the speed).
         c.aerodynamic_uplift = Some((EN50367_STATIC_N, EN50367_AERO_N_PER_KMH2));

@@ -244,6 +244,14 @@ impl CatenaryState for FeCatenary {
         Ok(())
     }
 
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+        self
+    }
+
     fn clone_box(&self) -> Box<dyn CatenaryState> {
         Box::new(self.clone())
     }

@@ -32,11 +32,11 @@ macro_rules! multiversion {
                 unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
                     body($($arg),*)
                 }
-                if std::arch::is_x86_feature_detected!("avx512f") {
+                if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx512 {
                     // SAFETY: the CPU supports AVX-512F, checked just above.
                     return unsafe { avx512($($arg),*) };
                 }
-                if std::arch::is_x86_feature_detected!("avx2") {
+                if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
                     // SAFETY: the CPU supports AVX2, checked just above.
                     return unsafe { avx2($($arg),*) };
                 }
@@ -58,7 +58,7 @@ pub const LANES: usize = 16;
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
             let n = a.len().min(b.len());
             let full = n / LANES * LANES;
             let tail: f64 = a[full..n].iter().zip(&b[full..n]).map(|(x, y)| x * y).sum();
@@ -99,7 +99,7 @@ pub fn miss2(a: &[f64], b: &[f64], tau: f64, v: &[f64]) -> f64 {
     let n = a.len().min(b.len()).min(v.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the slices hold `full` elements.
             let lanes = unsafe { x86::miss_lanes_avx2(&a[..full], &b[..full], tau, &v[..full]) };
@@ -234,7 +234,7 @@ pub fn free_step(e: [&[f64]; 4], v: [&[f64]; 4], eta: &[f64], vel: &[f64], held:
     assert!(e.iter().chain(&v).all(|x| x.len() >= n) && eta.len() >= n && vel.len() >= n && vf.len() >= n && held.is_none_or(|h| h.len() >= n) && terms.iter().all(|(_, x)| x.len() >= n));
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && ef32.len() >= n {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 && ef32.len() >= n {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
             // load and store within the slices.
@@ -342,7 +342,7 @@ pub fn commit(ef: &[f64], vf: &[f64], r: &[f64], rv: &[f64], terms: &[(f64, &[f6
     assert!(ef.len() >= n && vf.len() >= n && r.len() >= n && rv.len() >= n && vel.len() >= n && terms.iter().all(|(_, x)| x.len() >= n));
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
             let full = n / LANES * LANES;
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
             // load and store within the slices.
@@ -439,7 +439,7 @@ fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], e
     assert!(full % LANES == 0 && w.len() == full && rows.iter().all(|r| r.len() >= full) && resp.len() >= full && eta_f.len() >= full && earlier.is_none_or(|e| e.len() >= full) && ahead.is_none_or(|a| a.len() >= full));
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx512 {
             // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
             // every load and store within the slices.
             return unsafe {
@@ -450,7 +450,7 @@ fn contact_lanes(wt: [f64; 4], rows: [&[f64]; 4], resp: &[f64], eta_f: &[f64], e
                 }
             };
         }
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
             // SAFETY: the CPU supports AVX2 (checked just above); the asserted lengths keep every
             // load and store within the slices.
             return unsafe { x86::contact_lanes_avx2(wt, rows, resp, eta_f, earlier, ahead, chi, w) };
@@ -774,12 +774,12 @@ mod tests {
         };
         for earlier in [None, Some(&v[6][..])] {
             let (portable, _) = run(&|c, w| contact_lanes_portable(wt, rows, &v[4], &v[5], earlier, c, w));
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
                 // SAFETY: the CPU supports AVX2; every slice holds n elements, n a multiple of LANES.
                 let (bits, _) = run(&|c, w| unsafe { x86::contact_lanes_avx2(wt, rows, &v[4], &v[5], earlier, Some(&v[7][..]), c, w) });
                 assert_eq!(bits, portable, "AVX2");
             }
-            if std::arch::is_x86_feature_detected!("avx512f") {
+            if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx512 {
                 // SAFETY: as above, with AVX-512F.
                 let (bits, _) = run(&|c, w| unsafe { x86::contact_lanes_avx512::<true>(wt, rows, &v[4], &v[5], earlier, Some(&v[7][..]), c, w) });
                 assert_eq!(bits, portable, "AVX-512");

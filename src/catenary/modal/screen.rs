@@ -398,11 +398,11 @@ fn lane_dots3(a: &[f64], b: &[f64], v: &[f64]) -> ([f64; BANDS], [f64; BANDS], [
 fn lane_dots3_chunks(a: &[f64], b: &[f64], v: &[f64]) -> ([f64; BANDS], [f64; BANDS], [f64; BANDS]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx512 {
             // SAFETY: the CPU supports AVX-512F (checked just above); the slices hold a.len() elements.
             return unsafe { x86::lane_dots3_avx512(a.as_ptr(), b.as_ptr(), v.as_ptr(), a.len()) };
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
             // SAFETY: as above, with AVX2 and FMA.
             return unsafe { x86::lane_dots3_avx2(a.as_ptr(), b.as_ptr(), v.as_ptr(), a.len()) };
         }
@@ -448,13 +448,13 @@ pub fn dot16_rows2(rows: &[u16], n: usize, v: &[f32], w: &[f32], m: &mut [f32], 
     assert!(n % LANES32 == 0 && v.len() >= n && w.len() >= n && m.len() % BANDS == 0 && rows.len() >= nr * n && mw.len() == m.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx512 {
             // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
             // every load within the slices, and `in_pairs` passes rows that lie within `rows`.
             in_pairs(m, mw, |r, second| unsafe { x86::rows2x2_avx512(rows.as_ptr().add(r * n), second * n, v.as_ptr(), w.as_ptr(), n) });
             return;
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
             // SAFETY: as above, with AVX2, FMA and F16C.
             in_pairs(m, mw, |r, second| unsafe { x86::rows2x2_avx2(rows.as_ptr().add(r * n), second * n, v.as_ptr(), w.as_ptr(), n) });
             return;
@@ -486,7 +486,7 @@ pub fn dot16_rows_abs(rows: &[u16], n: usize, v: &[f32], m: &mut [f32], s: &mut 
     assert!(n % LANES32 == 0 && v.len() >= n && rows.len() >= m.len() * n && s.len() == m.len());
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx512f") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx512 {
             // SAFETY: the CPU supports AVX-512F (checked just above); the asserted lengths keep
             // every load within the slices.
             for r in 0..m.len() {
@@ -494,7 +494,7 @@ pub fn dot16_rows_abs(rows: &[u16], n: usize, v: &[f32], m: &mut [f32], s: &mut 
             }
             return;
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("f16c") {
+        if crate::catenary::modal::simd::level() >= crate::catenary::modal::simd::Level::Avx2 {
             // SAFETY: as above, with AVX2, FMA and F16C.
             for r in 0..m.len() {
                 (m[r], s[r]) = unsafe { x86::row_abs_avx2(rows.as_ptr().add(r * n), v.as_ptr(), n) };

@@ -18,7 +18,8 @@
 use crate::catenary::modal::integrator::ModeStep;
 use crate::catenary::line::layout::Layout;
 use crate::catenary::load_law::{solve_active, Kind};
-use crate::catenary::model::{CatenaryModel, CatenaryState, CheckCounts, CheckMode, Formulation, PenaltyContact, PointForce, StepProfile};
+use crate::catenary::model::{CatenaryModel, CatenaryState, Formulation, PenaltyContact, PointForce};
+use crate::catenary::modal::diagnostics::{CheckCounts, CheckMode, StepProfile};
 use crate::catenary::modal::model::ModalModel;
 use crate::catenary::modal::kernels::{add_scaled_product, axpy, commit, contact_unknown, dist2, dot, dot_rows, free_step, mul_into};
 use crate::catenary::modal::screen::{round_up, ScreenReference};
@@ -1081,20 +1082,12 @@ impl CatenaryState for Catenary {
         self.tension_only = on;
     }
 
-    fn set_check_mode(&mut self, mode: CheckMode) {
-        self.check_mode = mode;
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 
-    fn check_counts(&self) -> Option<CheckCounts> {
-        Some(self.counts)
-    }
-
-    fn set_profiling(&mut self, on: bool) {
-        Catenary::set_profiling(self, on);
-    }
-
-    fn step_profile(&self) -> Option<StepProfile> {
-        self.profile
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+        self
     }
 
     /// η, η̇, the droppers' cancelling loads, the number of contacts, their positions, forces
