@@ -781,3 +781,79 @@ fn a_coupled_step_that_is_no_longer_finite_is_an_error() {
     let _ = std::fs::remove_dir_all(&d);
     write_cases();
 }
+
+/// The random deviation's band, exponent and RMS within what the run represents:
+/// `--deviation-wavelengths-m 1e-9,1e9` aborted allocating 4.4 TB, `1e-6,10` took 11.5 GiB,
+/// `1e-3,1e3` and `0.01,1e4` ran for minutes; `--deviation-exponent 1e300` exited 0 with no
+/// deviation and 100 % loss. Each is refused at once naming the flag, or the scenario key when
+/// the deviation comes from a scenario file; a band the run's steps cannot sample and a line
+/// too long to draw the band on are refused too.
+#[test]
+fn deviation_band_exponent_and_rms_are_bounded() {
+    let g = "command line";
+    let scen = "tests/data/small-scenario.json";
+    let flags: &[(&str, &[&str])] = &[
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "1e-9,1e9"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "1e-6,10"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "1e-3,1e3"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "0.01,1e4"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "60,2"]),
+        ("--deviation-exponent", &["--deviation-exponent", "1e300"]),
+        ("--deviation-exponent", &["--deviation-exponent=-1"]),
+        ("--deviation-exponent", &["--deviation-exponent", "NaN"]),
+        // 400 km/h at dt 5 ms: steps of 0.56 m sample a 2 m wave less than 4 times
+        ("--deviation-wavelengths-m", &["--dt-s", "0.005", "--speed-kmh", "400"]),
+    ];
+    for (flag, extra) in flags {
+        let mut args = vec!["run", "--json", "--scenario", scen, "--deviation-rms-mm", "5"];
+        args.extend_from_slice(extra);
+        let (c, out, e) = cli_out(&args);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{extra:?}: {first}");
+        assert!(out.is_empty() && first.contains(flag) && !e.contains("panicked") && !e.contains("memory allocation"), "{extra:?}: {first}");
+        record(g, format!("`contactline run --deviation-rms-mm 5 {}`", extra.join(" ")), format!("exit {c}: {first}"));
+    }
+    // the same bounds from a scenario file, naming its keys
+    let d = tmp_dir("deviation");
+    let psd = |rms: f64, lo: f64, hi: f64, n: f64| format!(r#"{{"kind": "psd", "seed": 1, "psd": {{"form": "power-law", "rms_m": {rms:e}, "wavelength_min_m": {lo:e}, "wavelength_max_m": {hi:e}, "exponent": {n:e}}}}}"#);
+    let cases = [
+        ("psd.wavelength_min_m", psd(0.005, 1e-9, 1e9, 3.0)),
+        ("psd.wavelength_min_m", psd(0.005, 1e-3, 1e3, 3.0)),
+        ("psd.wavelength_max_m", psd(0.005, 2.0, 1e4, 3.0)),
+        ("psd.exponent", psd(0.005, 2.0, 60.0, 1e300)),
+        ("psd.rms_m", psd(5.0, 2.0, 60.0, 3.0)),
+        ("deviation point 1", r#"{"kind": "measured", "points": [[0, 0], [50, 1e6], [100, 0]]}"#.to_string()),
+    ];
+    for (key, dev) in cases {
+        let p = d.join("s.json");
+        std::fs::write(&p, format!(r#"{{"catenary": "{}", "stats_spans": [2, 3], "contact_wire_deviation": {dev}}}"#, small_catenary())).unwrap();
+        let (c, out, e) = cli_out(&["run", "--json", "--scenario", p.to_str().unwrap()]);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{key}: {first}");
+        assert!(out.is_empty() && first.contains("contact_wire_deviation") && first.contains(key) && !e.contains("panicked"), "{key}: {first}");
+        record(g, format!("`contactline run` scenario `contact_wire_deviation` {dev}"), format!("exit {c}: {first}"));
+    }
+    // the RMS against the encumbrance: 3σ within half of a 0.45 m system height (a messenger
+    // at 40 kN, so that the line itself hangs)
+    let mut cat: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(small_catenary()).unwrap()).unwrap();
+    cat["encumbrance_m"] = serde_json::json!(0.45);
+    cat["messenger"]["tension_n"] = serde_json::json!(40_000.0);
+    let low = d.join("low.json").display().to_string();
+    std::fs::write(&low, cat.to_string()).unwrap();
+    let p = d.join("low-scen.json");
+    std::fs::write(&p, format!(r#"{{"catenary": "{low}", "stats_spans": [2, 3], "contact_wire_deviation": {}}}"#, psd(0.08, 2.0, 60.0, 3.0))).unwrap();
+    let (c, _, e) = cli_out(&["run", "--json", "--scenario", p.to_str().unwrap()]);
+    let first = e.lines().next().unwrap_or("").to_string();
+    assert_eq!(c, 2, "{first}");
+    assert!(first.contains("psd.rms_m") && first.contains("encumbrance_m"), "{first}");
+    record(g, "`contactline run` `rms_m` 0.08 m on a catenary of 0.45 m encumbrance", format!("exit {c}: {first}"));
+    // a band too rich for the line: refused before the synthesis allocates or runs
+    use contactline::sim::deviation::{DeviationProfile, Psd};
+    let wide = Psd::PowerLaw { rms_m: 0.005, wavelength_min_m: 1.0, wavelength_max_m: 1000.0, exponent: 3.0 };
+    let e = DeviationProfile::random(&wide, 1, 0, 1.0e5).unwrap_err();
+    assert!(e.contains("psd.wavelength_min_m") && e.contains("operations"), "{e}");
+    record(g, "a 1-1000 m band on a 100 km line (DeviationProfile::random)", format!("refused: {e}"));
+    assert!(DeviationProfile::random(&wide, 1, 0, 550.0).is_ok());
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}

@@ -405,8 +405,9 @@ pub fn check_statics(spec: &CatenarySpec) -> Result<(), SpecError> {
     check_static_state(spec, &layout, &statics)
 }
 
-/// A static state that can hang: finite, every dropper in tension (droppers carry tension
-/// only: a dropper that would have to push leaves no static state to settle in), every dropper
+/// A static state that can hang: finite, a static state the tension-only droppers settle in
+/// (a dropper the design rule asks to push goes slack: the network must find the state the
+/// line then hangs in, [`super::network::Network::try_solve_tension_only`]), every dropper
 /// of positive length (the messenger above the contact wire), and neither wire sagging more
 /// than the encumbrance below the supports' level in a span with droppers (sampled midway
 /// between neighbouring loaded points, where a taut wire under its weight sags most; a span
@@ -490,18 +491,23 @@ pub fn check_static_state(spec: &CatenarySpec, layout: &super::Layout, st: &supe
             }
         }
     }
-    // a dropper in compression
+    // a dropper in compression: the tension-only line cannot hang so, the dropper goes slack
+    // and the line hangs differently; the network must find that state (it may, e.g. with a
+    // Monte Carlo dropper-length tolerance)
     if let Some(k) = (0..layout.droppers.len()).find(|&k| st.dropper_tension_n[k] <= 0.0) {
-        let field = data.get(k).map_or("droppers.presag_m".to_string(), |d| d.presag_field.clone());
-        return Err(err(
-            &field,
-            format!(
-                "pre-sag {} m: the static state does not settle: {} would have to push with {} N to hold the contact wire at this pre-sag, but droppers carry tension only; bring the pre-sag closer to its neighbours' (or the droppers closer together)",
-                short(layout.droppers[k].presag_m),
-                name(k),
-                short4(-st.dropper_tension_n[k])
-            ),
-        ));
+        let net = super::network::Network::new(layout, st);
+        if let Err(e) = net.try_solve_tension_only(&nalgebra::DVector::zeros(net.unknowns())) {
+            let field = data.get(k).map_or("droppers.presag_m".to_string(), |d| d.presag_field.clone());
+            return Err(err(
+                &field,
+                format!(
+                    "pre-sag {} m: the static state does not settle ({e}): {} would have to push with {} N to hold the contact wire at this pre-sag, but droppers carry tension only; bring the pre-sag closer to its neighbours' (or the droppers closer together)",
+                    short(layout.droppers[k].presag_m),
+                    name(k),
+                    short4(-st.dropper_tension_n[k])
+                ),
+            ));
+        }
     }
     Ok(())
 }

@@ -118,8 +118,16 @@ impl Network {
     }
 
     /// Spring forces under the external pattern displacements `m_ext`, droppers in tension only
-    /// (active-set iteration). Returns the forces and which droppers went slack.
+    /// (active-set iteration). Returns the forces and which droppers went slack. For a line that
+    /// passed [`super::CatenarySpec::validate`] (which checks, [`Network::try_solve_tension_only`],
+    /// that its static state settles).
     pub fn solve_tension_only(&self, m_ext: &DVector<f64>) -> (DVector<f64>, Vec<bool>) {
+        self.try_solve_tension_only(m_ext).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// [`Network::solve_tension_only`], with an error instead of a panic when the active set
+    /// does not settle or the network is not positive definite.
+    pub fn try_solve_tension_only(&self, m_ext: &DVector<f64>) -> Result<(DVector<f64>, Vec<bool>), String> {
         let nu = self.unknowns();
         let mut slack = vec![false; self.droppers];
         for _ in 0..200 {
@@ -140,7 +148,7 @@ impl Network {
                 a[(i, i)] += 1.0 / self.stiffness[fa];
                 rhs[i] = -m_all[fa];
             }
-            let sol = a.cholesky().expect("spring network is positive definite").solve(&rhs);
+            let sol = a.cholesky().ok_or("the spring network of droppers and supports is not positive definite")?.solve(&rhs);
             let mut u = fixed;
             for (i, &fa) in free.iter().enumerate() {
                 u[fa] = sol[i];
@@ -159,10 +167,10 @@ impl Network {
                 }
             }
             if !changed {
-                return (u, slack);
+                return Ok((u, slack));
             }
         }
-        panic!("tension-only dropper active set did not settle in 200 iterations")
+        Err("the tension-only droppers' active set did not settle in 200 iterations".into())
     }
 
     /// Static uplift of the contact wire at x under an upward force F there, tension-only

@@ -172,6 +172,15 @@ pub fn scenario_from(a: &ScenarioArgs) -> anyhow::Result<Scenario> {
             );
         }
     }
+    // the random deviation's band and exponent, named by their flags (a 1e-9 m wave asked for
+    // 4.4 TB, an exponent of 1e300 gave no deviation at all and 100 % contact loss)
+    use contactline::sim::deviation as dev;
+    if let Some([lo, hi]) = a.deviation_wavelengths_m {
+        dev::check_wavelengths(lo, hi).map_err(|e| anyhow::anyhow!("--deviation-wavelengths-m {},{}: {e}", contactline::limits::short(lo), contactline::limits::short(hi)))?;
+    }
+    if let Some(n) = a.deviation_exponent {
+        dev::check_exponent(n).map_err(|e| anyhow::anyhow!("--deviation-exponent {e}"))?;
+    }
     if (a.train_body || a.irregularity_mm.is_some()) && s.train_body.is_none() {
         s.train_body = Some(Default::default());
     }
@@ -200,7 +209,7 @@ pub fn scenario_from(a: &ScenarioArgs) -> anyhow::Result<Scenario> {
 
 /// Largest RMS contact-wire deviation / track irregularity the CLI accepts, mm: 0.1 m, far
 /// beyond real lines (a few mm to a few cm) and well inside the system height.
-const MAX_RMS_MM: f64 = 100.0;
+const MAX_RMS_MM: f64 = contactline::sim::deviation::MAX_RMS_M * 1e3;
 
 fn parse_spans(text: &str) -> Result<[usize; 2], String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();

@@ -211,7 +211,7 @@ impl Physics {
         };
         let n = header[7] as usize;
         let track = match super::limits::resolve_resource_file(irregularity_file, resource_dir, "irregularity_file")? {
-            None => TrackProfile::builtin(header[6])?,
+            None => TrackProfile::builtin(header[6]).map_err(|e| format!("irregularity_std_m: {e}"))?,
             Some(p) => {
                 let text = super::limits::read_resource_text(&p, "irregularity_file")?;
                 TrackProfile::from_csv_str(&text).map_err(|e| format!("irregularity_file {:?}: {e}", p.display().to_string()))?

@@ -47,6 +47,57 @@ pub enum DeviationSpec {
     },
 }
 
+/// Shortest wavelength a random deviation may hold, m. A 1 m wave passes a pantograph at
+/// 300 km/h at 83 Hz, beyond the catenary's modal cut-off (60 Hz for the benchmark) and far beyond the
+/// 20 Hz of the EN 50317 statistics; shorter waves are roughness of the wire the model does not
+/// carry (and the synthesis grid, 16 samples per shortest wave, would grow without bound: a
+/// 1e-9 m wave asked for 4.4 TB).
+pub const MIN_WAVELENGTH_M: f64 = 1.0;
+/// Longest wavelength a random deviation may hold, m: a kilometre-long wave is the line's design
+/// geometry, not a deviation (and passes at 0.08 Hz at 300 km/h, below every dynamics here).
+/// Waves longer than the line itself are not drawn (the frequencies are j/P, P the line's length).
+pub const MAX_WAVELENGTH_M: f64 = 1000.0;
+/// Range of the power law's exponent n of S ∝ k⁻ⁿ: measured contact-wire and track geometry
+/// give 2–4; beyond 10 the spectrum is a single line at the longest wave (and at 1e300 it
+/// underflowed to no power at all).
+pub const MAX_EXPONENT: f64 = 10.0;
+/// Largest RMS of a random deviation, m (0.1 m: far beyond real lines, a few mm to a few cm).
+pub const MAX_RMS_M: f64 = 0.1;
+/// Largest |deviation| of a measured profile, m.
+pub const MAX_MEASURED_M: f64 = 0.3;
+/// Most operations (frequencies × synthesis samples) one random profile may take: about two
+/// seconds of synthesis.
+pub const MAX_SYNTHESIS_WORK: f64 = 2.0e9;
+/// Fewest run steps per shortest wavelength: the strips sample the deviation once per step, and
+/// a wave sampled less than 4 times is aliased to a longer one.
+pub const MIN_STEPS_PER_WAVELENGTH: f64 = 4.0;
+
+/// The wavelength band [min, max] of a random deviation: 1 m ≤ min < max ≤ 1000 m
+/// ([`MIN_WAVELENGTH_M`], [`MAX_WAVELENGTH_M`]). The error tells what is wrong, for the caller to
+/// prefix with the key or flag.
+pub fn check_wavelengths(min_m: f64, max_m: f64) -> Result<(), String> {
+    use crate::limits::short;
+    if !(min_m.is_finite() && max_m.is_finite() && min_m < max_m) {
+        return Err(format!("{} m to {} m is not a band of finite, increasing wavelengths", short(min_m), short(max_m)));
+    }
+    if min_m < MIN_WAVELENGTH_M {
+        return Err(format!("the shortest wavelength {} m is below {MIN_WAVELENGTH_M} m, roughness the model does not carry (a 1 m wave already passes at 83 Hz at 300 km/h)", short(min_m)));
+    }
+    if max_m > MAX_WAVELENGTH_M {
+        return Err(format!("the longest wavelength {} m is beyond {MAX_WAVELENGTH_M} m, the line's design geometry rather than a deviation", short(max_m)));
+    }
+    Ok(())
+}
+
+/// The power law's exponent: 0 ≤ n ≤ [`MAX_EXPONENT`].
+pub fn check_exponent(n: f64) -> Result<(), String> {
+    if n.is_finite() && (0.0..=MAX_EXPONENT).contains(&n) {
+        Ok(())
+    } else {
+        Err(format!("{} is outside 0 to {MAX_EXPONENT} (measured geometry gives 2 to 4)", crate::limits::short(n)))
+    }
+}
+
 /// A one-sided PSD of the vertical deviation over spatial frequency k (cycles per metre).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "form", rename_all = "kebab-case", deny_unknown_fields)]
@@ -57,6 +108,36 @@ pub enum Psd {
     /// S(k) ∝ k^−exponent on [1/wavelength_max, 1/wavelength_min], zero outside, scaled so that
     /// the profile's variance is rms_m².
     PowerLaw { rms_m: f64, wavelength_min_m: f64, wavelength_max_m: f64, exponent: f64 },
+}
+
+impl DeviationSpec {
+    /// The checks that need the line and the run: a random deviation's 3σ within half the
+    /// encumbrance (the offset surface stays well inside the system height, where the designed
+    /// dropper geometry holds), and its shortest wave sampled by at least
+    /// [`MIN_STEPS_PER_WAVELENGTH`] steps of `step_m` (the fastest speed × dt). Errors name the
+    /// key (and the `contactline run` flag that sets it).
+    pub fn check_for_run(&self, encumbrance_m: f64, step_m: f64) -> Result<(), String> {
+        use crate::limits::{short, short4};
+        if let DeviationSpec::Psd { psd: Psd::PowerLaw { rms_m, wavelength_min_m, .. }, .. } = self {
+            if 3.0 * rms_m > 0.5 * encumbrance_m {
+                return Err(format!(
+                    "psd.rms_m (--deviation-rms-mm) {} m: three times the RMS must stay within half the catenary's encumbrance_m {} m (the deviation offsets the running surface inside the system height), i.e. at most {} m",
+                    short(*rms_m),
+                    short(encumbrance_m),
+                    short4(encumbrance_m / 6.0)
+                ));
+            }
+            if *wavelength_min_m < MIN_STEPS_PER_WAVELENGTH * step_m {
+                return Err(format!(
+                    "psd.wavelength_min_m (--deviation-wavelengths-m) {} m: the run's steps are {} m apart (speed × dt_s) and sample a wave less than {MIN_STEPS_PER_WAVELENGTH} times: use a shortest wavelength of at least {} m or a smaller dt_s",
+                    short(*wavelength_min_m),
+                    short4(step_m),
+                    short4(MIN_STEPS_PER_WAVELENGTH * step_m)
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Psd {
@@ -93,15 +174,20 @@ impl Psd {
     pub fn validate(&self) -> Result<(), String> {
         match self {
             Psd::PowerLaw { rms_m, wavelength_min_m, wavelength_max_m, exponent } => {
-                if !(rms_m.is_finite() && *rms_m >= 0.0) {
-                    return Err(format!("psd.rms_m must be zero or positive, got {rms_m}"));
+                if !(rms_m.is_finite() && (0.0..=MAX_RMS_M).contains(rms_m)) {
+                    return Err(format!("psd.rms_m must be between 0 and {MAX_RMS_M} m, got {}", crate::limits::short(*rms_m)));
                 }
-                if !(wavelength_min_m.is_finite() && *wavelength_min_m > 0.0 && wavelength_max_m > wavelength_min_m && wavelength_max_m.is_finite()) {
-                    return Err(format!("psd.wavelength_min_m ({wavelength_min_m}) and wavelength_max_m ({wavelength_max_m}) must be positive and increasing"));
-                }
-                if !exponent.is_finite() {
-                    return Err(format!("psd.exponent must be finite, got {exponent}"));
-                }
+                check_wavelengths(*wavelength_min_m, *wavelength_max_m).map_err(|e| {
+                    let key = if !(*wavelength_min_m >= MIN_WAVELENGTH_M) {
+                        "psd.wavelength_min_m"
+                    } else if !(*wavelength_max_m <= MAX_WAVELENGTH_M) {
+                        "psd.wavelength_max_m"
+                    } else {
+                        "psd.wavelength_min_m, psd.wavelength_max_m"
+                    };
+                    format!("{key}: {e}")
+                })?;
+                check_exponent(*exponent).map_err(|e| format!("psd.exponent: {e}"))?;
             }
             Psd::Table { spatial_frequency_per_m: k, psd_m2_per_cycle_per_m: s } => {
                 if k.len() < 2 || k.len() != s.len() {
@@ -110,6 +196,14 @@ impl Psd {
                 for i in 0..k.len() {
                     if !(k[i].is_finite() && k[i] > 0.0 && (i == 0 || k[i] > k[i - 1])) {
                         return Err(format!("psd.spatial_frequency_per_m[{i}] = {} must be positive and increasing", k[i]));
+                    }
+                    if !(1.0 / MAX_WAVELENGTH_M..=1.0 / MIN_WAVELENGTH_M).contains(&k[i]) {
+                        return Err(format!(
+                            "psd.spatial_frequency_per_m[{i}] = {} 1/m is outside {} to {} 1/m (wavelengths {MIN_WAVELENGTH_M} to {MAX_WAVELENGTH_M} m)",
+                            crate::limits::short(k[i]),
+                            1.0 / MAX_WAVELENGTH_M,
+                            1.0 / MIN_WAVELENGTH_M
+                        ));
                     }
                     if !(s[i].is_finite() && s[i] >= 0.0) {
                         return Err(format!("psd.psd_m2_per_cycle_per_m[{i}] = {} must be zero or positive", s[i]));
@@ -207,11 +301,29 @@ impl DeviationProfile {
         if j1 < j0 {
             return Err(format!("the PSD's band [{klo}, {khi}] 1/m holds no frequency of a {length_m} m line (its longest wavelength must be below the line's length)"));
         }
+        // the work of the synthesis below (frequencies × samples), before anything is allocated
+        let samples = (length_m / SYNTHESIS_DX_M.min(1.0 / (16.0 * khi))).ceil() + 1.0;
+        let work = (j1 - j0 + 1) as f64 * samples;
+        if work > MAX_SYNTHESIS_WORK {
+            let min_wave = (MAX_SYNTHESIS_WORK / (samples * length_m)).recip();
+            return Err(format!(
+                "psd.wavelength_min_m: the band up to {} 1/m over a {} m line takes {} frequencies × {} samples = {:e} operations to draw, more than the limit of {MAX_SYNTHESIS_WORK:e}: raise the shortest wavelength to about {} m or more, or shorten the line",
+                crate::limits::short(khi),
+                crate::limits::short4(length_m),
+                j1 - j0 + 1,
+                samples,
+                work,
+                crate::limits::short4(min_wave.max(1.0 / khi))
+            ));
+        }
         let ks: Vec<f64> = (j0..=j1).map(|j| j as f64 * dk).collect();
         let mut s: Vec<f64> = ks.iter().map(|&k| psd.shape(k)).collect();
         if let Psd::PowerLaw { rms_m, .. } = psd {
             let var: f64 = s.iter().sum::<f64>() * dk;
-            let scale = if var > 0.0 { rms_m * rms_m / var } else { 0.0 };
+            if !(var.is_finite() && var > 0.0) {
+                return Err(format!("psd: the power law has no finite power in its band (variance {var:e})"));
+            }
+            let scale = rms_m * rms_m / var;
             s.iter_mut().for_each(|v| *v *= scale);
         }
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -264,6 +376,23 @@ impl DeviationProfile {
             DeviationSpec::Measured { .. } => Err("contact_wire_deviation: a measured profile needs exactly one of `file` and `points`".into()),
             DeviationSpec::Psd { psd, seed, stream } => Self::random(psd, *seed, *stream, length_m).map_err(|e| format!("contact_wire_deviation: {e}")),
         }
+    }
+
+    /// A measured profile's largest |deviation| against [`MAX_MEASURED_M`] and half the
+    /// catenary's encumbrance.
+    pub fn check_peak(&self, encumbrance_m: f64) -> Result<(), String> {
+        let (i, peak) = self.d_m.iter().enumerate().fold((0, 0.0f64), |b, (i, d)| if d.abs() > b.1 { (i, d.abs()) } else { b });
+        let limit = MAX_MEASURED_M.min(0.5 * encumbrance_m);
+        if self.info.kind == "measured" && peak > limit {
+            return Err(format!(
+                "deviation point {i} (x = {} m): |deviation| {} m is beyond {} m (at most {MAX_MEASURED_M} m, and half the catenary's encumbrance_m {} m: the offset running surface must stay inside the system height)",
+                crate::limits::short(self.x_m[i]),
+                crate::limits::short(peak),
+                crate::limits::short(limit),
+                crate::limits::short(encumbrance_m)
+            ));
+        }
+        Ok(())
     }
 
     /// Deviation at x (from the first support), m.

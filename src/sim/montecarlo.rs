@@ -228,6 +228,8 @@ impl MonteCarloSpec {
         let s = self.sample_scenario(model.as_ref()).map_err(RunError::Invalid)?;
         let layout = model.layout();
         let length = layout.span_end_m(layout.span_count()) - layout.spec.extra_length_m;
+        let d = super::deviation::DeviationSpec::Psd { psd: self.psd.clone(), seed: self.seed, stream: i };
+        super::run::check_deviation_for_run(&s, &d, layout)?;
         let profile = DeviationProfile::random(&self.psd, self.seed, i, length).map_err(RunError::Invalid)?;
         let r = run_prepared(&s, pspec, model, Record::ContactForce, None, &mut |_| {}, Some(Arc::new(profile)))?;
         Ok(SampleRow {

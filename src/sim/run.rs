@@ -550,9 +550,21 @@ pub fn run_memo(
     let layout = model.layout();
     let profile = match &s.contact_wire_deviation {
         None => None,
-        Some(d) => Some(Arc::new(DeviationProfile::from_spec(d, layout.span_end_m(layout.span_count()) - layout.spec.extra_length_m).map_err(invalid)?)),
+        Some(d) => {
+            check_deviation_for_run(s, d, layout)?;
+            let p = DeviationProfile::from_spec(d, layout.span_end_m(layout.span_count()) - layout.spec.extra_length_m).map_err(invalid)?;
+            p.check_peak(layout.spec.encumbrance_m).map_err(|e| invalid(format!("contact_wire_deviation: {e}")))?;
+            Some(Arc::new(p))
+        }
     };
     run_prepared(s, pspec, model, record, memo, progress, profile)
+}
+
+/// The checks of deviation `d` that need the line and the run ([`DeviationSpec::check_for_run`]):
+/// against the catenary's encumbrance and the run's fastest step (speed × dt_s).
+pub fn check_deviation_for_run(s: &Scenario, d: &super::deviation::DeviationSpec, layout: &crate::catenary::Layout) -> Result<(), RunError> {
+    let v_max_kmh = s.speed_profile.as_deref().filter(|p| !p.is_empty()).map_or(s.speed_kmh, |p| p.iter().map(|q| q[1]).fold(0.0, f64::max));
+    d.check_for_run(layout.spec.encumbrance_m, v_max_kmh / 3.6 * s.dt_s).map_err(|e| invalid(format!("contact_wire_deviation: {e}")))
 }
 
 /// The checks of a scenario that need no catenary (errors name the key).

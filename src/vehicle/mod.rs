@@ -51,7 +51,7 @@ impl TrainBodySpec {
                 let text = read_text_file(std::path::Path::new(p), what, FileKind::RegularOrPipe, MAX_INPUT_FILE_BYTES)?;
                 TrackProfile::from_csv_str(&text).map_err(|e| format!("{what} {p:?}: {e}"))
             }
-            None => TrackProfile::builtin(self.irregularity_std_m),
+            None => TrackProfile::builtin(self.irregularity_std_m).map_err(|e| format!("train_body.irregularity_std_m: {e}")),
         }
     }
 }

@@ -22,6 +22,9 @@ pub const BUILTIN_WAVELENGTHS_M: [f64; 2] = [3.0, 120.0];
 pub const BUILTIN_COMPONENTS: usize = 48;
 /// Default standard deviation of the built-in profile, m.
 pub const DEFAULT_STD_M: f64 = 1.0e-3;
+/// Largest standard deviation of the built-in irregularity, m (0.1 m, far beyond real track, a
+/// few mm; at 1e6 m the pantograph's state overflowed).
+pub const MAX_STD_M: f64 = 0.1;
 
 /// A vertical track profile z(x), m.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,8 +40,8 @@ pub enum TrackProfile {
 impl TrackProfile {
     /// The built-in deterministic profile with standard deviation `std_m` (0: a level track).
     pub fn builtin(std_m: f64) -> Result<Self, String> {
-        if !(std_m.is_finite() && std_m >= 0.0) {
-            return Err(format!("irregularity standard deviation must be ≥ 0 and finite, got {std_m}"));
+        if !(std_m.is_finite() && (0.0..=MAX_STD_M).contains(&std_m)) {
+            return Err(format!("the irregularity's standard deviation must be between 0 and {MAX_STD_M} m, got {}", crate::limits::short(std_m)));
         }
         if std_m == 0.0 {
             return Ok(TrackProfile::Flat);
