@@ -857,3 +857,70 @@ fn deviation_band_exponent_and_rms_are_bounded() {
     let _ = std::fs::remove_dir_all(&d);
     write_cases();
 }
+
+/// Every input and parameter of every pantograph is checked as pantograph 1's: Catenary.fmu
+/// with `pantograph_count` 2 accepted `pantograph2_strip1_height_m` = 1e300 (contact force
+/// 3.97e304 N, fmi2OK) while `strip1_height_m` = 1e300 was refused. Loops over every
+/// `pantographN_*` variable of Catenary.fmu and every `roofN_*` input of ContactLine.fmu, each
+/// with every hostile value, against pantograph 1's counterpart; 1e300 is refused for all.
+#[test]
+fn every_pantographs_inputs_are_checked_as_the_first_ones() {
+    use contactline::fmu::contact_line::ContactLine;
+    fn per_pantograph<M: Fmi2Model>(count_vr: u32, counterpart: impl Fn(&str) -> Option<String>) -> usize {
+        let table = Table::new(M::variables()).unwrap();
+        let by_name = |n: &str| table.variables.iter().find(|v| v.name == n);
+        let set = |vr: u32, x: f64| {
+            let f = Fmu::<M>::new();
+            let n: fmi2Integer = 4;
+            assert_eq!(unsafe { abi::set_integer::<M>(f.c, &count_vr, 1, &n) }, OK, "pantograph_count = 4");
+            f.set_real(vr, x)
+        };
+        let mut checked = 0;
+        for v in table.variables.iter().filter(|v| v.ty() == Type::Real && matches!(v.causality, Causality::Input | Causality::Parameter)) {
+            let Some(first) = counterpart(&v.name) else { continue };
+            let first = if first.is_empty() { None } else { Some(by_name(&first).unwrap_or_else(|| panic!("{}: no counterpart {first}", v.name))) };
+            for (label, x) in HOSTILE.iter().copied().chain([("1e4", 1e4), ("-1e4", -1e4)]) {
+                let r = set(v.vr, x);
+                if r.0 != OK {
+                    assert!(r.1.contains(&v.name), "the message must name the variable: {}", r.1);
+                }
+                if let Some(p1) = first {
+                    let r1 = set(p1.vr, x);
+                    assert_eq!(r.0, r1.0, "{} = {label}: {} (pantograph 1's {}: {})", v.name, outcome(&r), p1.name, outcome(&r1));
+                }
+                if label == "1e300" || label == "NaN" {
+                    assert_eq!(r.0, ERR, "{} = {label} must be refused", v.name);
+                }
+                if label == "1e300" {
+                    record(&format!("{} values", M::MODEL_IDENTIFIER), format!("`{}` = {label} (pantograph_count 4)", v.name), outcome(&r));
+                }
+            }
+            checked += 1;
+        }
+        checked
+    }
+    // Catenary: `pantographK_x` ↔ pantograph 1's `x`; the offsets have no counterpart ("")
+    let n = per_pantograph::<Catenary>(contactline::fmu::catenary::vr::PANTOGRAPH_COUNT, |name| {
+        let rest = name.strip_prefix("pantograph")?;
+        let (k, x) = rest.split_once('_')?;
+        k.parse::<u32>().ok()?;
+        Some(if x == "offset_m" { String::new() } else { x.to_string() })
+    });
+    assert_eq!(n, 3 * 9, "Catenary: 3 pantographs × (2 heights, 2 velocities, 4 start stiffnesses, offset)");
+    // and pantograph 1's own per-pantograph inputs are each refused at 1e300
+    let table = Table::new(Catenary::variables()).unwrap();
+    for v in table.variables.iter().filter(|v| v.causality == Causality::Input && (v.name.starts_with("strip1_") || v.name.starts_with("strip2_") || v.name.starts_with("start_stiffness"))) {
+        let f = Fmu::<Catenary>::new();
+        let r = f.set_real(v.vr, 1e300);
+        assert_eq!(r.0, ERR, "{} = 1e300 must be refused", v.name);
+        assert!(r.1.contains(&v.name), "{}", r.1);
+    }
+    // ContactLine: `roofK_x` ↔ `roof1_x`
+    let n = per_pantograph::<ContactLine>(contactline::fmu::contact_line::vr::PANTOGRAPH_COUNT, |name| {
+        let rest = name.strip_prefix("roof")?;
+        let (k, x) = rest.split_once('_')?;
+        (k.parse::<u32>().ok()? >= 2).then(|| format!("roof1_{x}"))
+    });
+    assert_eq!(n, 3 * 2, "ContactLine: 3 pantographs × (roof displacement, roof velocity)");
+    write_cases();
+}

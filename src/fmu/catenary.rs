@@ -317,18 +317,48 @@ impl Fmi2Model for Catenary {
     }
 }
 
-/// Range of each Real parameter and input the physics is built for (see [`super::limits`]).
-pub const RANGES: &[super::limits::Range] = &[
-    (vr::CONTACT_STIFFNESS_N_PER_M, 1.0, 1.0e9),
-    (vr::START_POSITION_M, -1.0e6, 1.0e6),
-    (vr::STRIP_OFFSET_M, 0.0, 100.0),
-    (vr::PANTOGRAPH_UPLIFT_N, 0.0, 1.0e4),
-    (vr::CONTACT_WIRE_HEIGHT_M, -1.0e3, 1.0e3),
-    (vr::SPEED_KMH, -2000.0, 2000.0),
-    (vr::PANTOGRAPH_POSITION_M, -1.0e6, 1.0e6),
-    (vr::STRIP1_HEIGHT_M, -1.0e3, 1.0e3),
-    (vr::STRIP2_HEIGHT_M, -1.0e3, 1.0e3),
-];
+/// Range of each Real parameter and input the physics is built for (see [`super::limits`]):
+/// the FMU's own, then every pantograph's, the same for each of them (pantograph k's strip
+/// heights and velocities, its start stiffnesses, and for k ≥ 2 its offset behind pantograph 1;
+/// a pantograph-2 strip height of 1e300 was accepted while pantograph 1's was refused).
+pub const RANGES: &[super::limits::Range] = &{
+    const OWN: [super::limits::Range; 7] = [
+        (vr::CONTACT_STIFFNESS_N_PER_M, 1.0, 1.0e9),
+        (vr::START_POSITION_M, -1.0e6, 1.0e6),
+        (vr::STRIP_OFFSET_M, 0.0, 100.0),
+        (vr::PANTOGRAPH_UPLIFT_N, 0.0, 1.0e4),
+        (vr::CONTACT_WIRE_HEIGHT_M, -1.0e3, 1.0e3),
+        (vr::SPEED_KMH, -2000.0, 2000.0),
+        (vr::PANTOGRAPH_POSITION_M, -1.0e6, 1.0e6),
+    ];
+    /// Per pantograph: 2 strip heights, 2 strip velocities, 4 start stiffnesses, its offset.
+    const PER: usize = 9;
+    let mut out = [(0u32, 0.0f64, 0.0f64); OWN.len() + PER * MAX_PANTOGRAPHS];
+    let mut i = 0;
+    while i < OWN.len() {
+        out[i] = OWN[i];
+        i += 1;
+    }
+    let mut k = 1u32;
+    while k as usize <= MAX_PANTOGRAPHS {
+        let base = OWN.len() + PER * (k as usize - 1);
+        let mut s = 1u32;
+        while s <= 2 {
+            out[base + s as usize - 1] = (vr::strip_height_m(k, s), -1.0e3, 1.0e3);
+            out[base + 2 + s as usize - 1] = (vr::strip_velocity_m_per_s(k, s), -1.0e3, 1.0e3);
+            let mut j = 1u32;
+            while j <= 2 {
+                out[base + 4 + 2 * (s as usize - 1) + j as usize - 1] = (vr::start_stiffness_n_per_m(k, s, j), -1.0e9, 1.0e9);
+                j += 1;
+            }
+            s += 1;
+        }
+        // pantograph 1 has no offset: its slot repeats its first strip height
+        out[base + 8] = if k == 1 { (vr::strip_height_m(1, 1), -1.0e3, 1.0e3) } else { (vr::PANTOGRAPH_OFFSET_M + k - 2, 0.0, crate::catenary::limits::MAX_LINE_LENGTH_M) };
+        k += 1;
+    }
+    out
+};
 
 /// Resolves `catenary_file`: relative paths inside the FMU's resources folder, or an absolute
 /// path (the policy of [`super::limits`]); the file is checked when it is read.
