@@ -826,3 +826,146 @@ fn a_coupled_step_that_is_no_longer_finite_is_an_error() {
     let _ = std::fs::remove_dir_all(&d);
     write_cases();
 }
+
+/// The random deviation's band, exponent and RMS within what the run represents:
+/// `--deviation-wavelengths-m 1e-9,1e9` aborted allocating 4.4 TB, `1e-6,10` took 11.5 GiB,
+/// `1e-3,1e3` and `0.01,1e4` ran for minutes; `--deviation-exponent 1e300` exited 0 with no
+/// deviation and 100 % loss. Each is refused at once naming the flag, or the scenario key when
+/// the deviation comes from a scenario file; a band the run's steps cannot sample and a line
+/// too long to draw the band on are refused too.
+#[test]
+fn deviation_band_exponent_and_rms_are_bounded() {
+    let g = "command line";
+    let scen = "tests/data/small-scenario.json";
+    let flags: &[(&str, &[&str])] = &[
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "1e-9,1e9"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "1e-6,10"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "1e-3,1e3"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "0.01,1e4"]),
+        ("--deviation-wavelengths-m", &["--deviation-wavelengths-m", "60,2"]),
+        ("--deviation-exponent", &["--deviation-exponent", "1e300"]),
+        ("--deviation-exponent", &["--deviation-exponent=-1"]),
+        ("--deviation-exponent", &["--deviation-exponent", "NaN"]),
+        // 400 km/h at dt 5 ms: steps of 0.56 m sample a 2 m wave less than 4 times
+        ("--deviation-wavelengths-m", &["--dt-s", "0.005", "--speed-kmh", "400"]),
+    ];
+    for (flag, extra) in flags {
+        let mut args = vec!["run", "--json", "--scenario", scen, "--deviation-rms-mm", "5"];
+        args.extend_from_slice(extra);
+        let (c, out, e) = cli_out(&args);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{extra:?}: {first}");
+        assert!(out.is_empty() && first.contains(flag) && !e.contains("panicked") && !e.contains("memory allocation"), "{extra:?}: {first}");
+        record(g, format!("`contactline run --deviation-rms-mm 5 {}`", extra.join(" ")), format!("exit {c}: {first}"));
+    }
+    // the same bounds from a scenario file, naming its keys
+    let d = tmp_dir("deviation");
+    let psd = |rms: f64, lo: f64, hi: f64, n: f64| format!(r#"{{"kind": "psd", "seed": 1, "psd": {{"form": "power-law", "rms_m": {rms:e}, "wavelength_min_m": {lo:e}, "wavelength_max_m": {hi:e}, "exponent": {n:e}}}}}"#);
+    let cases = [
+        ("psd.wavelength_min_m", psd(0.005, 1e-9, 1e9, 3.0)),
+        ("psd.wavelength_min_m", psd(0.005, 1e-3, 1e3, 3.0)),
+        ("psd.wavelength_max_m", psd(0.005, 2.0, 1e4, 3.0)),
+        ("psd.exponent", psd(0.005, 2.0, 60.0, 1e300)),
+        ("psd.rms_m", psd(5.0, 2.0, 60.0, 3.0)),
+        ("deviation point 1", r#"{"kind": "measured", "points": [[0, 0], [50, 1e6], [100, 0]]}"#.to_string()),
+    ];
+    for (key, dev) in cases {
+        let p = d.join("s.json");
+        std::fs::write(&p, format!(r#"{{"catenary": "{}", "stats_spans": [2, 3], "contact_wire_deviation": {dev}}}"#, small_catenary())).unwrap();
+        let (c, out, e) = cli_out(&["run", "--json", "--scenario", p.to_str().unwrap()]);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{key}: {first}");
+        assert!(out.is_empty() && first.contains("contact_wire_deviation") && first.contains(key) && !e.contains("panicked"), "{key}: {first}");
+        record(g, format!("`contactline run` scenario `contact_wire_deviation` {dev}"), format!("exit {c}: {first}"));
+    }
+    // the RMS against the encumbrance: 3σ within half of a 0.45 m system height (a messenger
+    // at 40 kN, so that the line itself hangs)
+    let mut cat: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(small_catenary()).unwrap()).unwrap();
+    cat["encumbrance_m"] = serde_json::json!(0.45);
+    cat["messenger"]["tension_n"] = serde_json::json!(40_000.0);
+    let low = d.join("low.json").display().to_string();
+    std::fs::write(&low, cat.to_string()).unwrap();
+    let p = d.join("low-scen.json");
+    std::fs::write(&p, format!(r#"{{"catenary": "{low}", "stats_spans": [2, 3], "contact_wire_deviation": {}}}"#, psd(0.08, 2.0, 60.0, 3.0))).unwrap();
+    let (c, _, e) = cli_out(&["run", "--json", "--scenario", p.to_str().unwrap()]);
+    let first = e.lines().next().unwrap_or("").to_string();
+    assert_eq!(c, 2, "{first}");
+    assert!(first.contains("psd.rms_m") && first.contains("encumbrance_m"), "{first}");
+    record(g, "`contactline run` `rms_m` 0.08 m on a catenary of 0.45 m encumbrance", format!("exit {c}: {first}"));
+    // a band too rich for the line: refused before the synthesis allocates or runs
+    use contactline::sim::deviation::{DeviationProfile, Psd};
+    let wide = Psd::PowerLaw { rms_m: 0.005, wavelength_min_m: 1.0, wavelength_max_m: 1000.0, exponent: 3.0 };
+    let e = DeviationProfile::random(&wide, 1, 0, 1.0e5).unwrap_err();
+    assert!(e.contains("psd.wavelength_min_m") && e.contains("operations"), "{e}");
+    record(g, "a 1-1000 m band on a 100 km line (DeviationProfile::random)", format!("refused: {e}"));
+    assert!(DeviationProfile::random(&wide, 1, 0, 550.0).is_ok());
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}
+
+/// Every input and parameter of every pantograph is checked as pantograph 1's: Catenary.fmu
+/// with `pantograph_count` 2 accepted `pantograph2_strip1_height_m` = 1e300 (contact force
+/// 3.97e304 N, fmi2OK) while `strip1_height_m` = 1e300 was refused. Loops over every
+/// `pantographN_*` variable of Catenary.fmu and every `roofN_*` input of ContactLine.fmu, each
+/// with every hostile value, against pantograph 1's counterpart; 1e300 is refused for all.
+#[test]
+fn every_pantographs_inputs_are_checked_as_the_first_ones() {
+    use contactline::fmu::contact_line::ContactLine;
+    fn per_pantograph<M: Fmi2Model>(count_vr: u32, counterpart: impl Fn(&str) -> Option<String>) -> usize {
+        let table = Table::new(M::variables()).unwrap();
+        let by_name = |n: &str| table.variables.iter().find(|v| v.name == n);
+        let set = |vr: u32, x: f64| {
+            let f = Fmu::<M>::new();
+            let n: fmi2Integer = 4;
+            assert_eq!(unsafe { abi::set_integer::<M>(f.c, &count_vr, 1, &n) }, OK, "pantograph_count = 4");
+            f.set_real(vr, x)
+        };
+        let mut checked = 0;
+        for v in table.variables.iter().filter(|v| v.ty() == Type::Real && matches!(v.causality, Causality::Input | Causality::Parameter)) {
+            let Some(first) = counterpart(&v.name) else { continue };
+            let first = if first.is_empty() { None } else { Some(by_name(&first).unwrap_or_else(|| panic!("{}: no counterpart {first}", v.name))) };
+            for (label, x) in HOSTILE.iter().copied().chain([("1e4", 1e4), ("-1e4", -1e4)]) {
+                let r = set(v.vr, x);
+                if r.0 != OK {
+                    assert!(r.1.contains(&v.name), "the message must name the variable: {}", r.1);
+                }
+                if let Some(p1) = first {
+                    let r1 = set(p1.vr, x);
+                    assert_eq!(r.0, r1.0, "{} = {label}: {} (pantograph 1's {}: {})", v.name, outcome(&r), p1.name, outcome(&r1));
+                }
+                if label == "1e300" || label == "NaN" {
+                    assert_eq!(r.0, ERR, "{} = {label} must be refused", v.name);
+                }
+                if label == "1e300" {
+                    record(&format!("{} values", M::MODEL_IDENTIFIER), format!("`{}` = {label} (pantograph_count 4)", v.name), outcome(&r));
+                }
+            }
+            checked += 1;
+        }
+        checked
+    }
+    // Catenary: `pantographK_x` ↔ pantograph 1's `x`; the offsets have no counterpart ("")
+    let n = per_pantograph::<Catenary>(contactline::fmu::catenary::vr::PANTOGRAPH_COUNT, |name| {
+        let rest = name.strip_prefix("pantograph")?;
+        let (k, x) = rest.split_once('_')?;
+        k.parse::<u32>().ok()?;
+        Some(if x == "offset_m" { String::new() } else { x.to_string() })
+    });
+    assert_eq!(n, 3 * 9, "Catenary: 3 pantographs × (2 heights, 2 velocities, 4 start stiffnesses, offset)");
+    // and pantograph 1's own per-pantograph inputs are each refused at 1e300
+    let table = Table::new(Catenary::variables()).unwrap();
+    for v in table.variables.iter().filter(|v| v.causality == Causality::Input && (v.name.starts_with("strip1_") || v.name.starts_with("strip2_") || v.name.starts_with("start_stiffness"))) {
+        let f = Fmu::<Catenary>::new();
+        let r = f.set_real(v.vr, 1e300);
+        assert_eq!(r.0, ERR, "{} = 1e300 must be refused", v.name);
+        assert!(r.1.contains(&v.name), "{}", r.1);
+    }
+    // ContactLine: `roofK_x` ↔ `roof1_x`
+    let n = per_pantograph::<ContactLine>(contactline::fmu::contact_line::vr::PANTOGRAPH_COUNT, |name| {
+        let rest = name.strip_prefix("roof")?;
+        let (k, x) = rest.split_once('_')?;
+        (k.parse::<u32>().ok()? >= 2).then(|| format!("roof1_{x}"))
+    });
+    assert_eq!(n, 3 * 2, "ContactLine: 3 pantographs × (roof displacement, roof velocity)");
+    write_cases();
+}
