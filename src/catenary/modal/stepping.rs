@@ -1278,7 +1278,73 @@ const SETTLE_SHIFT_M: f64 = 0.05;
 
 #[cfg(test)]
 mod tests {
-    use super::{DropperPositions, RECHECK_DISTANCE_M};
+    use super::{Catenary, DropperPositions, Scratch, Solve, RECHECK_DISTANCE_M};
+    use crate::catenary::line::spec::{CatenarySpec, Spans};
+    use crate::catenary::model::{PenaltyContact, PointForce};
+    use crate::catenary::modal::ModalModel;
+    use std::sync::{Arc, OnceLock};
+
+    /// The benchmark cut to four spans with a 30 Hz cut-off: a model built in a moment.
+    fn model() -> Arc<ModalModel> {
+        static M: OnceLock<Arc<ModalModel>> = OnceLock::new();
+        M.get_or_init(|| {
+            let mut s = CatenarySpec::benchmark();
+            if let Spans::Uniform(u) = &mut s.spans {
+                u.count = 4;
+            }
+            s.discretization.sine_terms_per_wire = 1000;
+            s.discretization.modal_cutoff_hz = 30.0;
+            Arc::new(ModalModel::new(&s).unwrap())
+        })
+        .clone()
+    }
+
+    #[test]
+    fn phase_1_the_free_motion_of_the_line_at_rest_is_rest_and_a_held_force_moves_it() {
+        let m = model();
+        let mut c = Catenary::new(m.clone());
+        let prop = c.propagator(1e-3);
+        let mut sc = Scratch::default();
+        let (eta, norm2) = c.free_motion(&m, &mut sc, &prop, &[], true);
+        assert!(eta.iter().all(|&e| e == 0.0) && norm2 == 0.0, "at rest in its static state, no load: no motion");
+        let up = [PointForce { x_m: 110.0, force_n: 150.0 }];
+        let (eta, norm2) = c.free_motion(&m, &mut sc, &prop, &up, true);
+        assert!(norm2 > 0.0 && eta.iter().any(|&e| e != 0.0));
+        // pushed up at x, the line moves up there within the step (the modes' displacement)
+        let mut phi = vec![0.0; m.modes()];
+        m.contact_modes_into(110.0, &mut phi);
+        assert!(super::dot(&phi, &eta) > 0.0);
+    }
+
+    #[test]
+    fn phases_2_to_4_a_pressing_strip_is_solved_on_its_penalty_law_and_committed() {
+        let m = model();
+        let mut c = Catenary::new(m.clone());
+        let prop = c.propagator(1e-3);
+        let mut sc = Scratch::default();
+        let x = 112.0;
+        let k = 5.0e4;
+        let contacts = [PenaltyContact { x_m: x, z_m: m.static_height_m(x) + 0.003, stiffness_n_per_m: k }];
+        let (eta_f, _) = c.free_motion(&m, &mut sc, &prop, &[], false);
+        let unknowns = c.contact_unknowns(&m, &mut sc, &prop.e[3], &eta_f, &[], &contacts, false);
+        assert_eq!(unknowns.len(), 1);
+        let nd = m.statics.dropper_tension_n.len();
+        let mut solve = Solve::new(&mut sc, unknowns, &contacts, &[], nd);
+        assert!(solve.update_active() && solve.active[0], "a strip 3 mm above the wire presses on it");
+        solve.solve(&m, &mut sc, &prop.e[3], &eta_f, 0.0, false);
+        let u = solve.u[0];
+        // the law: u = k (gap₀ − m) with m the wire's displacement there under u
+        let gap0 = 0.003;
+        let disp = solve.unknowns[0].free + solve.unknowns[0].g[0] * u;
+        assert!(u > 0.0 && (u - k * (gap0 - disp)).abs() <= 1e-9 * u, "u {u} N against k(gap₀ − m) {} N", k * (gap0 - disp));
+        assert!(!solve.update_active(), "the solved set is consistent");
+        // the commit keeps the force and the wire height the law was solved with
+        c.commit_end_state(&m, &mut sc, &prop, &contacts, &[], eta_f, solve);
+        assert_eq!(c.contact_forces[0], u);
+        let h = c.contact_heights[0];
+        assert!((h - (m.static_height_m(x) + disp)).abs() < 1e-15, "height {h} m");
+        assert!((u - k * (contacts[0].z_m - h)).abs() <= 1e-6 * u, "committed force against the penalty law");
+    }
 
     /// The flags each dropper's own test sets.
     fn each(x_m: &[f64], x: f64) -> Vec<bool> {
