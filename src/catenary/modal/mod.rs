@@ -2,6 +2,7 @@
 //! residual flexibility of the rest and the slack droppers as an active set.
 //! - [`model`]: what is built once (Ritz basis, modes, grid tables, residual flexibility);
 //! - [`stepping`]: one line in time ([`Catenary`]);
+//! - [`active_set`]: the step's unknown loads (contacts, slack droppers) and their joint solve;
 //! - [`ritz`], [`residual`], [`integrator`]: the basis, the dropped modes' static flexibility,
 //!   the exact modal step;
 //! - [`screen`], [`kernels`], [`simd`]: the screened dropper checks, the vector kernels and
@@ -9,6 +10,7 @@
 //! - [`budget`]: the memory the build needs, estimated before building;
 //! - [`diagnostics`]: the dropper-check mode, counts and step profile, which only this
 //!   formulation has.
+pub mod active_set;
 pub mod budget;
 pub mod diagnostics;
 pub mod integrator;
