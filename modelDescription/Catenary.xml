@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{4e1458af-b191-93e9-b9ca-1080c3697b34}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{73e50592-b790-eb47-bfb5-4c58acb5d311}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Catenary" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -48,6 +48,9 @@
     </ScalarVariable>
     <ScalarVariable name="pantograph_uplift_n" valueReference="5" description="Mean uplift of the pantograph, from the Pantograph FMU (read at initialization: places the strips&apos; working position and the equilibrium start&apos;s first guess)" causality="input" variability="continuous">
       <Real quantity="Force" unit="N" min="0" start="157.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="pantograph_strip_count" valueReference="108" description="Collector strips of each pantograph, 1 or 2, from the Pantograph FMU (read at initialization): 1 makes one contact per pantograph at position_m (a single-strip head; strip2_contact_force_n stays 0), 2 one at each strip" causality="input" variability="continuous">
+      <Real min="1" max="2" start="2"/>
     </ScalarVariable>
     <ScalarVariable name="start" valueReference="21" description="Start state: equilibrium (the joint static state with the pantograph, found through the exchange of values in initialization mode) or at-rest (the line in its static state, the strips&apos; forces their static share of the uplift)" causality="parameter" variability="fixed" initial="exact">
       <String start="equilibrium"/>
@@ -280,7 +283,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
@@ -291,30 +293,30 @@
       <Unknown index="27" dependencies=""/>
       <Unknown index="28" dependencies=""/>
       <Unknown index="29" dependencies=""/>
-      <Unknown index="52" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
       <Unknown index="55" dependencies=""/>
       <Unknown index="56" dependencies=""/>
       <Unknown index="57" dependencies=""/>
       <Unknown index="58" dependencies=""/>
-      <Unknown index="64" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
       <Unknown index="68" dependencies=""/>
       <Unknown index="69" dependencies=""/>
       <Unknown index="70" dependencies=""/>
-      <Unknown index="76" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
       <Unknown index="77" dependencies=""/>
       <Unknown index="78" dependencies=""/>
       <Unknown index="79" dependencies=""/>
       <Unknown index="80" dependencies=""/>
       <Unknown index="81" dependencies=""/>
       <Unknown index="82" dependencies=""/>
+      <Unknown index="83" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="19"/>
       <Unknown index="20"/>
       <Unknown index="21"/>
       <Unknown index="22"/>
@@ -325,27 +327,28 @@
       <Unknown index="27"/>
       <Unknown index="28"/>
       <Unknown index="29"/>
-      <Unknown index="52"/>
+      <Unknown index="30"/>
       <Unknown index="53"/>
       <Unknown index="54"/>
       <Unknown index="55"/>
       <Unknown index="56"/>
       <Unknown index="57"/>
       <Unknown index="58"/>
-      <Unknown index="64"/>
+      <Unknown index="59"/>
       <Unknown index="65"/>
       <Unknown index="66"/>
       <Unknown index="67"/>
       <Unknown index="68"/>
       <Unknown index="69"/>
       <Unknown index="70"/>
-      <Unknown index="76"/>
+      <Unknown index="71"/>
       <Unknown index="77"/>
       <Unknown index="78"/>
       <Unknown index="79"/>
       <Unknown index="80"/>
       <Unknown index="81"/>
       <Unknown index="82"/>
+      <Unknown index="83"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

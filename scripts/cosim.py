@@ -21,7 +21,8 @@ seconds (t_i = i*step_ns/1e9) and the step passed to fmi2DoStep is t_(i+1) - t_i
 
     python scripts/cosim.py [--speed-kmh 300] [--step-s 0.001] [--coupling gauss-seidel|jacobi|rollback]
                             [--catenary-first] [--pantograph-coupling predictor-corrector|plain]
-                            [--start equilibrium|at-rest] [--init-passes 3] [--init-order gauss-seidel|jacobi]
+                            [--pantograph PRESET] [--start equilibrium|at-rest] [--init-passes 3]
+                            [--init-order gauss-seidel|jacobi]
                             [--ns-clock] [--fmus DIR] [--out DIR] [--json]
 """
 import argparse
@@ -127,6 +128,9 @@ def main():
     ap.add_argument("--catenary-first", action="store_true", help="Gauss-Seidel with the catenary first")
     ap.add_argument("--pantograph-coupling", choices=["predictor-corrector", "plain"], default=None,
                     help="the Pantograph FMU's coupling parameter (default: its own, predictor-corrector; plain with rollback)")
+    ap.add_argument("--pantograph", default=None,
+                    help="the Pantograph FMU's preset (default: its own, multibody); a single-strip preset "
+                         "(en50318-2002, benchmark-3mass, dsa380) tells the Catenary FMU through pantograph_strip_count")
     ap.add_argument("--start", choices=["equilibrium", "at-rest"], default="equilibrium")
     ap.add_argument("--init-passes", type=int, default=3, help="exchanges of values in initialization mode")
     ap.add_argument("--init-order", choices=["gauss-seidel", "jacobi"], default="gauss-seidel",
@@ -148,6 +152,8 @@ def main():
         s.setupExperiment(startTime=0.0)
         s.setString([s.vr["start"]], [a.start])
         s.setReal([s.vr["speed_kmh"]], [a.speed_kmh])
+    if a.pantograph:
+        panto.setString([pv["preset"]], [a.pantograph])
     if coupling == "rollback" or a.pantograph_coupling:
         panto.setString([pv["coupling"]], [a.pantograph_coupling or "plain"])
     for s in (panto, cat):

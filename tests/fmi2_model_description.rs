@@ -111,14 +111,14 @@ fn planned_interfaces_are_present() {
     #[rustfmt::skip]
     has("Pantograph", &p, Causality::Output, &[
         "strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s", "strip_time_s",
-        "pantograph_uplift_n", "roof_force_n",
+        "pantograph_uplift_n", "pantograph_strip_count", "roof_force_n",
     ]);
     let c = Table::new(Catenary::variables()).unwrap();
     has("Catenary", &c, Causality::Parameter, &["catenary_file", "catenary_model", "start", "pantograph_count"]);
     #[rustfmt::skip]
     has("Catenary", &c, Causality::Input, &[
         "strip1_height_m", "strip2_height_m", "strip1_velocity_m_per_s", "strip2_velocity_m_per_s", "strip_time_s",
-        "pantograph_uplift_n", "speed_kmh",
+        "pantograph_uplift_n", "pantograph_strip_count", "speed_kmh",
     ]);
     #[rustfmt::skip]
     has("Catenary", &c, Causality::Output, &[

@@ -32,6 +32,13 @@
 //! (strip heights; contact forces, wire heights, position); those of pantographs beyond the
 //! count are not read and stay 0. The position integrates the speed input held over each step,
 //! so a master ramping the speed gets a speed ramp.
+//!
+//! **Strips** (`pantograph_strip_count`, 1 or 2, from the Pantograph FMU's output of the same
+//! name, read at initialization like `pantograph_uplift_n`): with 2 (the default) each
+//! pantograph meets the wire at its two strips; with 1 (a single-strip head: the lumped presets)
+//! at one point, `position_m`, its force on `strip1_contact_force_n` and
+//! `strip2_contact_force_n` 0 — the contact of `contactline run` for that preset (two contacts
+//! on one head gave about twice the run's mean force).
 
 use std::path::{Path, PathBuf};
 
@@ -65,6 +72,7 @@ pub mod vr {
     pub const STRIP2_VELOCITY_M_PER_S: u32 = 105;
     pub const STRIP_TIME_S: u32 = 106;
     pub const START_ITERATION_ANSWERED: u32 = 107;
+    pub const PANTOGRAPH_STRIP_COUNT: u32 = 108;
     // outputs 200.. (pantograph 1)
     pub const STRIP1_CONTACT_FORCE_N: u32 = 200;
     pub const STRIP2_CONTACT_FORCE_N: u32 = 201;
@@ -156,6 +164,14 @@ impl Fmi2Model for Catenary {
             )
             .unit(Unit::N)
             .min(0.0),
+            Variable::input(
+                PANTOGRAPH_STRIP_COUNT,
+                "pantograph_strip_count",
+                2.0,
+                "Collector strips of each pantograph, 1 or 2, from the Pantograph FMU (read at initialization): 1 makes one contact per pantograph at position_m (a single-strip head; strip2_contact_force_n stays 0), 2 one at each strip",
+            )
+            .min(1.0)
+            .max(2.0),
             Variable::parameter(START, "start", "equilibrium", "Start state: equilibrium (the joint static state with the pantograph, found through the exchange of values in initialization mode) or at-rest (the line in its static state, the strips' forces their static share of the uplift)"),
             Variable::parameter(CATENARY_MODEL, "catenary_model", "modal", "Formulation of the catenary's dynamics: modal (sine series reduced to its modes, fast) or fe (finite elements; every line file, stitched and with wire changes)"),
             Variable::parameter(CONTACT_WIRE_HEIGHT_M, "contact_wire_height_m", 5.3, "Height of the contact wire's support level above rail level")
@@ -276,6 +292,7 @@ impl Fmi2Model for Catenary {
         super::limits::check_range(RANGES, var, value)?;
         match (var.vr, value) {
             (vr::CONTACT_STIFFNESS_N_PER_M, Value::Real(k)) if *k <= 0.0 => Err("must be > 0".into()),
+            (vr::PANTOGRAPH_STRIP_COUNT, Value::Real(n)) if *n != 1.0 && *n != 2.0 => Err(format!("{} strips: a pantograph has 1 or 2", crate::limits::short(*n))),
             (vr::CATENARY_FILE, Value::String(f)) if f.len() > super::limits::MAX_PATH_BYTES => {
                 Err(format!("a path of {} bytes is longer than the limit of {}", f.len(), super::limits::MAX_PATH_BYTES))
             }
@@ -384,6 +401,8 @@ pub struct Physics {
     scalars: [f64; 6],
     /// Each pantograph's distance behind pantograph 1 (0 for pantograph 1), m.
     behind_m: Vec<f64>,
+    /// Contacts per pantograph: 1 (a single-strip head, at its position) or 2.
+    strips: usize,
 }
 
 impl Physics {
@@ -391,18 +410,22 @@ impl Physics {
     fn contacts(&self, z: &[[f64; 2]]) -> Vec<PenaltyContact> {
         let [x, kc, spacing, offset, h0, _] = self.scalars;
         let at = |xk: f64, dx: f64, zi: f64| PenaltyContact { x_m: xk + dx, z_m: zi - h0 + offset, stiffness_n_per_m: kc };
-        let mut out = Vec::with_capacity(2 * z.len());
+        let mut out = Vec::with_capacity(self.strips * z.len());
         for (zk, b) in z.iter().zip(&self.behind_m) {
             let xk = x - b;
-            out.push(at(xk, 0.5 * spacing, zk[0]));
-            out.push(at(xk, -0.5 * spacing, zk[1]));
+            if self.strips == 1 {
+                out.push(at(xk, 0.0, zk[0]));
+            } else {
+                out.push(at(xk, 0.5 * spacing, zk[0]));
+                out.push(at(xk, -0.5 * spacing, zk[1]));
+            }
         }
         out
     }
     /// Everything the physics was built from, as text (the equilibrium start's iteration
     /// continues only while this stays the same).
     fn key(&self, speed_kmh: f64) -> String {
-        let bits: Vec<u64> = self.scalars.iter().chain(&self.behind_m).chain([&speed_kmh]).map(|x| x.to_bits()).collect();
+        let bits: Vec<u64> = self.scalars.iter().chain(&self.behind_m).chain([&speed_kmh, &(self.strips as f64)]).map(|x| x.to_bits()).collect();
         format!("{} {:?} {}", self.formulation.name(), bits, self.spec_json)
     }
     fn state(&self) -> Vec<u8> {
@@ -413,6 +436,7 @@ impl Physics {
             Formulation::Modal => 0.0,
             Formulation::Fe => 1.0,
         });
+        f.push(self.strips as f64);
         f.extend(self.cat.state());
         let mut out = (self.spec_json.len() as u64).to_le_bytes().to_vec();
         out.extend(self.spec_json.as_bytes());
@@ -428,7 +452,7 @@ impl Physics {
             return Err(bad());
         }
         let np = f[6];
-        if !(np >= 1.0 && np <= MAX_PANTOGRAPHS as f64 && np.fract() == 0.0) || f.len() < 8 + np as usize {
+        if !(np >= 1.0 && np <= MAX_PANTOGRAPHS as f64 && np.fract() == 0.0) || f.len() < 9 + np as usize {
             return Err(bad());
         }
         let np = np as usize;
@@ -437,9 +461,14 @@ impl Physics {
             x if x == 1.0 => Formulation::Fe,
             _ => return Err(bad()),
         };
+        let strips = match f[8 + np] {
+            x if x == 1.0 => 1,
+            x if x == 2.0 => 2,
+            _ => return Err(bad()),
+        };
         let model = super::models::catenary_model(json, formulation, true)?;
         let mut cat = model.clone().start();
-        cat.restore(&f[8 + np..])?;
+        cat.restore(&f[9 + np..])?;
         Ok(Physics {
             spec_json: json.to_string(),
             formulation,
@@ -448,6 +477,7 @@ impl Physics {
             supports: model.support_x_m().len(),
             scalars: f[..6].try_into().map_err(|_| bad())?,
             behind_m: f[7..7 + np].to_vec(),
+            strips,
         })
     }
 }
@@ -466,7 +496,8 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
     let model = super::models::catenary_model(&json, formulation, v.boolean(vr::USE_MODEL_CACHE)).map_err(|e| format!("catenary_model = {}: {e}", formulation.name()))?;
     let kc = v.real(vr::CONTACT_STIFFNESS_N_PER_M);
     let uplift = v.real(vr::PANTOGRAPH_UPLIFT_N);
-    let offset = crate::sim::run::working_height_m(model.as_ref(), uplift, 2, kc);
+    let strips = if v.real(vr::PANTOGRAPH_STRIP_COUNT) == 1.0 { 1 } else { 2 };
+    let offset = crate::sim::run::working_height_m(model.as_ref(), uplift, strips, kc);
     let x0 = if v.boolean(vr::USE_POSITION_INPUT) { v.real(vr::PANTOGRAPH_POSITION_M) } else { v.real(vr::START_POSITION_M) };
     let line = spec.total_length_m();
     let which = if v.boolean(vr::USE_POSITION_INPUT) { "pantograph_position_m" } else { "start_position_m" };
@@ -493,6 +524,7 @@ fn build(v: &Values, resource_dir: Option<&Path>) -> Result<Physics, String> {
         cat: model.clone().start(),
         scalars,
         behind_m,
+        strips,
     };
     Ok(p)
 }
@@ -505,18 +537,20 @@ fn strip_heights(p: &Physics, v: &Values) -> Vec<[f64; 2]> {
 /// Outputs at initialization (`start` = at-rest): each pantograph's static uplift shared by
 /// its strips, the line in its static state.
 fn publish_initial(p: &Physics, v: &mut Values) {
-    let f = 0.5 * v.real(vr::PANTOGRAPH_UPLIFT_N);
+    let f = v.real(vr::PANTOGRAPH_UPLIFT_N) / p.strips as f64;
     let h0 = p.scalars[4];
     let x = p.scalars[0];
+    // a single strip at the position, two at ± half the spacing
+    let dx = if p.strips == 1 { 0.0 } else { 0.5 * p.scalars[2] };
     for (k, b) in (1..).zip(&p.behind_m) {
         let xk = x - b;
         v.set_real(vr::contact_force_n(k, 1), f);
-        v.set_real(vr::contact_force_n(k, 2), f);
-        v.set_real(vr::wire_height_m(k, 1), h0 - p.scalars[3] + p.cat.height_m(xk + 0.5 * p.scalars[2]));
-        v.set_real(vr::wire_height_m(k, 2), h0 - p.scalars[3] + p.cat.height_m(xk - 0.5 * p.scalars[2]));
+        v.set_real(vr::contact_force_n(k, 2), if p.strips == 1 { 0.0 } else { f });
+        v.set_real(vr::wire_height_m(k, 1), h0 - p.scalars[3] + p.cat.height_m(xk + dx));
+        v.set_real(vr::wire_height_m(k, 2), h0 - p.scalars[3] + p.cat.height_m(xk - dx));
         v.set_real(vr::position_m(k), xk);
     }
-    publish_common(p, v, &vec![f; 2 * p.behind_m.len()], 0.0);
+    publish_common(p, v, &vec![f; p.strips * p.behind_m.len()], 0.0);
     v.set_real(vr::MAX_SUPPORT_UPLIFT_M, 0.0);
 }
 
@@ -551,6 +585,19 @@ fn settle_start(p: &mut Physics, v: &Values, last: Option<StartIteration>) -> Re
     let contacts = p.contacts(&strip_heights(p, v));
     let answered = v.real(vr::START_ITERATION_ANSWERED);
     let (count, forces) = match last {
+        Some(it) if it.key == key && answered == it.count as f64 && p.strips == 1 => {
+            // one contact per pantograph: Newton's step F + (G − F)/(1 − K·C)
+            let mut next = Vec::with_capacity(contacts.len());
+            for (k, c) in (1..).zip(&it.compliance) {
+                let s = k as usize - 1;
+                let g = contacts[s].stiffness_n_per_m * (contacts[s].z_m - it.wire[s]).max(0.0);
+                let d = 1.0 - v.real(vr::start_stiffness_n_per_m(k, 1, 1)) * c[0];
+                let r = g - it.forces[s];
+                let step = if d.is_finite() && d.abs() > 1e-6 { r / d } else { r };
+                next.push((it.forces[s] + step).max(0.0));
+            }
+            (it.count + 1, next)
+        }
         Some(it) if it.key == key && answered == it.count as f64 => {
             let mut next = Vec::with_capacity(contacts.len());
             for (k, c) in (1..).zip(&it.compliance) {
@@ -569,7 +616,7 @@ fn settle_start(p: &mut Physics, v: &Values, last: Option<StartIteration>) -> Re
             (it.count + 1, next)
         }
         Some(it) if it.key == key => (it.count, it.forces),
-        _ => (1, vec![0.5 * v.real(vr::PANTOGRAPH_UPLIFT_N); contacts.len()]),
+        _ => (1, vec![v.real(vr::PANTOGRAPH_UPLIFT_N) / p.strips as f64; contacts.len()]),
     };
     let settle = |cat: &mut dyn CatenaryState, forces: &[f64]| -> Result<Vec<f64>, String> {
         let loads: Vec<PointForce> = contacts.iter().zip(forces).map(|(c, &f)| PointForce { x_m: c.x_m, force_n: f }).collect();
@@ -583,14 +630,16 @@ fn settle_start(p: &mut Physics, v: &Values, last: Option<StartIteration>) -> Re
     // the compliance by a newton more on each strip, on a copy of the line
     let mut probe = p.cat.clone_box();
     let wire = settle(p.cat.as_mut(), &forces)?;
+    // (one strip: its compliance alone, in ck[0])
+    let ns = p.strips;
     let mut compliance = vec![[0.0; 4]; p.behind_m.len()];
     for (k, ck) in compliance.iter_mut().enumerate() {
-        for j in 0..2 {
+        for j in 0..ns {
             let mut f = forces.clone();
-            f[2 * k + j] += 1.0;
+            f[ns * k + j] += 1.0;
             let w = settle(probe.as_mut(), &f)?;
-            for i in 0..2 {
-                ck[2 * i + j] = w[2 * k + i] - wire[2 * k + i];
+            for i in 0..ns {
+                ck[2 * i + j] = w[ns * k + i] - wire[ns * k + i];
             }
         }
     }
@@ -603,12 +652,14 @@ fn settle_start(p: &mut Physics, v: &Values, last: Option<StartIteration>) -> Re
 fn publish_contacts(p: &Physics, v: &mut Values, forces: &[f64], time_s: f64) {
     let (h0, offset) = (p.scalars[4], p.scalars[3]);
     let wire = p.cat.contact_heights_m();
+    let ns = p.strips;
     for (k, b) in (1..).zip(&p.behind_m) {
-        let j = 2 * (k as usize - 1);
+        let j = ns * (k as usize - 1);
+        // a single strip: its force on strip 1 (strip 2 none), the wire over it on both
         v.set_real(vr::contact_force_n(k, 1), forces[j]);
-        v.set_real(vr::contact_force_n(k, 2), forces[j + 1]);
+        v.set_real(vr::contact_force_n(k, 2), if ns == 1 { 0.0 } else { forces[j + 1] });
         v.set_real(vr::wire_height_m(k, 1), wire[j] + h0 - offset);
-        v.set_real(vr::wire_height_m(k, 2), wire[j + 1] + h0 - offset);
+        v.set_real(vr::wire_height_m(k, 2), wire[j + ns - 1] + h0 - offset);
         v.set_real(vr::position_m(k), p.scalars[0] - b);
     }
     publish_common(p, v, forces, time_s);
@@ -619,9 +670,11 @@ fn publish_contacts(p: &Physics, v: &mut Values, forces: &[f64], time_s: f64) {
 /// the speed.
 fn publish_common(p: &Physics, v: &mut Values, forces: &[f64], time_s: f64) {
     let kc = p.scalars[1];
+    let ns = p.strips;
     for k in 1..=p.behind_m.len() as u32 {
         for i in 1..=2u32 {
-            let f = forces[2 * (k as usize - 1) + i as usize - 1];
+            // a single strip reports its stiffness on both (the Pantograph FMU reads strip 1's)
+            let f = forces[ns * (k as usize - 1) + (i as usize - 1).min(ns - 1)];
             v.set_real(vr::contact_stiffness_n_per_m(k, i), if f > 0.0 { kc } else { 0.0 });
         }
     }
@@ -663,9 +716,9 @@ fn step(p: &mut Physics, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
     if let Some((j, fj)) = f.iter().enumerate().find(|(_, fj)| !(fj.abs() <= MAX_CONTACT_FORCE_N)) {
         return Err(format!(
             "the contact force on pantograph {} strip {} would be {fj} N, beyond the physical bound of {MAX_CONTACT_FORCE_N} N (strip height {} m: is the coupling unstable?)",
-            j / 2 + 1,
-            j % 2 + 1,
-            z[j / 2][j % 2]
+            j / p.strips + 1,
+            j % p.strips + 1,
+            z[j / p.strips][j % p.strips]
         ));
     }
     p.scalars[5] = (0..p.supports).map(|j| p.cat.support_uplift_at_m(j)).fold(p.scalars[5], f64::max);

@@ -76,6 +76,7 @@ pub mod vr {
     pub const STRIP_TIME_S: u32 = 206;
     pub const PANTOGRAPH_UPLIFT_N: u32 = 207;
     pub const START_ITERATION_ANSWERED: u32 = 208;
+    pub const PANTOGRAPH_STRIP_COUNT: u32 = 209;
     /// ∂(force of strip i)/∂(wire height over strip j): `START_STIFFNESS_N_PER_M + 2(i−1) + (j−1)`
     pub const START_STIFFNESS_N_PER_M: u32 = 210;
 }
@@ -156,7 +157,7 @@ impl Fmi2Model for Pantograph {
             ),
             Variable::input(STRIP1_CONTACT_FORCE_N, "strip1_contact_force_n", 0.0, "Contact force on strip 1 (pushes the strip down)")
                 .unit(Unit::N),
-            Variable::input(STRIP2_CONTACT_FORCE_N, "strip2_contact_force_n", 0.0, "Contact force on strip 2 (pushes the strip down)")
+            Variable::input(STRIP2_CONTACT_FORCE_N, "strip2_contact_force_n", 0.0, "Contact force on strip 2 (pushes the strip down); a single-strip head takes the sum of both inputs")
                 .unit(Unit::N),
             Variable::input(ROOF_DISPLACEMENT_M, "roof_displacement_m", 0.0, "Vertical displacement of the car roof (frame base)")
                 .unit(Unit::M),
@@ -229,6 +230,12 @@ impl Fmi2Model for Pantograph {
             Variable::output(STRIP2_VELOCITY_M_PER_S, "strip2_velocity_m_per_s", Type::Real, "Vertical velocity of strip 2")
                 .unit(Unit::MPerS),
             Variable::output(STRIP_COUNT, "strip_count", Type::Integer, "Number of collector strips (1 or 2)"),
+            Variable::output(
+                PANTOGRAPH_STRIP_COUNT,
+                "pantograph_strip_count",
+                Type::Real,
+                "strip_count as a Real, for the Catenary FMU's input of the same name (1: it makes one contact, as contactline run does for a single-strip head)",
+            ),
             Variable::output(
                 ROOF_FORCE_N,
                 "roof_force_n",
@@ -490,6 +497,9 @@ fn step(p: &mut Physics, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
         }
     }
     let n = p.panto.strip_count();
+    // a single-strip head carries whatever force the wire puts on it: both inputs (a Catenary
+    // FMU told pantograph_strip_count = 1 gives strip 2 none; one left at 2 makes two contacts)
+    let forces = if n == 1 { [forces[0] + forces[1], 0.0] } else { forces };
     let roof = RoofMotion { displacement_m: v.real(vr::ROOF_DISPLACEMENT_M), velocity_m_s: v.real(vr::ROOF_VELOCITY_M_PER_S) };
     let uplift = uplift_parts(v);
     let mean = |a: &[f64; 2], b: &[f64; 2]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
@@ -539,6 +549,7 @@ fn publish(p: &Physics, v: &mut Values, time: Option<f64>) {
     v.set_real(vr::STRIP1_VELOCITY_M_PER_S, p.panto.strip_velocity_m_s(a));
     v.set_real(vr::STRIP2_VELOCITY_M_PER_S, p.panto.strip_velocity_m_s(b));
     v.set_integer(vr::STRIP_COUNT, n as i32);
+    v.set_real(vr::PANTOGRAPH_STRIP_COUNT, n as f64);
     v.set_real(vr::ROOF_FORCE_N, p.panto.roof_force_n());
     v.set_real(vr::STRIP_TIME_S, time.unwrap_or(0.0));
     let (st, aero) = p.panto.uplift_n();

@@ -3,13 +3,16 @@
 No silent blow-up: a communication step beyond the contact's stable limit, a force beyond a
 physical bound, a parameter that disagrees between the two FMUs: each is fmi2Error with a logged
 message naming the variable and the value, never fmi2OK with a runaway state."""
+import json
 import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from project import ROOT
+from project import BIN, ROOT, script
 
 DATA = sorted(p.name for p in (pathlib.Path(ROOT) / "data").glob("*.json"))
 
@@ -25,13 +28,15 @@ def started(fmu, name, strings=None, reals=None):
     return s
 
 
-def pair(fmus, tag, p_strings=None, c_strings=None, p_reals=None, c_reals=None, passes=3):
-    """Pantograph and Catenary wired by name and initialized by `passes` exchanges."""
+def pair(fmus, tag, p_strings=None, c_strings=None, p_reals=None, c_reals=None, passes=3, unwired=()):
+    """Pantograph and Catenary wired by name (but the names in `unwired`) and initialized by
+    `passes` exchanges."""
     P, C = fmus["Pantograph"], fmus["Catenary"]
     p = started(P, f"p-{tag}", p_strings, p_reals)
     c = started(C, f"c-{tag}", c_strings, c_reals)
     links = lambda a, b: [(a.vr[n], b.vr[n]) for n, v in a.var.items()
-                          if v.causality == "output" and v.type == "Real" and n in b.var and b.var[n].causality == "input"]
+                          if v.causality == "output" and v.type == "Real" and n in b.var and b.var[n].causality == "input"
+                          and n not in unwired]
     p2c, c2p = links(P, C), links(C, P)
 
     def exchange(src, dst, ls):
@@ -172,4 +177,55 @@ def test_every_line_file_runs_in_the_contact_line_fmu(fmus, line):
     assert np.all(np.isfinite(forces)) and forces.min() > 0.0
     assert forces[:10].max() < 1.1 * 157.3, forces[:10]
     s.terminate()
+    s.freeInstance()
+
+
+@pytest.mark.parametrize("preset", ["benchmark-3mass", "en50318-2002"])
+def test_a_single_strip_preset_in_the_split_fmus_is_the_run(preset):
+    """A single-strip head (a lumped preset) in Pantograph.fmu + Catenary.fmu: the Catenary made
+    two contacts while the Pantograph read strip 1's force alone, about twice the run's mean
+    force (281 N against 157 N). Told pantograph_strip_count = 1 by the Pantograph's output of
+    the same name, it makes the run's one contact: the plain Gauss-Seidel master gives the run."""
+    p = subprocess.run([sys.executable, script("cosim.py"), "--json", "--pantograph", preset], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    c = json.loads(p.stdout)
+    r = subprocess.run([BIN, "run", "--json", "--pantograph", preset], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    r = json.loads(r.stdout)
+    for key in ("mean_n", "std_n"):
+        assert abs(c[key] - r[key]) <= 1e-9 * abs(r[key]), (preset, key, c[key], r[key])
+
+
+def test_a_single_strip_head_carries_both_contacts_of_a_catenary_left_at_two(fmus):
+    """Without pantograph_strip_count wired the Catenary makes two contacts on the one head; the
+    Pantograph carries their sum, so the total force stays near the uplift (not twice it)."""
+    P, C = fmus["Pantograph"], fmus["Catenary"]
+    assert P.var["pantograph_strip_count"].causality == "output"
+    assert C.var["pantograph_strip_count"].causality == "input"
+    p, c, to_c, to_p = pair(fmus, "two-on-one", p_strings={"preset": "benchmark-3mass"}, unwired=("pantograph_strip_count",))
+    assert p.getReal([P.vr["pantograph_strip_count"]])[0] == 1.0
+    for s in (p, c):
+        s.exitInitializationMode()
+    forces = []
+    for i in range(1500):
+        to_p()
+        p.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+        to_c()
+        c.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+        forces.append(sum(c.getReal([C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]])))
+    mean = np.mean(forces[500:])
+    assert 0.8 * 157.3 < mean < 1.2 * 157.3, mean
+    for s in (p, c):
+        s.terminate()
+        s.freeInstance()
+
+
+def test_the_strip_count_is_one_or_two(fmus):
+    C = fmus["Catenary"]
+    s = fmus["Catenary"].slave("strip-count")
+    for bad in (1.5, 3.0, 0.0):
+        with pytest.raises(FMICallException):
+            s.setReal([C.vr["pantograph_strip_count"]], [bad])
+        assert "pantograph_strip_count" in s.messages[-1][2], s.messages[-1]
+    s.setReal([C.vr["pantograph_strip_count"]], [1.0])
     s.freeInstance()
