@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Pantograph" guid="{02579490-a89d-dd81-0c9b-a45f5523a37b}" description="Single-arm high-speed pantograph (collector strips&apos; heights under contact forces and roof motion)" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Pantograph" guid="{4acfdd49-8c52-0d48-5ec8-f4ca4ea4adae}" description="Single-arm high-speed pantograph (collector strips&apos; heights under contact forces and roof motion)" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Pantograph" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -58,7 +58,7 @@
     <ScalarVariable name="strip1_contact_force_n" valueReference="100" description="Contact force on strip 1 (pushes the strip down)" causality="input" variability="continuous">
       <Real quantity="Force" unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="strip2_contact_force_n" valueReference="101" description="Contact force on strip 2 (pushes the strip down)" causality="input" variability="continuous">
+    <ScalarVariable name="strip2_contact_force_n" valueReference="101" description="Contact force on strip 2 (pushes the strip down); a single-strip head takes the sum of both inputs" causality="input" variability="continuous">
       <Real quantity="Force" unit="N" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="roof_displacement_m" valueReference="102" description="Vertical displacement of the car roof (frame base)" causality="input" variability="continuous">
@@ -118,6 +118,9 @@
     <ScalarVariable name="strip_count" valueReference="204" description="Number of collector strips (1 or 2)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
+    <ScalarVariable name="pantograph_strip_count" valueReference="209" description="strip_count as a Real, for the Catenary FMU&apos;s input of the same name (1: it makes one contact, as contactline run does for a single-strip head)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
     <ScalarVariable name="roof_force_n" valueReference="205" description="Vertical force of the frame base on the roof (down positive): weight, static uplift, inertia and contact forces through the frame, less the aerodynamic uplift" causality="output" variability="continuous" initial="calculated">
       <Real quantity="Force" unit="N"/>
     </ScalarVariable>
@@ -146,6 +149,7 @@
       <Unknown index="31" dependencies=""/>
       <Unknown index="32" dependencies=""/>
       <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="21"/>
@@ -161,6 +165,7 @@
       <Unknown index="31"/>
       <Unknown index="32"/>
       <Unknown index="33"/>
+      <Unknown index="34"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
