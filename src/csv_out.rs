@@ -35,6 +35,8 @@ pub enum OutError {
     Io { what: &'static str, path: PathBuf, cause: io::Error },
     #[error("output directory {0}: its parent {1} does not exist (--out creates at most the last directory level)")]
     NoParent(PathBuf, PathBuf),
+    #[error("output directory {0} (--out) exists and is not a directory")]
+    NotADirectory(PathBuf),
     #[error("writing {path}: {message}{}; the earlier file, if any, is left as it was", if message.contains("os error 28") { " (the disk is full)" } else { "" })]
     Writer { path: PathBuf, message: String },
 }
@@ -130,6 +132,9 @@ impl OutDir {
         // Only the last level is created: a mistyped `--out /nonexistent/deep/dir` is refused
         // rather than creating a whole tree.
         if !dir.is_dir() {
+            if fs::metadata(&dir).is_ok() {
+                return Err(OutError::NotADirectory(dir.clone()));
+            }
             let parent = dir.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
             if fs::symlink_metadata(&dir).is_err() && fs::metadata(parent).is_err() {
                 return Err(OutError::NoParent(dir.clone(), parent.to_path_buf()));
@@ -144,7 +149,7 @@ impl OutDir {
         let probe = dir.join(format!(".contactline-probe-{}", std::process::id()));
         let written = fs::File::create(&probe).and_then(|mut f| f.write_all(b"probe").and_then(|_| f.sync_all()));
         let _ = fs::remove_file(&probe);
-        written.map_err(|e| OutError::Io { what: "output directory is not writable:", path: dir.clone(), cause: e })?;
+        written.map_err(|e| OutError::Io { what: "output directory is not writable (--out):", path: dir.clone(), cause: e })?;
         let manifest = dir.join(MANIFEST);
         let owned = match fs::read_to_string(&manifest) {
             Ok(text) => text.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(String::from).collect(),

@@ -34,6 +34,21 @@ pub fn short4(v: f64) -> String {
     short(format!("{v:.3e}").parse::<f64>().unwrap_or(v))
 }
 
+/// A field path for messages, at most about 80 characters: a long one (a 100 000-deep nested
+/// document named a path of 480 characters) keeps its first and last parts around "…" and says
+/// how deep it is.
+pub fn short_path(path: &str) -> String {
+    const KEEP: usize = 36;
+    let n = path.chars().count();
+    if n <= 2 * KEEP + 8 {
+        return path.to_string();
+    }
+    let head: String = path.chars().take(KEEP).collect();
+    let tail: String = path.chars().skip(n - KEEP).collect();
+    let levels = path.matches(['[', '.']).count() + usize::from(!path.starts_with('['));
+    format!("{head}…{tail} ({levels} levels deep)")
+}
+
 /// The memory budget in bytes: [`MEMORY_BUDGET_ENV`] if set to a positive whole number of MiB,
 /// else [`DEFAULT_MEMORY_BUDGET_MIB`].
 pub fn memory_budget_bytes() -> u64 {
@@ -144,6 +159,16 @@ mod tests {
         assert!(read_text_file(&d.join("none"), "x", FileKind::RegularOnly, 100).unwrap_err().contains("does not exist"));
         assert!(read_text_file(Path::new("/dev/zero"), "x", FileKind::RegularOrPipe, 100).unwrap_err().contains("a device"));
         std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn long_paths_are_shortened() {
+        assert_eq!(short_path("spans[3].droppers[2].presag_m"), "spans[3].droppers[2].presag_m");
+        let deep = "[0]".repeat(128);
+        let p = short_path(&deep);
+        assert!(p.chars().count() < 100 && p.starts_with("[0][0]") && p.ends_with("(128 levels deep)"), "{p}");
+        let wide = format!("a.{}", "é".repeat(200));
+        assert!(short_path(&wide).contains('…'));
     }
 
     #[test]

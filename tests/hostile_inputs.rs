@@ -924,3 +924,48 @@ fn every_pantographs_inputs_are_checked_as_the_first_ones() {
     assert_eq!(n, 3 * 2, "ContactLine: 3 pantographs × (roof displacement, roof velocity)");
     write_cases();
 }
+
+/// Messages say their cause once and stay short: `--pantograph /dev/zero` said "is a device"
+/// twice; `--out FILE` said "File exists" for a file that is not a directory; a deeply nested
+/// JSON named a field path of 480 characters; `--speed-kmh -1` was refused by the parser
+/// ("unexpected argument '-1'") instead of the flag's own check.
+#[test]
+fn messages_say_their_cause_once_and_stay_short() {
+    let g = "command line";
+    let d = tmp_dir("messages");
+    let once = |args: &[&str], cause: &str| {
+        let (c, _, e) = cli_out(args);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{args:?}: {e}");
+        assert_eq!(first.matches(cause).count(), 1, "{args:?}: the cause once: {first}");
+        assert_eq!(e.lines().count(), 1, "{args:?}: one line: {e}");
+        record(g, format!("`contactline {}`", args.join(" ").replace(d.to_str().unwrap(), "DIR")), format!("exit {c}: {first}"));
+        first
+    };
+    once(&["run", "--pantograph", "/dev/zero"], "is a device");
+    let file = d.join("afile");
+    std::fs::write(&file, "x").unwrap();
+    let first = once(&["static", "--catenary", &small_catenary(), "--out", file.to_str().unwrap()], "not a directory");
+    assert!(first.contains("--out"), "{first}");
+    // deep nesting: the path keeps its ends and says its depth
+    for (kind, text) in [("catenary", "[".repeat(100_000) + &"]".repeat(100_000)), ("scenario", format!("{{\"train_body\": {}1{}}}", "{\"a\": ".repeat(200), "}".repeat(200)))] {
+        let p = d.join(format!("{kind}.json"));
+        std::fs::write(&p, text).unwrap();
+        let args = if kind == "catenary" { ["static", "--catenary", p.to_str().unwrap()] } else { ["run", "--scenario", p.to_str().unwrap()] };
+        let (c, _, e) = cli_out(&args);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{first}");
+        assert!(first.contains('…') && first.contains("levels deep") && first.len() < 300, "{kind}: {} characters: {first}", first.len());
+        record(g, format!("`contactline {}` a {kind} file nested 100 000 / 200 deep", args[0]), format!("exit {c}: {first}"));
+    }
+    // negative numbers after value flags reach the flag's check
+    for (args, name) in [(vec!["run", "--json", "--scenario", "tests/data/small-scenario.json", "--speed-kmh", "-1"], "speed_kmh"), (vec!["run", "--json", "--deviation-rms-mm", "-5"], "--deviation-rms-mm")] {
+        let (c, _, e) = cli_out(&args);
+        let first = e.lines().next().unwrap_or("").to_string();
+        assert_eq!(c, 2, "{first}");
+        assert!(first.contains(name) && first.contains('-') && !first.contains("unexpected argument"), "{args:?}: {first}");
+        record(g, format!("`contactline {}`", args.join(" ")), format!("exit {c}: {first}"));
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    write_cases();
+}

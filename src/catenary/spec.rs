@@ -421,7 +421,7 @@ impl CatenarySpec {
     pub fn from_json_str(text: &str) -> Result<Self, SpecError> {
         let de = &mut serde_json::Deserializer::from_str(text);
         let spec: CatenarySpec = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
-            let path = e.path().to_string();
+            let path = crate::limits::short_path(&e.path().to_string());
             let field = if path.is_empty() || path == "." { "<json>".to_string() } else { path };
             // serde names unknown and missing fields in its message; keep its position too.
             err(&field, e.into_inner().to_string())

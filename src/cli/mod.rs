@@ -72,8 +72,21 @@ impl CacheArgs {
     }
 }
 
+/// The command line, with negative numbers taken as values of the flags that take one
+/// (`--speed-kmh -1` reaches the flag's own check, naming it, instead of clap's "unexpected
+/// argument '-1'"; a value that is not a number, e.g. `-x`, is still not taken).
+fn command() -> clap::Command {
+    use clap::CommandFactory;
+    fn negative(c: clap::Command) -> clap::Command {
+        c.mut_args(|a| if a.get_num_args().is_some_and(|n| n.takes_values()) || a.get_action().takes_values() { a.allow_negative_numbers(true) } else { a })
+            .mut_subcommands(negative)
+    }
+    negative(Cli::command())
+}
+
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    use clap::FromArgMatches;
+    let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Static(a) => static_cmd::run(a),
         Command::Frame(a) => frame::run(a),

@@ -82,6 +82,13 @@ unsafe fn with<M: Fmi2Model>(
     }));
     // SAFETY: as above; the closure's borrow has ended.
     let inst = unsafe { instance::lookup::<M>(c) };
+    // the model's notes of this call ([`instance::note`]), before its outcome
+    let notes = instance::take_notes();
+    if let Some(inst) = &inst {
+        for n in &notes {
+            let _ = catch_unwind(AssertUnwindSafe(|| inst.log.note(&format!("{func}: {n}"))));
+        }
+    }
     match (run, inst) {
         (Ok(Ok(status)), _) => status,
         (Ok(Err(Some(msg))), Some(inst)) => {

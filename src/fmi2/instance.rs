@@ -25,7 +25,6 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
 ];
 
 pub(crate) const CAT_EVENTS: usize = 0;
-#[allow(dead_code)]
 pub(crate) const CAT_WARNING: usize = 1;
 pub(crate) const CAT_DISCARD: usize = 2;
 pub(crate) const CAT_ERROR: usize = 3;
@@ -111,9 +110,38 @@ impl Logger {
     pub(crate) fn error(&self, message: &str) {
         self.log(sys::fmi2Status_fmi2Error, CAT_ERROR, message)
     }
+    /// A [`note`]: always passed, as a warning.
+    pub(crate) fn note(&self, message: &str) {
+        let Some(logger) = self.callbacks.logger else { return };
+        let cat = cstring(LOG_CATEGORIES[CAT_WARNING].0);
+        let msg = cstring(message);
+        // SAFETY: as in `log`.
+        unsafe { logger(self.callbacks.componentEnvironment, self.name.as_ptr(), sys::fmi2Status_fmi2Warning, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr()) }
+    }
     pub(crate) fn event(&self, message: &str) {
         self.log(sys::fmi2Status_fmi2OK, CAT_EVENTS, message)
     }
+}
+
+thread_local! {
+    /// Notes of the model call running on this thread ([`note`]), logged by the layer when the
+    /// call returns.
+    static NOTES: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// A note for the master from inside a model call (`initialize`, `do_step`, `load_state`): what
+/// the FMU did instead of what was asked, the call still succeeding — e.g. a corrupt model-cache
+/// file rebuilt, which the CLI prints as a `note:`. The layer passes it to the master's logger
+/// when the call returns, with status fmi2Warning in category `logStatusWarning`, whatever
+/// `loggingOn` says (a master that logs nothing would never learn it; the call returns its own
+/// status).
+pub fn note(message: impl Into<String>) {
+    NOTES.with(|n| n.borrow_mut().push(message.into()));
+}
+
+/// The notes of the call that just ran on this thread (and forgets them).
+pub(crate) fn take_notes() -> Vec<String> {
+    NOTES.with(|n| std::mem::take(&mut *n.borrow_mut()))
 }
 
 /// A C string from any Rust string (interior NULs replaced, so this never fails).

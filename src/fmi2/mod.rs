@@ -29,7 +29,7 @@ pub mod variables;
 pub use fmi_sys::fmi2 as sys;
 
 pub use description::{documentation_html, generate, guid, model_description_xml};
-pub use instance::LOG_CATEGORIES;
+pub use instance::{note, LOG_CATEGORIES};
 pub use model::{decode_f64s, encode_f64s, DefaultExperiment, Fmi2Model, InstantiateContext, ModelInfo};
 pub use variables::{Causality, Initial, Table, Type, Unit, Value, Values, Variability, Variable};
 

@@ -28,7 +28,12 @@ pub fn catenary_model(spec_json: &str, formulation: Formulation, disk_cache: boo
     }
     let spec = CatenarySpec::from_json_str(spec_json).map_err(|e| e.to_string())?;
     let m = if disk_cache {
-        crate::sim::ModelCache::from_options(None, false).build_model(&spec, formulation).map_err(|e| e.to_string())?.0
+        let (m, outcome) = crate::sim::ModelCache::from_options(None, false).build_model(&spec, formulation).map_err(|e| e.to_string())?;
+        // what the CLI prints as a note (a corrupt cache file rebuilt), through the FMU's logger
+        if let Some(n) = outcome.note() {
+            crate::fmi2::note(n);
+        }
+        m
     } else {
         crate::sim::run::build_model(&spec, formulation).map_err(|e| e.to_string())?
     };

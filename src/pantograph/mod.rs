@@ -101,8 +101,10 @@ pub enum Error {
     Infeasible(#[from] Infeasible),
     #[error("pantograph JSON: {0}")]
     Json(String),
-    #[error("reading pantograph file `{path}`: {source}")]
-    Io { path: String, source: std::io::Error },
+    // The cause is printed in the message and deliberately not a `source` (a field of that
+    // name is one): the CLI prints the chain of sources too, which said the cause twice.
+    #[error("reading pantograph file `{path}`: {cause}")]
+    Io { path: String, cause: String },
 }
 
 impl Error {

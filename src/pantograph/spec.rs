@@ -164,7 +164,7 @@ impl PantographSpec {
         }
         let text = crate::limits::read_cli_input(path, "pantograph file").map_err(|e| {
             let reason = e.replacen(&format!("pantograph file {:?} ", path.display().to_string()), "", 1);
-            Error::Io { path: name_or_path.to_string(), source: std::io::Error::other(reason) }
+            Error::Io { path: name_or_path.to_string(), cause: reason }
         })?;
         Self::from_json_str(&text).map_err(|e| match e {
             Error::Json(m) => Error::Json(format!("{name_or_path}: {m}")),

@@ -307,12 +307,12 @@ impl DeviationProfile {
         if work > MAX_SYNTHESIS_WORK {
             let min_wave = (MAX_SYNTHESIS_WORK / (samples * length_m)).recip();
             return Err(format!(
-                "psd.wavelength_min_m: the band up to {} 1/m over a {} m line takes {} frequencies × {} samples = {:e} operations to draw, more than the limit of {MAX_SYNTHESIS_WORK:e}: raise the shortest wavelength to about {} m or more, or shorten the line",
+                "psd.wavelength_min_m: the band up to {} 1/m over a {} m line takes {} frequencies × {} samples = {} operations to draw, more than the limit of {MAX_SYNTHESIS_WORK:e}: raise the shortest wavelength to about {} m or more, or shorten the line",
                 crate::limits::short(khi),
                 crate::limits::short4(length_m),
                 j1 - j0 + 1,
                 samples,
-                work,
+                crate::limits::short4(work),
                 crate::limits::short4(min_wave.max(1.0 / khi))
             ));
         }

@@ -172,7 +172,7 @@ impl Scenario {
         // errors name the key with its path (`train_body.car.mass_kg`, `speed_profile[2]`)
         let de = &mut serde_json::Deserializer::from_str(text);
         let s = serde_path_to_error::deserialize(&mut *de).map_err(|e| {
-            let path = e.path().to_string();
+            let path = crate::limits::short_path(&e.path().to_string());
             let inner = e.into_inner();
             if path.is_empty() || path == "." {
                 format!("scenario: {inner}")

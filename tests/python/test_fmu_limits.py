@@ -229,3 +229,40 @@ def test_the_strip_count_is_one_or_two(fmus):
         assert "pantograph_strip_count" in s.messages[-1][2], s.messages[-1]
     s.setReal([C.vr["pantograph_strip_count"]], [1.0])
     s.freeInstance()
+
+
+def test_a_corrupt_model_cache_is_rebuilt_and_said_so(tmp_path):
+    """Catenary.fmu rebuilt a corrupt model-cache file without a word (the CLI prints a note):
+    the note now reaches the master's logger (fmi2Warning, logStatusWarning, even with logging
+    off). Each half runs in its own process: an FMU keeps the models it built in memory."""
+    import os
+    cache = tmp_path / "cache"
+    child = f"""
+import json, pathlib, sys
+sys.path.insert(0, {str(pathlib.Path(__file__).parent)!r})
+from conftest import Fmu
+C = Fmu("Catenary", pathlib.Path(sys.argv[1]))
+s = C.slave("cache")
+s.setupExperiment(startTime=0.0)
+s.setString([C.vr["catenary_file"]], [{str(pathlib.Path(ROOT) / "tests/data/small-catenary.json")!r}])
+s.enterInitializationMode()
+s.exitInitializationMode()
+print(json.dumps(s.messages))
+s.freeInstance()
+"""
+    env = dict(os.environ, XDG_CACHE_HOME=str(cache))
+
+    def init(tag):
+        p = subprocess.run([sys.executable, "-c", child, str(tmp_path / tag)], capture_output=True, text=True, env=env)
+        assert p.returncode == 0, p.stderr
+        return json.loads(p.stdout.strip().splitlines()[-1])
+    first = init("a")
+    files = list((cache / "contactline").glob("modal-*.bin"))
+    assert len(files) == 1, (files, first)
+    assert not any("model cache" in m for _, _, m in first), first
+    data = bytearray(files[0].read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    files[0].write_bytes(bytes(data))
+    second = init("b")
+    notes = [(st, cat, m) for st, cat, m in second if "model cache" in m]
+    assert notes and "rebuilt" in notes[0][2] and notes[0][1] == "logStatusWarning" and notes[0][0] == 1, second
