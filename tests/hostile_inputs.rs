@@ -592,10 +592,10 @@ fn small_catenary_with(dir: &std::path::Path, name: &str, path: &[&str], v: serd
     p.display().to_string()
 }
 
-/// A support stiffness of −0 N/m is no spring, as 0 is (it panicked: "spring network is positive
-/// definite", since its compliance 1/k was −∞).
+/// A support stiffness of −0 N/m is refused naming the field (it panicked: "spring network is
+/// positive definite", since its compliance 1/k was −∞); 0 is no spring.
 #[test]
-fn negative_zero_support_stiffness_is_zero() {
+fn negative_zero_support_stiffness_is_refused() {
     let d = tmp_dir("negzero");
     for field in ["messenger_stiffness_n_per_m", "steady_arm_stiffness_n_per_m"] {
         let zero = small_catenary_with(&d, "zero.json", &["supports", field], serde_json::json!(0.0));
@@ -604,9 +604,10 @@ fn negative_zero_support_stiffness_is_zero() {
         let neg = small_catenary_with(&d, "neg.json", &["supports", field], serde_json::json!(-0.0));
         assert!(std::fs::read_to_string(&neg).unwrap().contains("-0.0"), "the file must hold −0");
         let (c, out, e) = cli_out(&["static", "--json", "--catenary", &neg]);
-        assert_eq!(c, 0, "{field} = -0.0: {e}");
-        assert_eq!(out, out0, "{field}: −0 must give what 0 gives");
-        record("command line", format!("`contactline static` `supports.{field}` = -0.0"), "accepted; the same as 0");
+        assert_eq!(c, 2, "{field} = -0.0: {e}");
+        assert!(out.is_empty() && e.contains(field) && e.contains("negative zero") && !e.contains("panicked"), "{field}: {e}");
+        assert!(!out0.is_empty());
+        record("command line", format!("`contactline static` `supports.{field}` = -0.0"), &e);
     }
     let _ = std::fs::remove_dir_all(&d);
     write_cases();

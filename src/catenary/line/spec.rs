@@ -339,7 +339,11 @@ fn positive(field: &str, v: f64) -> Result<(), SpecError> {
 }
 
 fn non_negative(field: &str, v: f64) -> Result<(), SpecError> {
-    if v.is_finite() && v >= 0.0 {
+    if v == 0.0 && v.is_sign_negative() {
+        // −0 reads as 0 in a comparison but not in 1/k (−∞): a sign-bit artefact of the
+        // program that wrote the file, refused rather than guessed
+        Err(err(field, "must be zero or positive, got -0 (a negative zero: write 0)"))
+    } else if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
         Err(err(field, format!("must be zero or positive and finite, got {}", crate::limits::short(v))))
