@@ -19,7 +19,7 @@ use hard_xml::XmlWrite;
 use super::instance::LOG_CATEGORIES;
 use super::model::Fmi2Model;
 use super::state::fnv1a64;
-use super::variables::{Causality, Initial, Table, Unit, Value, Variability};
+use super::variables::{Causality, Initial, Table, Unit, Value, Variability, Variable};
 
 #[derive(XmlWrite)]
 #[xml(tag = "fmiModelDescription")]
@@ -411,14 +411,35 @@ fn esc(s: &str) -> String {
     hard_xml::utils::xml_escape(s).into_owned()
 }
 
+/// The model's variable table; a table the rules reject is a defect of the adapter, caught by
+/// the model-description test, so the generators panic on it.
+fn checked_table<M: Fmi2Model>() -> Table {
+    match Table::new(M::variables()) {
+        Ok(t) => t,
+        Err(e) => panic!("{}: {e}", M::MODEL_IDENTIFIER),
+    }
+}
+
+/// The variables by causality, in the order the generated pages list them (groups without a
+/// variable left out): parameters (calculated ones included), inputs, outputs, locals.
+fn variable_groups(table: &Table) -> Vec<(&'static str, Vec<&Variable>)> {
+    [
+        ("Parameters", &[Causality::Parameter, Causality::CalculatedParameter][..]),
+        ("Inputs", &[Causality::Input][..]),
+        ("Outputs", &[Causality::Output][..]),
+        ("Locals", &[Causality::Local][..]),
+    ]
+    .into_iter()
+    .map(|(title, pick)| (title, table.variables.iter().filter(|v| pick.contains(&v.causality)).collect::<Vec<_>>()))
+    .filter(|(_, vars)| !vars.is_empty())
+    .collect()
+}
+
 /// `documentation/index.html` (FMI 2.0 §2.3): the model's guide ([`Fmi2Model::guide`]), then
 /// the variables (tables generated from the variable table) and the capabilities.
 pub fn documentation_html<M: Fmi2Model>() -> String {
     let info = M::info();
-    let table = match Table::new(M::variables()) {
-        Ok(t) => t,
-        Err(e) => panic!("{}: {e}", M::MODEL_IDENTIFIER),
-    };
+    let table = checked_table::<M>();
     let mut h = String::new();
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     h.push_str(&format!("<title>{} — FMI 2.0 Co-Simulation FMU</title>\n", esc(info.model_name)));
@@ -438,16 +459,7 @@ pub fn documentation_html<M: Fmi2Model>() -> String {
         h.push('\n');
     }
     h.push_str("<h2>Variables</h2>\n<p>Generated from the variable table. In modelDescription.xml every Real with a unit also carries its <code>quantity</code>.</p>\n");
-    for (title, pick) in [
-        ("Parameters", &[Causality::Parameter, Causality::CalculatedParameter][..]),
-        ("Inputs", &[Causality::Input][..]),
-        ("Outputs", &[Causality::Output][..]),
-        ("Locals", &[Causality::Local][..]),
-    ] {
-        let vars: Vec<_> = table.variables.iter().filter(|v| pick.contains(&v.causality)).collect();
-        if vars.is_empty() {
-            continue;
-        }
+    for (title, vars) in variable_groups(&table) {
         h.push_str(&format!("<h3>{title}</h3>\n<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>unit</th><th>variability</th><th>start</th><th>description</th></tr>\n"));
         for v in vars {
             h.push_str(&format!(
@@ -484,22 +496,10 @@ pub fn documentation_html<M: Fmi2Model>() -> String {
 /// model description and checked by a test): one table per causality.
 pub fn variables_markdown<M: Fmi2Model>() -> String {
     let info = M::info();
-    let table = match Table::new(M::variables()) {
-        Ok(t) => t,
-        Err(e) => panic!("{}: {e}", M::MODEL_IDENTIFIER),
-    };
+    let table = checked_table::<M>();
     let cell = |s: &str| s.replace('|', "\\|").replace('\n', " ");
     let mut m = format!("## {}\n\n{}\n", info.model_name, cell(info.description));
-    for (title, pick) in [
-        ("Parameters", &[Causality::Parameter, Causality::CalculatedParameter][..]),
-        ("Inputs", &[Causality::Input][..]),
-        ("Outputs", &[Causality::Output][..]),
-        ("Locals", &[Causality::Local][..]),
-    ] {
-        let vars: Vec<_> = table.variables.iter().filter(|v| pick.contains(&v.causality)).collect();
-        if vars.is_empty() {
-            continue;
-        }
+    for (title, vars) in variable_groups(&table) {
         m.push_str(&format!("\n### {title}\n\n| name | vr | type | unit | variability | start | description |\n| --- | ---: | --- | --- | --- | --- | --- |\n"));
         for v in vars {
             m.push_str(&format!(
