@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{73e50592-b790-eb47-bfb5-4c58acb5d311}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{c49ad9b2-62df-c94e-4da4-358b1b06f5d5}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Catenary" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -55,13 +55,13 @@
     <ScalarVariable name="start" valueReference="21" description="Start state: equilibrium (the joint static state with the pantograph, found through the exchange of values in initialization mode) or at-rest (the line in its static state, the strips&apos; forces their static share of the uplift)" causality="parameter" variability="fixed" initial="exact">
       <String start="equilibrium"/>
     </ScalarVariable>
-    <ScalarVariable name="catenary_model" valueReference="22" description="Formulation of the catenary&apos;s dynamics: modal (sine series reduced to its modes, fast) or fe (finite elements; every line file, stitched and with wire changes)" causality="parameter" variability="fixed" initial="exact">
-      <String start="modal"/>
+    <ScalarVariable name="catenary_model" valueReference="22" description="Formulation of the catenary&apos;s dynamics: fe-modal (the finite elements reduced to their modes, fast, every line file), modal (the paper&apos;s sine series, two uniform wires) or fe (the finite elements themselves, the check)" causality="parameter" variability="fixed" initial="exact">
+      <String start="fe-modal"/>
     </ScalarVariable>
     <ScalarVariable name="contact_wire_height_m" valueReference="6" description="Height of the contact wire&apos;s support level above rail level" causality="parameter" variability="fixed" initial="exact">
       <Real quantity="Length" unit="m" start="5.3"/>
     </ScalarVariable>
-    <ScalarVariable name="use_model_cache" valueReference="20" description="Load the catenary&apos;s modal model from the user&apos;s model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="use_model_cache" valueReference="20" description="Load the catenary&apos;s reduced model (fe-modal, modal) from the user&apos;s model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="speed_kmh" valueReference="100" description="Train speed (integrated to the position unless use_position_input)" causality="input" variability="continuous">

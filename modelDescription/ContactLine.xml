@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{6a23f0fd-5052-b11e-29c5-305db85df8b1}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{bc946ff2-923c-1169-5ff6-da5f99ec1caa}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="ContactLine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -37,8 +37,8 @@
     <ScalarVariable name="catenary_file" valueReference="1" description="Catenary JSON; relative paths are looked up in the FMU&apos;s resources (which hold the project&apos;s data/*.json lines); empty = built-in benchmark (over 20 spans for 2 or more pantographs)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
     </ScalarVariable>
-    <ScalarVariable name="catenary_model" valueReference="2" description="Formulation of the catenary&apos;s dynamics: modal (sine series reduced to its modes) or fe (finite elements)" causality="parameter" variability="fixed" initial="exact">
-      <String start="modal"/>
+    <ScalarVariable name="catenary_model" valueReference="2" description="Formulation of the catenary&apos;s dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper&apos;s sine series) or fe (the finite elements themselves)" causality="parameter" variability="fixed" initial="exact">
+      <String start="fe-modal"/>
     </ScalarVariable>
     <ScalarVariable name="pantograph_count" valueReference="3" description="Number of pantographs (1-4), pantograph 1 leading" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="4" start="1"/>
@@ -55,7 +55,7 @@
     <ScalarVariable name="contact_stiffness_n_per_m" valueReference="7" description="Penalty stiffness of each strip-wire contact" causality="parameter" variability="fixed" initial="exact">
       <Real quantity="TranslationalSpringConstant" unit="N/m" min="0" start="50000"/>
     </ScalarVariable>
-    <ScalarVariable name="use_model_cache" valueReference="8" description="Load the catenary&apos;s modal model from the user&apos;s model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="use_model_cache" valueReference="8" description="Load the catenary&apos;s reduced model (fe-modal, modal) from the user&apos;s model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="max_step_s" valueReference="9" description="Longest internal step of the coupled run (contactline run&apos;s dt_s; at most 0.005 s, the longest the stiff contact is stable at): a longer communication step is split into equal internal steps" causality="parameter" variability="fixed" initial="exact">

@@ -292,10 +292,13 @@ fn with_linear_droppers_modal_and_fe_agree_within_two_percent() {
 fn compare_runs_both_formulations_side_by_side() {
     // A short, slow run: the comparison's rows are the two runs' statistics.
     let s = Scenario { speed_kmh: 150.0, pantograph: "en50318-2002".into(), end_m: Some(END_M), ..Scenario::default() };
-    let c = compare(&s, &ModelCache::disabled()).unwrap();
-    assert_eq!(c.modal.catenary_model, Formulation::Modal);
-    assert_eq!(c.fe.catenary_model, Formulation::Fe);
-    let std = c.rows.iter().find(|r| r.key == "std_n").unwrap();
-    assert_eq!((std.modal, std.fe), (c.modal.stats.std_n, c.fe.stats.std_n));
-    assert!(c.sigma_relative().abs() < 0.03, "σ modal {} N, FE {} N", std.modal, std.fe);
+    // the default (fe-modal), and the sine series when asked for
+    for (asked, checked) in [(Formulation::default(), Formulation::FeModal), (Formulation::Fe, Formulation::FeModal), (Formulation::Modal, Formulation::Modal)] {
+        let c = compare(&Scenario { catenary_model: asked, ..s.clone() }, &ModelCache::disabled()).unwrap();
+        assert_eq!(c.modal.catenary_model, checked);
+        assert_eq!(c.fe.catenary_model, Formulation::Fe);
+        let std = c.rows.iter().find(|r| r.key == "std_n").unwrap();
+        assert_eq!((std.modal, std.fe), (c.modal.stats.std_n, c.fe.stats.std_n));
+        assert!(c.sigma_relative().abs() < 0.03, "{checked:?}: σ {} N, FE {} N", std.modal, std.fe);
+    }
 }

@@ -231,12 +231,12 @@ fn hostile_strings_and_files() {
     let mut bench: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(root().join("data/benchmark-catenary.json")).unwrap()).unwrap();
     bench["discretization"]["sine_terms_per_wire"] = serde_json::json!(100_000_000u64);
     std::fs::write(d.join("terms.json"), bench.to_string()).unwrap();
-    bench["discretization"]["sine_terms_per_wire"] = serde_json::json!(2_000_000u64);
-    std::fs::write(d.join("terms2m.json"), bench.to_string()).unwrap();
     bench["discretization"]["sine_terms_per_wire"] = serde_json::json!(2400);
     bench["discretization"]["modal_cutoff_hz"] = serde_json::json!(5000.0);
+    bench["discretization"]["fe_modal_cutoff_hz"] = serde_json::json!(5000.0);
     std::fs::write(d.join("cutoff.json"), bench.to_string()).unwrap();
     bench["discretization"]["modal_cutoff_hz"] = serde_json::json!(60.0);
+    bench["discretization"]["fe_modal_cutoff_hz"] = serde_json::json!(90.0);
     bench["messenger"]["tension_n"] = serde_json::json!(1e300);
     std::fs::write(d.join("tension.json"), bench.to_string()).unwrap();
     let unreadable = d.join("unreadable.json");
@@ -260,8 +260,7 @@ fn hostile_strings_and_files() {
         ("100 000 nested `[`".into(), p("deep.json"), None),
         ("/dev/zero".into(), "/dev/zero".into(), None),
         ("`sine_terms_per_wire` = 1e8".into(), p("terms.json"), None),
-        ("`sine_terms_per_wire` = 2e6".into(), p("terms2m.json"), None),
-        ("`modal_cutoff_hz` = 5000".into(), p("cutoff.json"), None),
+        ("`modal_cutoff_hz` and `fe_modal_cutoff_hz` = 5000".into(), p("cutoff.json"), None),
         ("`messenger.tension_n` = 1e300".into(), p("tension.json"), None),
         ("relative `../../etc/passwd`".into(), "../../etc/passwd".into(), None),
         ("relative symlink leading out of resources".into(), "link-out.json".into(), Some(res_uri.clone())),
@@ -474,7 +473,8 @@ fn oversized_and_hostile_cli_inputs() {
         ("`sine_terms_per_wire` = 1e8".into(), vec!["run".into(), "--catenary".into(), with("t.json", &["discretization", "sine_terms_per_wire"], serde_json::json!(100_000_000u64))], vec![]),
         ("`sine_terms_per_wire` = 2e6 (memory budget)".into(), vec!["static".into(), "--catenary".into(), with("t2.json", &["discretization", "sine_terms_per_wire"], serde_json::json!(2_000_000u64))], vec![]),
         ("`sine_terms_per_wire` = 20000 with a 100 MiB budget".into(), vec!["static".into(), "--catenary".into(), with("t3.json", &["discretization", "sine_terms_per_wire"], serde_json::json!(20_000u64))], vec![("CONTACTLINE_MEMORY_BUDGET_MIB", "100")]),
-        ("`modal_cutoff_hz` = 5000".into(), vec!["run".into(), "--catenary".into(), with("c.json", &["discretization", "modal_cutoff_hz"], serde_json::json!(5000.0))], vec![]),
+        ("`fe_modal_cutoff_hz` = 5000".into(), vec!["run".into(), "--catenary".into(), with("c.json", &["discretization", "fe_modal_cutoff_hz"], serde_json::json!(5000.0))], vec![]),
+        ("`modal_cutoff_hz` = 5000, the sine series".into(), vec!["run".into(), "--catenary-model".into(), "modal".into(), "--catenary".into(), with("c2.json", &["discretization", "modal_cutoff_hz"], serde_json::json!(5000.0))], vec![]),
         ("`spans.count` = 1e6".into(), vec!["static".into(), "--catenary".into(), with("s.json", &["spans", "count"], serde_json::json!(1_000_000u64))], vec![]),
         ("`spans.count` = 0".into(), vec!["static".into(), "--catenary".into(), with("s0.json", &["spans", "count"], serde_json::json!(0))], vec![]),
         ("`spans.length_m` = 1e300".into(), vec!["static".into(), "--catenary".into(), with("l.json", &["spans", "length_m"], serde_json::json!(1e300))], vec![]),
@@ -1112,7 +1112,7 @@ fn measure(dir: &std::path::Path, name: &str, spec: &contactline::catenary::Cate
     let scen = dir.join(format!("{name}-scenario.json"));
     std::fs::write(&scen, format!(r#"{{"catenary": "{}", "start_m": 5.0, {window}}}"#, cat.display())).unwrap();
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_contactline"));
-    cmd.current_dir(root()).args(["run", "--no-cache", "--json", "--scenario", scen.to_str().unwrap()]);
+    cmd.current_dir(root()).args(["run", "--no-cache", "--json", "--catenary-model", "modal", "--scenario", scen.to_str().unwrap()]);
     let wall = std::time::Instant::now();
     let (code, peak) = peak_rss_of(&cmd);
     assert_eq!(code, 0, "{name}");
@@ -1170,13 +1170,20 @@ fn resource_estimates_hold() {
     assert!(contactline::catenary::modal::budget::build_time(&slow).total_s() > contactline::catenary::modal::budget::DEFAULT_BUILD_TIME_LIMIT_S);
     let cat = d.join("slow.json");
     std::fs::write(&cat, serde_json::to_string(&slow).unwrap()).unwrap();
-    let (c, _, e) = cli_out(&["run", "--no-cache", "--json", "--catenary", cat.to_str().unwrap()]);
+    let (c, _, e) = cli_out(&["run", "--no-cache", "--json", "--catenary-model", "modal", "--catenary", cat.to_str().unwrap()]);
     let first = e.lines().next().unwrap_or("").to_string();
     assert_eq!(c, 2, "{first}");
     assert!(first.contains("discretization.sine_terms_per_wire") && first.contains("over the limit of 300 s") && first.contains("CONTACTLINE_BUILD_TIME_LIMIT_S"), "{first}");
-    record("command line", "`contactline run` 10 × 1000 m, 1 dropper per span, 100 000 sine terms, 1 Hz", format!("exit {c}: {first}"));
+    record("command line", "`contactline run --catenary-model modal` 10 × 1000 m, 1 dropper per span, 100 000 sine terms, 1 Hz", format!("exit {c}: {first}"));
+    // the default formulation refuses the 1000 m spans themselves (a dense eigenproblem per span)
+    let (c, _, e) = cli_out(&["run", "--no-cache", "--json", "--catenary", cat.to_str().unwrap()]);
+    let first = e.lines().next().unwrap_or("").to_string();
+    assert_eq!(c, 2, "{first}");
+    assert!(first.contains("`spans`") && first.contains("1000 m long"), "{first}");
+    record("command line", "`contactline run` (fe-modal) 10 × 1000 m, 1 dropper per span", format!("exit {c}: {first}"));
     let f = Fmu::<Catenary>::new();
     assert_eq!(f.set_string(0, cat.to_str().unwrap()).0, OK);
+    assert_eq!(f.set_string(contactline::fmu::catenary::vr::CATENARY_MODEL, "modal").0, OK);
     assert_eq!(unsafe { abi::set_boolean::<Catenary>(f.c, &contactline::fmu::catenary::vr::USE_MODEL_CACHE, 1, &0) }, OK);
     let r = f.init();
     assert_eq!(r.0, ERR);

@@ -11,6 +11,7 @@
 //! - [`model`]: the trait both implement, which the coupled run, the FMUs and `compare` use;
 //! - [`load_law`]: the one law of a contact or a dropper, shared by both active sets.
 pub mod fe;
+pub mod fe_modal;
 pub mod line;
 pub mod load_law;
 pub mod modal;

@@ -32,18 +32,37 @@ pub struct PenaltyContact {
 #[serde(rename_all = "lowercase")]
 pub enum Formulation {
     /// Sine series per wire (paper eqs. 8–29) reduced to its modes below the cut-off, with the
-    /// residual flexibility of the rest.
-    #[default]
+    /// residual flexibility of the rest: the paper's formulation (two uniform wires).
     Modal,
     /// Finite elements: both wires as tensioned Hermite beams, Newmark in time.
     Fe,
+    /// The finite elements reduced to their modes below the cut-off (component modes per span),
+    /// stepped like `Modal` ([`crate::catenary::fe_modal`]): every line the finite elements
+    /// carry, the default.
+    #[default]
+    #[serde(rename = "fe-modal")]
+    FeModal,
 }
 
 impl Formulation {
+    /// Every formulation, in the order of [`Formulation::code`].
+    pub const ALL: [Formulation; 3] = [Formulation::Modal, Formulation::Fe, Formulation::FeModal];
+
+    /// The formulation's number in saved states (its position in [`Formulation::ALL`]).
+    pub fn code(self) -> f64 {
+        Self::ALL.iter().position(|&f| f == self).expect("listed") as f64
+    }
+
+    /// The formulation of a saved state's number.
+    pub fn from_code(c: f64) -> Option<Self> {
+        Self::ALL.iter().enumerate().find(|(i, _)| *i as f64 == c).map(|(_, &f)| f)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Formulation::Modal => "modal",
             Formulation::Fe => "fe",
+            Formulation::FeModal => "fe-modal",
         }
     }
 }
@@ -54,7 +73,8 @@ impl std::str::FromStr for Formulation {
         match s {
             "modal" => Ok(Formulation::Modal),
             "fe" => Ok(Formulation::Fe),
-            _ => Err(format!("unknown catenary model `{s}` (known: modal, fe)")),
+            "fe-modal" => Ok(Formulation::FeModal),
+            _ => Err(format!("unknown catenary model `{s}` (known: modal, fe, fe-modal)")),
         }
     }
 }

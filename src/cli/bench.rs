@@ -213,15 +213,17 @@ fn bench_formulation(f: Formulation, a: &Args) -> anyhow::Result<FormulationBenc
     out.build_cold_s = Some(t.elapsed().as_secs_f64());
     out.dofs = model.dofs();
     let cache = a.cache.cache();
-    if f == Formulation::Modal && cache.dir().is_some() {
+    let modes = f != Formulation::Fe;
+    if modes && cache.dir().is_some() {
         // make sure the file is there, then time a load
-        cache.modal(&spec).map_err(anyhow::Error::msg)?;
-        let (_, outcome, s) = cache.modal_timed(&spec).map_err(anyhow::Error::msg)?;
+        cache.modes_of(&spec, f).map_err(anyhow::Error::msg)?;
+        let t = Instant::now();
+        let (_, outcome) = cache.modes_of(&spec, f).map_err(anyhow::Error::msg)?;
         if outcome.loaded() {
-            out.load_warm_s = Some(s);
+            out.load_warm_s = Some(t.elapsed().as_secs_f64());
         }
     }
-    let checks: &[CheckMode] = if f == Formulation::Modal { &[CheckMode::Screened, CheckMode::Full] } else { &[CheckMode::Screened] };
+    let checks: &[CheckMode] = if modes { &[CheckMode::Screened, CheckMode::Full] } else { &[CheckMode::Screened] };
     for &ch in checks {
         out.stepping.push(best_of(&model, ch, a.repeat)?);
     }
@@ -304,7 +306,7 @@ pub fn run(a: Args) -> anyhow::Result<ExitCode> {
         }
         return long_section(n, a.catenary_model, None);
     }
-    let benches: Vec<FormulationBench> = [Formulation::Modal, Formulation::Fe].into_iter().map(|f| bench_formulation(f, &a)).collect::<Result<_, _>>()?;
+    let benches: Vec<FormulationBench> = Formulation::ALL.into_iter().map(|f| bench_formulation(f, &a)).collect::<Result<_, _>>()?;
     let mut cutoffs = Vec::new();
     for &fc in &a.cutoffs_hz {
         let mut spec = CatenarySpec::benchmark();

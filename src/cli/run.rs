@@ -46,7 +46,8 @@ pub struct ScenarioArgs {
     /// Time step, s.
     #[arg(long = "dt-s")]
     dt_s: Option<f64>,
-    /// Catenary formulation: modal (the sine series, default) or fe (finite elements, the check).
+    /// Catenary formulation: fe-modal (the finite elements reduced to their modes, default, every
+    /// line), modal (the paper's sine series, two uniform wires) or fe (the finite elements, the check).
     #[arg(long = "catenary-model")]
     catenary_model: Option<contactline::catenary::Formulation>,
     /// Start state: equilibrium (default: pantograph and catenary in their joint static

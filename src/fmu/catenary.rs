@@ -173,14 +173,14 @@ impl Fmi2Model for Catenary {
             .min(1.0)
             .max(2.0),
             Variable::parameter(START, "start", "equilibrium", "Start state: equilibrium (the joint static state with the pantograph, found through the exchange of values in initialization mode) or at-rest (the line in its static state, the strips' forces their static share of the uplift)"),
-            Variable::parameter(CATENARY_MODEL, "catenary_model", "modal", "Formulation of the catenary's dynamics: modal (sine series reduced to its modes, fast) or fe (finite elements; every line file, stitched and with wire changes)"),
+            Variable::parameter(CATENARY_MODEL, "catenary_model", Formulation::default().name(), "Formulation of the catenary's dynamics: fe-modal (the finite elements reduced to their modes, fast, every line file), modal (the paper's sine series, two uniform wires) or fe (the finite elements themselves, the check)"),
             Variable::parameter(CONTACT_WIRE_HEIGHT_M, "contact_wire_height_m", 5.3, "Height of the contact wire's support level above rail level")
                 .unit(Unit::M),
             Variable::parameter(
                 USE_MODEL_CACHE,
                 "use_model_cache",
                 true,
-                "Load the catenary's modal model from the user's model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it",
+                "Load the catenary's reduced model (fe-modal, modal) from the user's model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it",
             ),
             Variable::input(SPEED_KMH, "speed_kmh", 300.0, "Train speed (integrated to the position unless use_position_input)")
                 .unit(Unit::KmPerH),
@@ -432,10 +432,7 @@ impl Physics {
         let mut f = self.scalars.to_vec();
         f.push(self.behind_m.len() as f64);
         f.extend(&self.behind_m);
-        f.push(match self.formulation {
-            Formulation::Modal => 0.0,
-            Formulation::Fe => 1.0,
-        });
+        f.push(self.formulation.code());
         f.push(self.strips as f64);
         f.extend(self.cat.state());
         let mut out = (self.spec_json.len() as u64).to_le_bytes().to_vec();
@@ -456,11 +453,7 @@ impl Physics {
             return Err(bad());
         }
         let np = np as usize;
-        let formulation = match f[7 + np] {
-            x if x == 0.0 => Formulation::Modal,
-            x if x == 1.0 => Formulation::Fe,
-            _ => return Err(bad()),
-        };
+        let formulation = Formulation::from_code(f[7 + np]).ok_or_else(bad)?;
         let strips = match f[8 + np] {
             x if x == 1.0 => 1,
             x if x == 2.0 => 2,

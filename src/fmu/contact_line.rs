@@ -164,7 +164,7 @@ impl Fmi2Model for ContactLine {
                 "",
                 "Catenary JSON; relative paths are looked up in the FMU's resources (which hold the project's data/*.json lines); empty = built-in benchmark (over 20 spans for 2 or more pantographs)",
             ),
-            Variable::parameter(CATENARY_MODEL, "catenary_model", "modal", "Formulation of the catenary's dynamics: modal (sine series reduced to its modes) or fe (finite elements)"),
+            Variable::parameter(CATENARY_MODEL, "catenary_model", Formulation::default().name(), "Formulation of the catenary's dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper's sine series) or fe (the finite elements themselves)"),
             Variable::parameter(PANTOGRAPH_COUNT, "pantograph_count", 1, "Number of pantographs (1-4), pantograph 1 leading").min(1.0).max(MAX_PANTOGRAPHS as f64),
             Variable::parameter(SPACING_M, "spacing_m", 200.0, "Distance between consecutive pantographs (if pantograph_count >= 2)").unit(Unit::M).min(0.0),
             Variable::parameter(
@@ -187,7 +187,7 @@ impl Fmi2Model for ContactLine {
                 USE_MODEL_CACHE,
                 "use_model_cache",
                 true,
-                "Load the catenary's modal model from the user's model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it",
+                "Load the catenary's reduced model (fe-modal, modal) from the user's model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it",
             ),
             Variable::parameter(
                 MAX_STEP_S,
@@ -379,10 +379,7 @@ impl Setup {
     }
 
     fn scalars(&self) -> [f64; 7] {
-        let f = match self.formulation {
-            Formulation::Modal => 0.0,
-            Formulation::Fe => 1.0,
-        };
+        let f = self.formulation.code();
         [f, self.count as f64, self.spacing_m, self.contact_stiffness_n_per_m, self.x0_m, self.speed0_kmh, self.disk_cache as u8 as f64]
     }
 
@@ -416,7 +413,7 @@ impl Setup {
         Ok(Setup {
             pantograph,
             catenary_json,
-            formulation: if form == 0.0 { Formulation::Modal } else { Formulation::Fe },
+            formulation: Formulation::from_code(form).ok_or_else(bad)?,
             count: count as usize,
             spacing_m,
             contact_stiffness_n_per_m: kc,

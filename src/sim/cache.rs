@@ -31,7 +31,6 @@ use crate::catenary::CatenarySpec;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Instant;
 use xxhash_rust::xxh3::{xxh3_128, xxh3_64_with_seed};
 
 const MAGIC: &[u8; 8] = b"CLMODAL\0";
@@ -107,35 +106,75 @@ impl ModelCache {
 
     /// The key text of a description's modal model.
     pub fn key(spec: &CatenarySpec) -> String {
+        Self::key_of(spec, Formulation::Modal)
+    }
+
+    /// The key text of a description's model in a cached formulation (`modal`, `fe-modal`):
+    /// the crate's version, the format and every constant of the discretization that shapes it.
+    pub fn key_of(spec: &CatenarySpec, formulation: Formulation) -> String {
         let json = serde_json::to_string(spec).expect("a catenary description serializes");
+        let constants = match formulation {
+            Formulation::FeModal => format!(
+                "elements {:?} m, component modes to {:?} x the cut-off",
+                crate::catenary::fe_modal::ELEMENT_LENGTH_M,
+                crate::catenary::fe_modal::COMPONENT_CUTOFF_FACTOR
+            ),
+            _ => format!("low terms {LOW_TERMS_PER_CUTOFF_TERM:?} per cut-off term"),
+        };
         format!(
-            "contactline {} modal model, format {MODEL_FORMAT_VERSION}; grid {GRID_SPACING_M:?} m, low terms {LOW_TERMS_PER_CUTOFF_TERM:?} per cut-off term, residual reach {PAIR_REACH_M:?} m / {DROPPER_REACH_M:?} m\n{json}",
-            env!("CARGO_PKG_VERSION")
+            "contactline {} {} model, format {MODEL_FORMAT_VERSION}; grid {GRID_SPACING_M:?} m, {constants}, residual reach {PAIR_REACH_M:?} m / {DROPPER_REACH_M:?} m\n{json}",
+            env!("CARGO_PKG_VERSION"),
+            formulation.name()
         )
     }
 
     /// The file a description's model is kept in.
     pub fn path_for(&self, spec: &CatenarySpec) -> Option<PathBuf> {
-        let key = Self::key(spec);
-        self.dir.as_ref().map(|d| d.join(format!("modal-{:032x}.bin", xxh3_128(key.as_bytes()))))
+        self.path_of(spec, Formulation::Modal)
+    }
+
+    /// The file a description's model in `formulation` is kept in.
+    pub fn path_of(&self, spec: &CatenarySpec, formulation: Formulation) -> Option<PathBuf> {
+        let key = Self::key_of(spec, formulation);
+        self.dir.as_ref().map(|d| d.join(format!("{}-{:032x}.bin", formulation.name(), xxh3_128(key.as_bytes()))))
     }
 
     /// The modal model of `spec`: loaded from the cache if a valid file is there, else built
     /// (and stored).
     pub fn modal(&self, spec: &CatenarySpec) -> Result<(Arc<ModalModel>, CacheOutcome), String> {
-        let Some(path) = self.path_for(spec) else {
-            return Ok((Arc::new(ModalModel::new(spec).map_err(|e| e.to_string())?), CacheOutcome::Disabled));
+        self.modes_of(spec, Formulation::Modal)
+    }
+
+    /// The model of `spec` in a formulation stepped by modes (`modal`: the sine series',
+    /// `fe-modal`: the finite elements'): loaded from the cache if a valid file is there, else
+    /// built (and stored).
+    pub fn modes_of(&self, spec: &CatenarySpec, formulation: Formulation) -> Result<(Arc<ModalModel>, CacheOutcome), String> {
+        let build = || -> Result<ModalModel, String> {
+            match formulation {
+                Formulation::FeModal => crate::catenary::fe_modal::build(spec),
+                _ => ModalModel::new(spec),
+            }
+            .map_err(|e| e.to_string())
         };
-        let key = Self::key(spec);
+        let load = |payload: &[u8]| -> Result<ModalModel, String> {
+            match formulation {
+                Formulation::FeModal => crate::catenary::fe_modal::load(spec, payload),
+                _ => ModalModel::from_bytes(spec, payload),
+            }
+        };
+        let Some(path) = self.path_of(spec, formulation) else {
+            return Ok((Arc::new(build()?), CacheOutcome::Disabled));
+        };
+        let key = Self::key_of(spec, formulation);
         let reason = match std::fs::read(&path) {
-            Ok(bytes) => match decode(&bytes, &key).and_then(|payload| ModalModel::from_bytes(spec, payload)) {
+            Ok(bytes) => match decode(&bytes, &key).and_then(load) {
                 Ok(m) => return Ok((Arc::new(m), CacheOutcome::Loaded { path })),
                 Err(e) => Some(e),
             },
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
             Err(e) => Some(format!("cannot read it: {e}")),
         };
-        let model = ModalModel::new(spec).map_err(|e| e.to_string())?;
+        let model = build()?;
         let stored = store(&path, &key, &model.to_bytes());
         let outcome = match reason {
             None => CacheOutcome::Built { path, stored },
@@ -148,19 +187,12 @@ impl ModelCache {
     /// built: they are cheap or not cached).
     pub fn build_model(&self, spec: &CatenarySpec, formulation: Formulation) -> Result<(Arc<dyn CatenaryModel>, CacheOutcome), super::RunError> {
         match formulation {
-            Formulation::Modal => {
-                let (m, o) = self.modal(spec).map_err(super::RunError::Invalid)?;
+            Formulation::Modal | Formulation::FeModal => {
+                let (m, o) = self.modes_of(spec, formulation).map_err(super::RunError::Invalid)?;
                 Ok((m, o))
             }
             f => Ok((super::run::build_model(spec, f)?, CacheOutcome::Disabled)),
         }
-    }
-
-    /// [`ModelCache::modal`], timed: the model, what happened and the wall time, s.
-    pub fn modal_timed(&self, spec: &CatenarySpec) -> Result<(Arc<ModalModel>, CacheOutcome, f64), String> {
-        let t = Instant::now();
-        let (m, o) = self.modal(spec)?;
-        Ok((m, o, t.elapsed().as_secs_f64()))
     }
 }
 

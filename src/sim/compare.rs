@@ -1,5 +1,6 @@
 //! EN 50318:2018's "comparison between simulation methods", built in: the same scenario run with
-//! the modal and the finite-element catenary, every statistic side by side.
+//! a formulation stepped by modes (the scenario's: `fe-modal` by default, or `modal`) and with
+//! the finite-element catenary, every statistic side by side.
 use super::cache::ModelCache;
 use super::run::{run, Record, RunError, RunOptions, RunResult};
 use super::scenario::Scenario;
@@ -36,6 +37,11 @@ impl Comparison {
         (self.fe.stats.std_n - self.modal.stats.std_n) / self.modal.stats.std_n
     }
 
+    /// The largest relative difference among [`EXTREMES`] and its key.
+    pub fn extremes_relative(&self) -> (&'static str, f64) {
+        self.rows.iter().filter(|r| EXTREMES.contains(&r.key)).map(|r| (r.key, r.relative.unwrap_or(0.0))).fold(("max_n", 0.0), |a, b| if b.1.abs() > a.1.abs() { b } else { a })
+    }
+
     fn new(modal: RunResult, fe: RunResult) -> Self {
         let pick: [(&'static str, &'static str, &'static str, fn(&RunResult) -> f64); 8] = [
             ("mean_n", "mean contact force", "N", |r| r.stats.mean_n),
@@ -58,17 +64,38 @@ impl Comparison {
     }
 }
 
-/// Run `s` with both formulations (whatever its `catenary_model`), the two runs side by side on
+/// The formulation `compare` checks against the finite elements: the scenario's, or the default
+/// when the scenario asks for the finite elements themselves.
+pub fn modal_side(s: &Scenario) -> Formulation {
+    match s.catenary_model {
+        Formulation::Fe => Formulation::default(),
+        f => f,
+    }
+}
+
+/// The finite elements run at the scenario's time step divided by this: Newmark's period error
+/// at 1 ms moves σ by up to 1.5 % on the benchmark (and the minimum by 4 %), while the modal
+/// formulations step each mode exactly; at a quarter of the step the FE's statistics are
+/// converged within 0.3 % (docs/validation.md, "Every line file").
+pub const FE_STEP_DIVISOR: f64 = 4.0;
+
+/// Statistics whose relative difference is held to the extremes' tolerance (EN 50318 compares
+/// the extremes as well as σ).
+pub const EXTREMES: [&str; 3] = ["max_n", "min_n", "uplift_max_mm"];
+
+/// Run `s` with [`modal_side`] and with the finite elements (at its step / [`FE_STEP_DIVISOR`]: the
+/// converged reference), the two runs side by side on
 /// two threads, the modal model from `cache`. Each run is deterministic, so the result does not
 /// depend on the threads.
 pub fn compare(s: &Scenario, cache: &ModelCache) -> Result<Comparison, RunError> {
     let pspec = PantographSpec::from_arg(&s.pantograph)?;
     let spec = s.catenary_spec().map_err(RunError::Invalid)?;
     let one = |f: Formulation| -> Result<RunResult, RunError> {
-        let sc = Scenario { catenary_model: f, ..s.clone() };
+        let dt_s = if f == Formulation::Fe { s.dt_s / FE_STEP_DIVISOR } else { s.dt_s };
+        let sc = Scenario { catenary_model: f, dt_s, ..s.clone() };
         let (model, _) = cache.build_model(&spec, f)?;
         run(&sc, RunOptions { pantograph: Some(&pspec), model: Some(model), record: Record::All, ..Default::default() })
     };
-    let (modal, fe) = rayon::join(|| one(Formulation::Modal), || one(Formulation::Fe));
+    let (modal, fe) = rayon::join(|| one(modal_side(s)), || one(Formulation::Fe));
     Ok(Comparison::new(modal?, fe?))
 }

@@ -24,6 +24,7 @@ pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<
     match formulation {
         Formulation::Modal => Ok(Arc::new(ModalModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
         Formulation::Fe => Ok(Arc::new(FeModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
+        Formulation::FeModal => Ok(Arc::new(crate::catenary::fe_modal::build(spec).map_err(|e| invalid(e.to_string()))?)),
     }
 }
 

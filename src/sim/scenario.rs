@@ -79,7 +79,9 @@ pub struct Scenario {
     /// early changes nothing before the end; only the zero-phase 20 Hz filter's tail differs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_m: Option<f64>,
-    /// Formulation of the catenary's dynamics: "modal" (default) or "fe".
+    /// Formulation of the catenary's dynamics: "fe-modal" (default: the finite elements reduced
+    /// to their modes, every line), "modal" (the paper's sine series, two uniform wires) or "fe"
+    /// (the finite elements themselves, the check).
     pub catenary_model: Formulation,
     /// How the run starts: "equilibrium" (default) or "at-rest".
     pub start_state: StartState,
@@ -148,7 +150,7 @@ impl Default for Scenario {
             stats_window_m: None,
             start_m: 5.0,
             end_m: None,
-            catenary_model: Formulation::Modal,
+            catenary_model: Formulation::default(),
             start_state: StartState::Equilibrium,
             linear_droppers: false,
             dropper_check: CheckMode::Screened,

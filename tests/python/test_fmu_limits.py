@@ -153,7 +153,7 @@ def test_a_line_the_modal_formulation_refuses_names_the_way_out(fmus):
     stitched = [l for l in DATA if "stitched" in l]
     assert stitched, DATA
     C = fmus["Catenary"]
-    s = started(C, "modal-stitched", strings={"catenary_file": stitched[0]})
+    s = started(C, "modal-stitched", strings={"catenary_file": stitched[0], "catenary_model": "modal"})
     with pytest.raises(FMICallException):
         s.exitInitializationMode()
     msg = s.messages[-1][2]
@@ -257,7 +257,7 @@ s.freeInstance()
         assert p.returncode == 0, p.stderr
         return json.loads(p.stdout.strip().splitlines()[-1])
     first = init("a")
-    files = list((cache / "contactline").glob("modal-*.bin"))
+    files = list((cache / "contactline").glob("fe-modal-*.bin"))
     assert len(files) == 1, (files, first)
     assert not any("model cache" in m for _, _, m in first), first
     data = bytearray(files[0].read_bytes())

@@ -147,6 +147,13 @@ impl Mesh {
         self.x_m.len()
     }
 
+    /// The unknowns of `node` (every wire's, the stitch wire's last): one contiguous range, the
+    /// unknowns being numbered node by node.
+    pub fn node_dofs(&self, node: usize) -> std::ops::Range<usize> {
+        let start = |i: usize| self.index[i].iter().flatten().flatten().copied().min().expect("every node has a slope unknown");
+        start(node)..if node + 1 < self.nodes() { start(node + 1) } else { self.dofs }
+    }
+
     pub fn elements(&self) -> usize {
         self.x_m.len() - 1
     }

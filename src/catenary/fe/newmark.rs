@@ -191,6 +191,11 @@ impl Stepper {
         self.factor.solve_in_place(x);
     }
 
+    /// x ← K_eff⁻¹ x for a block of right-hand sides, column-major (n × columns).
+    pub fn solve_block_in_place(&self, x: &mut [f64]) {
+        self.factor.solve_block_in_place(x);
+    }
+
     /// K_eff⁻¹ (e_C − e_M) of dropper d (one solve the first time; the same bits whichever line
     /// or thread asks first).
     pub fn dropper_column(&self, d: usize) -> &Column {

@@ -96,6 +96,7 @@ pub const RANGES: &[(&str, f64, f64)] = &[
     ("damping.rayleigh_alpha_per_s", 0.0, 1.0e3),
     ("damping.rayleigh_beta_s", 0.0, 1.0),
     ("discretization.modal_cutoff_hz", 0.1, 1.0e4),
+    ("discretization.fe_modal_cutoff_hz", 0.1, 1.0e4),
 ];
 
 fn err(field: &str, message: String) -> SpecError {
@@ -128,6 +129,7 @@ fn value_of(spec: &CatenarySpec, field: &str) -> f64 {
         "damping.rayleigh_alpha_per_s" => s.damping.rayleigh_alpha_per_s,
         "damping.rayleigh_beta_s" => s.damping.rayleigh_beta_s,
         "discretization.modal_cutoff_hz" => s.discretization.modal_cutoff_hz,
+        "discretization.fe_modal_cutoff_hz" => s.discretization.fe_modal_cutoff_hz,
         _ => f64::NAN,
     }
 }

@@ -300,6 +300,20 @@ pub struct Discretization {
     /// elements no longer than this. Absent: [`DEFAULT_FE_ELEMENT_LENGTH_M`].
     #[serde(default = "default_fe_element_length_m")]
     pub fe_element_length_m: f64,
+    /// The finite elements reduced to their modes (`fe-modal`, the default formulation) only:
+    /// the modes kept below this, Hz. Absent: [`DEFAULT_FE_MODAL_CUTOFF_HZ`].
+    #[serde(default = "default_fe_modal_cutoff_hz")]
+    pub fe_modal_cutoff_hz: f64,
+}
+
+/// Default cut-off of the finite elements reduced to their modes, Hz: with the droppers'
+/// residual modes, the lowest at which every line file agrees with the converged finite
+/// elements within 2 % on σ and the extremes (at 60 Hz the uneven line's minimum is 9 % low);
+/// docs/validation.md, "Every line file".
+pub const DEFAULT_FE_MODAL_CUTOFF_HZ: f64 = 90.0;
+
+fn default_fe_modal_cutoff_hz() -> f64 {
+    DEFAULT_FE_MODAL_CUTOFF_HZ
 }
 
 /// Most unknowns a finite-element catenary may have (about 1.5 kB of memory each).
@@ -418,7 +432,7 @@ impl CatenarySpec {
             wire_changes: Vec::new(),
             stitch_wire: None,
             damping: Damping { rayleigh_alpha_per_s: 0.0125, rayleigh_beta_s: 1.0e-4 },
-            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0, fe_element_length_m: DEFAULT_FE_ELEMENT_LENGTH_M },
+            discretization: Discretization { sine_terms_per_wire: 2400, modal_cutoff_hz: 60.0, fe_element_length_m: DEFAULT_FE_ELEMENT_LENGTH_M, fe_modal_cutoff_hz: DEFAULT_FE_MODAL_CUTOFF_HZ },
         }
     }
 
@@ -788,6 +802,7 @@ impl CatenarySpec {
     /// Modal cut-off and the number of sine terms against the spacing of the loaded points.
     pub fn validate_discretization(&self) -> Result<(), SpecError> {
         positive("discretization.modal_cutoff_hz", self.discretization.modal_cutoff_hz)?;
+        positive("discretization.fe_modal_cutoff_hz", self.discretization.fe_modal_cutoff_hz)?;
         let h = self.discretization.fe_element_length_m;
         let shortest_span = (0..self.spans.count()).map(|i| self.spans.length_m(i)).fold(f64::INFINITY, f64::min);
         if !(h.is_finite() && h > 0.0 && h <= shortest_span) {

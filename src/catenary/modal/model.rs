@@ -9,7 +9,7 @@ use crate::catenary::modal::ritz::Assembly;
 use crate::catenary::line::spec::{CatenarySpec, SpecError};
 use crate::catenary::statics::{solve_static, StaticState};
 use nalgebra::DMatrix;
-use crate::catenary::modal::residual::Residual;
+use crate::catenary::modal::residual::{Flexibility, Residual};
 use crate::catenary::model::PerForce;
 use crate::catenary::modal::screen::{Screen, BANDS};
 pub use crate::catenary::modal::residual::{DROPPER_REACH_M, PAIR_REACH_M};
@@ -37,6 +37,12 @@ pub struct Grid {
 }
 
 impl Grid {
+    /// The table grid along a line: [`GRID_SPACING_M`] or just under, ends on the grid.
+    pub fn along(layout: &Layout) -> Self {
+        let n = (layout.length_m / GRID_SPACING_M).round() as usize + 1;
+        Grid { dx: layout.length_m / (n - 1) as f64, n }
+    }
+
     /// Index of the first of the four rows and the four weights for x.
     #[inline]
     pub fn stencil(&self, x_m: f64) -> ([usize; 4], [f64; 4]) {
@@ -88,6 +94,30 @@ pub struct ModalModel {
     pub screen: Screen,
     /// [`ModalModel::loaded_mean_height_m`] per uplift (keyed by the force's bits), computed once.
     loaded_mean_heights: PerForce,
+    /// What the modes are modes of.
+    pub origin: Origin,
+}
+
+/// The model the modes were computed from: the sine series (the paper's formulation, whose
+/// statics are [`ModalModel::statics`]) or the finite elements reduced by component modes
+/// ([`crate::catenary::fe_modal`]), whose static state (and static uplift) stays theirs.
+pub enum Origin {
+    Series,
+    Elements(std::sync::Arc<crate::catenary::fe::FeModel>),
+}
+
+/// The tables of a modal model, as a formulation computed them: kept modes (ascending), their
+/// shapes at the loaded points, and the full static flexibility of the line.
+pub struct ModalTables {
+    pub omega: Vec<f64>,
+    /// Contact-wire shapes on the grid, row-major (grid point × mode).
+    pub grid_modes: Vec<f64>,
+    pub grid_static: Vec<f64>,
+    /// y_C − y_M of each dropper per mode, row-major.
+    pub dropper_modes: Vec<f64>,
+    /// Contact-wire values at each interior support per mode, row-major.
+    pub support_modes: Vec<f64>,
+    pub flexibility: crate::catenary::modal::residual::Flexibility,
 }
 
 impl ModalModel {
@@ -115,12 +145,7 @@ impl ModalModel {
             message: format!("{cutoff} Hz: the modal model cannot be built ({e}); lower the cut-off or raise sine_terms_per_wire"),
         })?;
         let kept = omega_all.iter().take_while(|&&w| w <= 2.0 * std::f64::consts::PI * cutoff).count().max(1);
-        let order = interleaved_by_band(kept);
-        let omega: Vec<f64> = order.iter().map(|&i| omega_all[i]).collect();
-        let phi = DMatrix::from_fn(shapes.nrows(), kept, |r, p| shapes[(r, order[p])]);
-        let (a, b) = (spec.damping.rayleigh_alpha_per_s, spec.damping.rayleigh_beta_s);
-        let zeta = omega.iter().map(|w| 0.5 * (a / w + b * w)).collect();
-
+        let phi = shapes.columns(0, kept).into_owned();
         let bm = asm.bases[0].len();
         let bc = asm.bases[1].len();
         let phi_m = phi.rows(0, bm).into_owned();
@@ -132,8 +157,7 @@ impl ModalModel {
         let row_major = |m: &DMatrix<f64>| m.transpose().as_slice().to_vec();
 
         // Grid along the contact wire.
-        let n = (layout.length_m / GRID_SPACING_M).round() as usize + 1;
-        let grid = Grid { dx: layout.length_m / (n - 1) as f64, n };
+        let grid = Grid::along(&layout);
         let xs = grid.points();
         let chunk = 256;
         let mode_rows: Vec<Vec<f64>> = xs
@@ -143,30 +167,53 @@ impl ModalModel {
                 row_major(&v)
             })
             .collect();
-        let grid_modes: Vec<f64> = mode_rows.concat();
         let grid_static: Vec<f64> = xs.iter().map(|&x| statics.height_m(&layout, WireId::Contact, x)).collect();
+        let tables = ModalTables {
+            omega: omega_all[..kept].to_vec(),
+            grid_modes: mode_rows.concat(),
+            grid_static,
+            dropper_modes: row_major(&dm),
+            support_modes: row_major(&sm),
+            flexibility: Flexibility::of_network(&layout, &statics, &grid),
+        };
+        let (a, b) = (spec.damping.rayleigh_alpha_per_s, spec.damping.rayleigh_beta_s);
+        Ok(Self::from_tables(layout, statics, Origin::Series, tables, [a, b], asm.size(), low_terms))
+    }
 
-        let dropper_modes = row_major(&dm);
-        let residual = Residual::new(&layout, &statics, &grid, &grid_modes, &dropper_modes, &omega);
+    /// The model from a formulation's tables: the modes stored interleaved by band
+    /// ([`interleaved_by_band`]), their damping ratios from C = αM + βK (eq. 26), the residual
+    /// flexibility and the screened dropper patterns. `rayleigh`: α (1/s) and β (s).
+    pub fn from_tables(layout: Layout, statics: StaticState, origin: Origin, t: ModalTables, rayleigh: [f64; 2], basis_size: usize, low_terms: [usize; 2]) -> Self {
+        let k = t.omega.len();
+        let grid = Grid::along(&layout);
+        let order = interleaved_by_band(k);
+        let permute = |table: &[f64]| -> Vec<f64> { table.chunks_exact(k).flat_map(|row| order.iter().map(move |&i| row[i])).collect() };
+        let omega: Vec<f64> = order.iter().map(|&i| t.omega[i]).collect();
+        let zeta = omega.iter().map(|w| 0.5 * (rayleigh[0] / w + rayleigh[1] * w)).collect();
+        let grid_modes = permute(&t.grid_modes);
+        let dropper_modes = permute(&t.dropper_modes);
+        let support_modes = permute(&t.support_modes);
+        let residual = Residual::from_full(t.flexibility, &grid, &grid_modes, &dropper_modes, &omega);
         let support_x = layout.interior_supports().map(|s| s.x_m).collect();
-        let screen = Screen::new(&dropper_modes, omega.len());
-        Ok(ModalModel {
+        let screen = Screen::new(&dropper_modes, k);
+        ModalModel {
             layout,
             statics,
             omega,
             zeta,
-            basis_size: asm.size(),
+            basis_size,
             low_terms,
             grid,
             grid_modes,
-            grid_static,
+            grid_static: t.grid_static,
             residual,
             dropper_modes,
-            support_modes: row_major(&sm),
+            support_modes,
             support_x,
             screen,
             loaded_mean_heights: PerForce::default(),
-        })
+            origin,
+        }
     }
 
     /// The model as bytes (everything but the layout, which [`ModalModel::from_bytes`] rebuilds
@@ -217,7 +264,11 @@ impl ModalModel {
         spec.validate().map_err(|e| e.to_string())?;
         spec.check_modal().map_err(|e| e.to_string())?;
         super::budget::check_budget(spec).map_err(|e| e.to_string())?;
-        let layout = Layout::new(spec);
+        Self::decode(Layout::new(spec), Origin::Series, bytes)
+    }
+
+    /// [`ModalModel::to_bytes`] back, for `layout` and the model the modes came from.
+    pub fn decode(layout: Layout, origin: Origin, bytes: &[u8]) -> Result<Self, String> {
         let nd = layout.droppers.len();
         let mut r = Reader { b: bytes, pos: 0 };
         let dropper_tension_n = r.f64s()?;
@@ -310,7 +361,17 @@ impl ModalModel {
             support_x,
             screen,
             loaded_mean_heights: PerForce::default(),
+            origin,
         })
+    }
+
+    /// Longest step taken as one, s: 2/ω of the fastest kept mode. The loads solved for at the
+    /// end of a step (contacts, slack droppers) are stiff, and a mode that carries one becomes
+    /// unstable in that implicit solve once ω·dt nears π (the droppers' residual modes of the
+    /// finite elements, at 130–150 Hz, above 3 ms); the sine series' modes at 60 Hz allow
+    /// 5.3 ms, more than any step the run takes.
+    pub fn max_substep_s(&self) -> f64 {
+        2.0 / self.omega.iter().copied().fold(0.0, f64::max)
     }
 
     /// Number of kept modes.
@@ -400,6 +461,9 @@ impl ModalModel {
     /// force and remembered (every run with the same model and uplift reuses it; the value is
     /// the same whichever run asks first).
     pub fn loaded_mean_height_m(&self, uplift_n: f64) -> f64 {
+        if let Origin::Elements(fe) = &self.origin {
+            return fe.loaded_mean_height_m(uplift_n);
+        }
         self.loaded_mean_heights.get_or_compute(uplift_n, || {
             let net = Network::new(&self.layout, &self.statics);
             self.layout.central_span_mean(|x| self.static_height_m(x) + net.uplift_m(&self.layout, x, uplift_n))

@@ -44,26 +44,46 @@ pub struct Residual {
     pub(crate) offsets: usize,
 }
 
-impl Residual {
-    /// `grid_modes`: contact-wire mode shapes on the grid (row-major), `dropper_modes`: the
-    /// elongation pattern of each dropper per mode (row-major), `omega`: kept circular frequencies.
-    pub fn new(layout: &Layout, statics: &StaticState, grid: &Grid, grid_modes: &[f64], dropper_modes: &[f64], omega: &[f64]) -> Self {
+/// The full static flexibility of the linear line (all droppers taut) between the loads the
+/// time stepping solves for, on the tables [`Residual`] keeps: what a formulation's statics give,
+/// before the kept modes' share is taken off. Two sources fill it: the sine series' spring network
+/// ([`Flexibility::of_network`]) and the finite elements' K⁻¹ ([`crate::catenary::fe_modal`]).
+pub struct Flexibility {
+    /// F(d, e), row-major, droppers × droppers.
+    pub dropper_pair: Vec<f64>,
+    /// Per dropper: the first grid index of its table and F(x, d) on the grid from there (the
+    /// grid points within [`DROPPER_REACH_M`]).
+    pub contact_dropper: Vec<(usize, Vec<f64>)>,
+    /// F(x_g, x_g + j·dx) for j = 0 … offsets − 1, row g (zero beyond the line's end).
+    pub contact_pair: Vec<f64>,
+    pub offsets: usize,
+}
+
+/// Grid offsets of the contact-pair tables: the pairs within [`PAIR_REACH_M`].
+pub fn pair_offsets(grid: &Grid) -> usize {
+    (PAIR_REACH_M / grid.dx).ceil() as usize + 1
+}
+
+/// The grid rows within [`DROPPER_REACH_M`] of a dropper at x: first and last index.
+pub fn dropper_reach(grid: &Grid, x_m: f64) -> (usize, usize) {
+    let lo = ((x_m - DROPPER_REACH_M) / grid.dx).floor().max(0.0) as usize;
+    let hi = (((x_m + DROPPER_REACH_M) / grid.dx).ceil() as usize).min(grid.n - 1);
+    (lo, hi)
+}
+
+impl Flexibility {
+    /// The sine series' flexibility through the spring network (the formulas at the top).
+    pub fn of_network(layout: &Layout, statics: &StaticState, grid: &Grid) -> Self {
         let net = Network::new(layout, statics);
         let h = net.taut_inverse();
         let (nu, nd, nq) = (net.unknowns(), net.droppers, net.droppers + net.supports);
-        let k = omega.len();
-        let inv_w2: Vec<f64> = omega.iter().map(|w| 1.0 / (w * w)).collect();
         let kd = &net.stiffness;
-        let chi = |d: usize| &dropper_modes[d * k..(d + 1) * k];
-        let phi = |g: usize| &grid_modes[g * k..(g + 1) * k];
-        let kept = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(&inv_w2).map(|((a, b), w)| a * b * w).sum() };
 
         // Dropper to dropper.
         let mut dropper_pair = vec![0.0; nd * nd];
         for d in 0..nd {
             for e in 0..nd {
-                let full = if d == e { 1.0 / kd[d] } else { 0.0 } - h[(d, e)] / (kd[d] * kd[e]);
-                dropper_pair[d * nd + e] = full - kept(chi(d), chi(e));
+                dropper_pair[d * nd + e] = if d == e { 1.0 / kd[d] } else { 0.0 } - h[(d, e)] / (kd[d] * kd[e]);
             }
         }
 
@@ -93,19 +113,16 @@ impl Residual {
         drop(gw);
 
         // Contact point to dropper, within the reach.
-        let dropper_x: Vec<f64> = layout.droppers.iter().map(|d| d.x_m).collect();
         let contact_dropper: Vec<(usize, Vec<f64>)> = (0..nd)
             .into_par_iter()
             .map(|d| {
-                let lo = ((dropper_x[d] - DROPPER_REACH_M) / grid.dx).floor().max(0.0) as usize;
-                let hi = (((dropper_x[d] + DROPPER_REACH_M) / grid.dx).ceil() as usize).min(n - 1);
-                let vals = (lo..=hi).map(|g| w_tab[g * nu + d] / kd[d] - kept(phi(g), chi(d))).collect();
-                (lo, vals)
+                let (lo, hi) = dropper_reach(grid, layout.droppers[d].x_m);
+                (lo, (lo..=hi).map(|g| w_tab[g * nu + d] / kd[d]).collect())
             })
             .collect();
 
         // Contact point to contact point, for offsets up to the reach.
-        let offsets = (PAIR_REACH_M / grid.dx).ceil() as usize + 1;
+        let offsets = pair_offsets(grid);
         let series = SineSeries::of(layout, WireId::Contact);
         let inv_sqrt_k: Vec<f64> = series.stiffnesses().iter().map(|k| 1.0 / k.sqrt()).collect();
         let rows: Vec<Vec<f64>> = (0..n.div_ceil(CHUNK))
@@ -130,14 +147,54 @@ impl Residual {
                         }
                         let c: f64 = scaled[g - g0].iter().zip(&scaled[hgrid - g0]).map(|(a, b)| a * b).sum();
                         let gw: f64 = (0..nq).map(|q| g_tab[g * nq + q] * w_tab[hgrid * nu + q]).sum();
-                        let r = c - gw - kept(phi(g), phi(hgrid));
-                        out[(g - g0) * offsets + j] = if j == 0 { r.max(0.0) } else { r };
+                        out[(g - g0) * offsets + j] = c - gw;
                     }
                 }
                 out
             })
             .collect();
-        Residual { droppers: nd, dropper_pair, contact_dropper, contact_pair: rows.concat(), offsets }
+        Flexibility { dropper_pair, contact_dropper, contact_pair: rows.concat(), offsets }
+    }
+}
+
+impl Residual {
+    /// The sine series' residual: [`Flexibility::of_network`] less the kept modes.
+    pub fn new(layout: &Layout, statics: &StaticState, grid: &Grid, grid_modes: &[f64], dropper_modes: &[f64], omega: &[f64]) -> Self {
+        Self::from_full(Flexibility::of_network(layout, statics, grid), grid, grid_modes, dropper_modes, omega)
+    }
+
+    /// R = F − Σ_k χ_a,k χ_b,k/ω_k² on every table of `full`. `grid_modes`: contact-wire mode
+    /// shapes on the grid (row-major), `dropper_modes`: the elongation pattern of each dropper
+    /// per mode (row-major), `omega`: kept circular frequencies.
+    pub fn from_full(full: Flexibility, grid: &Grid, grid_modes: &[f64], dropper_modes: &[f64], omega: &[f64]) -> Self {
+        let k = omega.len();
+        let nd = full.contact_dropper.len();
+        let n = grid.n;
+        let inv_w2: Vec<f64> = omega.iter().map(|w| 1.0 / (w * w)).collect();
+        let chi = |d: usize| &dropper_modes[d * k..(d + 1) * k];
+        let phi = |g: usize| &grid_modes[g * k..(g + 1) * k];
+        let kept = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(&inv_w2).map(|((a, b), w)| a * b * w).sum() };
+        let Flexibility { mut dropper_pair, mut contact_dropper, mut contact_pair, offsets } = full;
+        dropper_pair.par_chunks_mut(nd.max(1)).enumerate().for_each(|(d, row)| {
+            for (e, v) in row.iter_mut().enumerate() {
+                *v -= kept(chi(d), chi(e));
+            }
+        });
+        contact_dropper.par_iter_mut().enumerate().for_each(|(d, (lo, vals))| {
+            for (i, v) in vals.iter_mut().enumerate() {
+                *v -= kept(phi(*lo + i), chi(d));
+            }
+        });
+        contact_pair.par_chunks_mut(offsets).enumerate().for_each(|(g, row)| {
+            for (j, v) in row.iter_mut().enumerate() {
+                if g + j >= n {
+                    break;
+                }
+                let r = *v - kept(phi(g), phi(g + j));
+                *v = if j == 0 { r.max(0.0) } else { r };
+            }
+        });
+        Residual { droppers: nd, dropper_pair, contact_dropper, contact_pair, offsets }
     }
 
     /// R(x, y) between two contact-wire points, interpolated (Catmull–Rom along x and along the

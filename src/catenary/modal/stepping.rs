@@ -372,6 +372,16 @@ impl Catenary {
         CatenaryState::step_with_contacts(self, dt, forces, &[]);
     }
 
+    /// One step of `dt` with its propagator (from the cache of step sizes).
+    fn substep(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) {
+        let mut prop = self.propagator(dt);
+        self.advance(&mut prop, forces, contacts);
+        if self.steps.len() >= PROPAGATOR_CACHE {
+            self.steps.remove(0);
+        }
+        self.steps.push((dt, prop));
+    }
+
     /// One step with the propagator `prop`, in four phases: the free motion
     /// ([`Catenary::free_motion`]), the contacts as unknown loads ([`Catenary::contact_unknowns`]),
     /// the active set of contacts and slack droppers solved together ([`Solve`],
@@ -724,14 +734,43 @@ impl CatenaryState for Catenary {
     /// Returns the contact forces, N (≥ 0, pressing the wire up). A contact's load starts the
     /// step at the last step's force of the contact with the same index (zero when the number of
     /// contacts changed).
+    /// A step longer than [`ModalModel::max_substep_s`] is taken as equal sub-steps, the loads'
+    /// positions and the strips' heights moving linearly from the last step's to the new ones,
+    /// the point forces held.
     fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64] {
         assert!(dt > 0.0 && dt.is_finite(), "time step must be positive");
-        let mut prop = self.propagator(dt);
-        self.advance(&mut prop, forces, contacts);
-        if self.steps.len() >= PROPAGATOR_CACHE {
-            self.steps.remove(0);
+        let n = (dt / self.model.max_substep_s()).ceil().max(1.0) as usize;
+        if n == 1 {
+            self.substep(dt, forces, contacts);
+            return &self.contact_forces;
         }
-        self.steps.push((dt, prop));
+        let h = dt / n as f64;
+        let (held_x, contact_x): (Vec<f64>, Vec<f64>) = (self.held.iter().map(|f| f.x_m).collect(), self.contact_x.clone());
+        // A strip in contact at the step's start was at the wire's height plus its force over the
+        // contact stiffness; one out of contact is taken at its end height.
+        let strip_z: Vec<f64> = if contact_x.len() == contacts.len() {
+            contacts
+                .iter()
+                .zip(self.contact_heights.iter().zip(&self.contact_forces))
+                .map(|(c, (&h, &f))| if f > 0.0 { h + f / c.stiffness_n_per_m } else { c.z_m })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        // Position at the end of sub-step i of a load that was at `from[k]` and ends at x1.
+        let along = |from: &[f64], len: usize, k: usize, x1: f64, i: usize| {
+            if from.len() == len { from[k] + (x1 - from[k]) * (i + 1) as f64 / n as f64 } else { x1 }
+        };
+        for i in 0..n {
+            let f: Vec<PointForce> =
+                forces.iter().enumerate().map(|(k, p)| PointForce { x_m: along(&held_x, forces.len(), k, p.x_m, i), ..*p }).collect();
+            let c: Vec<PenaltyContact> = contacts
+                .iter()
+                .enumerate()
+                .map(|(k, p)| PenaltyContact { x_m: along(&contact_x, contacts.len(), k, p.x_m, i), z_m: along(&strip_z, contacts.len(), k, p.z_m, i), ..*p })
+                .collect();
+            self.substep(h, &f, &c);
+        }
         &self.contact_forces
     }
 
@@ -887,7 +926,10 @@ impl CatenaryState for Catenary {
 
 impl CatenaryModel for ModalModel {
     fn formulation(&self) -> Formulation {
-        Formulation::Modal
+        match self.origin {
+            crate::catenary::modal::model::Origin::Series => Formulation::Modal,
+            crate::catenary::modal::model::Origin::Elements(_) => Formulation::FeModal,
+        }
     }
     fn layout(&self) -> &Layout {
         &self.layout
