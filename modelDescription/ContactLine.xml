@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{bc946ff2-923c-1169-5ff6-da5f99ec1caa}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{ea107fab-88f3-a117-dd85-713f2c6985c8}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="ContactLine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -36,6 +36,9 @@
     </ScalarVariable>
     <ScalarVariable name="catenary_file" valueReference="1" description="Catenary JSON; relative paths are looked up in the FMU&apos;s resources (which hold the project&apos;s data/*.json lines); empty = built-in benchmark (over 20 spans for 2 or more pantographs)" causality="parameter" variability="fixed" initial="exact">
       <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="aerodynamics" valueReference="10" description="Where the air&apos;s part of the uplift (EN 50367: 0.00097 v^2 N, v in km/h) acts: lumped (at the head) or knee-leading / knee-trailing (drag and lift on each body of a multibody frame, running in that direction, the reference coefficients of data/pantographs/multibody-aero-*.json; the drive gives 70 N). A pantograph file with its own aerodynamics keeps them under lumped" causality="parameter" variability="fixed" initial="exact">
+      <String start="lumped"/>
     </ScalarVariable>
     <ScalarVariable name="catenary_model" valueReference="2" description="Formulation of the catenary&apos;s dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper&apos;s sine series) or fe (the finite elements themselves)" causality="parameter" variability="fixed" initial="exact">
       <String start="fe-modal"/>
@@ -154,7 +157,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="23" dependencies=""/>
@@ -175,9 +177,9 @@
       <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
       <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="20"/>
       <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
@@ -198,6 +200,7 @@
       <Unknown index="38"/>
       <Unknown index="39"/>
       <Unknown index="40"/>
+      <Unknown index="41"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

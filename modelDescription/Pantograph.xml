@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Pantograph" guid="{4acfdd49-8c52-0d48-5ec8-f4ca4ea4adae}" description="Single-arm high-speed pantograph (collector strips&apos; heights under contact forces and roof motion)" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Pantograph" guid="{0202578d-a4d3-748c-acac-707d4a840529}" description="Single-arm high-speed pantograph (collector strips&apos; heights under contact forces and roof motion)" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Pantograph" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -48,6 +48,9 @@
     </ScalarVariable>
     <ScalarVariable name="uplift_aero_n_per_kmh2" valueReference="6" description="Aerodynamic coefficient c of the uplift c * v^2 (v in km/h, force in N), if aerodynamic_uplift" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0.00097"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerodynamics" valueReference="9" description="Where the air&apos;s part of the uplift acts (if aerodynamic_uplift): lumped (uplift_aero_n_per_kmh2 * speed_kmh^2 at the head, EN 50367) or knee-leading / knee-trailing (drag and lift on each body of the multibody frame, running in that direction, the reference coefficients of data/pantographs/multibody-aero-*.json; the drive gives uplift_static_n)" causality="parameter" variability="fixed" initial="exact">
+      <String start="lumped"/>
     </ScalarVariable>
     <ScalarVariable name="start" valueReference="7" description="Start state: equilibrium (relaxed against the wire heights given in initialization mode, the joint static state of contactline run) or at-rest (its own static state under the uplift)" causality="parameter" variability="fixed" initial="exact">
       <String start="equilibrium"/>
@@ -136,7 +139,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="23" dependencies=""/>
       <Unknown index="24" dependencies=""/>
@@ -150,9 +152,9 @@
       <Unknown index="32" dependencies=""/>
       <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="21"/>
       <Unknown index="22"/>
       <Unknown index="23"/>
       <Unknown index="24"/>
@@ -166,6 +168,7 @@
       <Unknown index="32"/>
       <Unknown index="33"/>
       <Unknown index="34"/>
+      <Unknown index="35"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

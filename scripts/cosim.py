@@ -131,6 +131,8 @@ def main():
     ap.add_argument("--pantograph", default=None,
                     help="the Pantograph FMU's preset (default: its own, multibody); a single-strip preset "
                          "(en50318-2002, benchmark-3mass, dsa380) tells the Catenary FMU through pantograph_strip_count")
+    ap.add_argument("--aerodynamics", choices=["lumped", "knee-leading", "knee-trailing"], default=None,
+                    help="Pantograph.fmu's aerodynamics: the air's part of the uplift at the head, or on each body")
     ap.add_argument("--start", choices=["equilibrium", "at-rest"], default="equilibrium")
     ap.add_argument("--init-passes", type=int, default=3, help="exchanges of values in initialization mode")
     ap.add_argument("--init-order", choices=["gauss-seidel", "jacobi"], default="gauss-seidel",
@@ -154,6 +156,8 @@ def main():
         s.setReal([s.vr["speed_kmh"]], [a.speed_kmh])
     if a.pantograph:
         panto.setString([pv["preset"]], [a.pantograph])
+    if a.aerodynamics:
+        panto.setString([pv["aerodynamics"]], [a.aerodynamics])
     if coupling == "rollback" or a.pantograph_coupling:
         panto.setString([pv["coupling"]], [a.pantograph_coupling or "plain"])
     for s in (panto, cat):

@@ -143,20 +143,31 @@ fn package(root: &Path, spec: &FmuSpec, platform: &str) -> Result<Packaged> {
 
 /// Files of the project's `data/` an FMU carries in its resources besides
 /// `fmu-build/resources/<Name>/`, as (path inside resources, file): Catenary and ContactLine get
-/// every catenary line, `data/*.json` (each must read as one: a file that does not fails the build
-/// rather than going missing from the FMU).
+/// every catenary line, `data/*.json`, and ContactLine every pantograph, `data/pantographs/*.json`
+/// (each must read as what it is: a file that does not fails the build rather than going
+/// missing from the FMU).
 fn data_resources(root: &Path, model_name: &str) -> Result<Vec<(String, PathBuf)>> {
     if !matches!(model_name, "ContactLine" | "Catenary") {
         return Ok(Vec::new());
     }
     let mut out = Vec::new();
     for (rel, p) in files_below(&root.join("data"))? {
-        if rel.contains('/') || !rel.ends_with(".json") {
+        if !rel.ends_with(".json") {
             continue;
         }
         let text = std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
-        if let Err(e) = contactline::catenary::CatenarySpec::from_json_str(&text) {
-            bail!("data/{rel} does not read as a catenary line ({e}); the Catenary and ContactLine FMUs carry every data/*.json");
+        match rel.split_once('/') {
+            None => {
+                if let Err(e) = contactline::catenary::CatenarySpec::from_json_str(&text) {
+                    bail!("data/{rel} does not read as a catenary line ({e}); the Catenary and ContactLine FMUs carry every data/*.json");
+                }
+            }
+            Some(("pantographs", name)) if model_name == "ContactLine" && !name.contains('/') => {
+                if let Err(e) = contactline::pantograph::PantographSpec::from_json_str(&text) {
+                    bail!("data/{rel} does not read as a pantograph ({e}); the ContactLine FMU carries every data/pantographs/*.json");
+                }
+            }
+            Some(_) => continue,
         }
         out.push((rel, p));
     }

@@ -56,6 +56,7 @@ use std::sync::Arc;
 use crate::catenary::{CatenaryModel, CatenarySpec, CheckMode, Formulation};
 use crate::fmi2::{decode_f64s, encode_f64s, Fmi2Model, InstantiateContext, ModelInfo, Type, Unit, Value, Values, Variable};
 use crate::pantograph::{PantographSpec, RoofMotion, PRESETS};
+use super::pantograph::AERODYNAMIC_MODELS;
 use crate::sim::run::{Coupled, MAX_DT_S};
 use crate::sim::scenario::{en50367_mean_force_n, StartState, EN50367_AERO_N_PER_KMH2, EN50367_STATIC_N, MAX_PANTOGRAPHS};
 
@@ -72,6 +73,7 @@ pub mod vr {
     pub const CONTACT_STIFFNESS_N_PER_M: u32 = 7;
     pub const USE_MODEL_CACHE: u32 = 8;
     pub const MAX_STEP_S: u32 = 9;
+    pub const AERODYNAMICS: u32 = 10;
     // inputs 100..
     pub const SPEED_KMH: u32 = 100;
     /// roof displacement under pantograph k (1-based): 110 + k − 1
@@ -163,6 +165,12 @@ impl Fmi2Model for ContactLine {
                 "catenary_file",
                 "",
                 "Catenary JSON; relative paths are looked up in the FMU's resources (which hold the project's data/*.json lines); empty = built-in benchmark (over 20 spans for 2 or more pantographs)",
+            ),
+            Variable::parameter(
+                AERODYNAMICS,
+                "aerodynamics",
+                AERODYNAMIC_MODELS[0],
+                "Where the air's part of the uplift (EN 50367: 0.00097 v^2 N, v in km/h) acts: lumped (at the head) or knee-leading / knee-trailing (drag and lift on each body of a multibody frame, running in that direction, the reference coefficients of data/pantographs/multibody-aero-*.json; the drive gives 70 N). A pantograph file with its own aerodynamics keeps them under lumped",
             ),
             Variable::parameter(CATENARY_MODEL, "catenary_model", Formulation::default().name(), "Formulation of the catenary's dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper's sine series) or fe (the finite elements themselves)"),
             Variable::parameter(PANTOGRAPH_COUNT, "pantograph_count", 1, "Number of pantographs (1-4), pantograph 1 leading").min(1.0).max(MAX_PANTOGRAPHS as f64),
@@ -268,6 +276,9 @@ impl Fmi2Model for ContactLine {
             (vr::PANTOGRAPH, Value::String(s)) if s.is_empty() => Err(format!("empty: give a preset ({}) or a pantograph JSON file", PRESETS.join(", "))),
             (vr::CATENARY_MODEL, Value::String(s)) => s.parse::<Formulation>().map(|_| ()),
             (vr::START, Value::String(s)) => s.parse::<StartState>().map(|_| ()),
+            (vr::AERODYNAMICS, Value::String(s)) if !AERODYNAMIC_MODELS.contains(&s.as_str()) => {
+                Err(format!("unknown aerodynamic model (known: {})", AERODYNAMIC_MODELS.join(", ")))
+            }
             _ => Ok(()),
         }
     }
@@ -349,6 +360,18 @@ impl Setup {
             let text = super::limits::read_resource_text(&p, "pantograph")?;
             PantographSpec::from_json_str(&text).map_err(|e| format!("pantograph {}: {e}", p.display()))?;
             text
+        };
+        // the air on each body: the pantograph's description with the reference coefficients
+        // (the state's header then carries it whole)
+        let aero = v.string(vr::AERODYNAMICS);
+        let pantograph = match aero {
+            "lumped" => pantograph,
+            name => {
+                let running: crate::pantograph::Running = name.parse()?;
+                let spec = if PRESETS.contains(&pantograph.as_str()) { PantographSpec::preset(&pantograph) } else { PantographSpec::from_json_str(&pantograph) };
+                let spec = spec.and_then(|s| s.with_reference_aerodynamics(running)).map_err(|e| format!("aerodynamics = {name}: {e}"))?;
+                serde_json::to_string(&spec).map_err(|e| e.to_string())?
+            }
         };
         let count = v.integer(vr::PANTOGRAPH_COUNT) as usize;
         let spec = match super::catenary::resolve_catenary_file(v.string(vr::CATENARY_FILE), resource_dir)? {

@@ -7,7 +7,12 @@
 //! Mean uplift: with `aerodynamic_uplift` (the default) it follows the input `speed_kmh` as
 //! `uplift_static_n + uplift_aero_n_per_kmh2·v²` (EN 50367: 70 N + 0.00097·v²), the static part
 //! from the raising drive, the aerodynamic part from the air; without, it is `uplift_n`, all
-//! static. The model is built in equilibrium with the uplift at initialization.
+//! static. The model is built in equilibrium with the uplift at initialization. With
+//! `aerodynamics` = `knee-leading` or `knee-trailing` (the multibody preset) the air's part acts
+//! on each body of the frame instead, as drag and lift at the speed input
+//! ([`crate::pantograph::aero`], the reference coefficients), and the drive gives
+//! `uplift_static_n`; `pantograph_uplift_n` still reports the lumped law's mean, which those
+//! coefficients reproduce at the working height.
 //! `roof_force_n` is the force the frame base puts on the roof (down): the pantograph's weight,
 //! the static part of the uplift, and the dynamic forces through the frame
 //! ([`crate::pantograph::Pantograph::roof_force_n`]).
@@ -53,6 +58,7 @@ pub mod vr {
     pub const UPLIFT_AERO_N_PER_KMH2: u32 = 6;
     pub const START: u32 = 7;
     pub const COUPLING: u32 = 8;
+    pub const AERODYNAMICS: u32 = 9;
     // inputs 100..
     pub const STRIP1_CONTACT_FORCE_N: u32 = 100;
     pub const STRIP2_CONTACT_FORCE_N: u32 = 101;
@@ -98,6 +104,10 @@ pub const RANGES: &[super::limits::Range] = &[
 
 /// Presets the `preset` parameter accepts.
 pub const PRESETS: &[&str] = &crate::pantograph::PRESETS;
+
+/// Values of the `aerodynamics` parameter: the air's part of the uplift at the head (lumped,
+/// EN 50367), or on each body of the multibody frame running knee-leading or knee-trailing.
+pub const AERODYNAMIC_MODELS: &[&str] = &["lumped", "knee-leading", "knee-trailing"];
 
 /// Values of the `coupling` parameter.
 pub const COUPLINGS: &[&str] = &["predictor-corrector", "plain"];
@@ -148,6 +158,12 @@ impl Fmi2Model for Pantograph {
                 "Aerodynamic coefficient c of the uplift c * v^2 (v in km/h, force in N), if aerodynamic_uplift",
             )
             .min(0.0),
+            Variable::parameter(
+                AERODYNAMICS,
+                "aerodynamics",
+                AERODYNAMIC_MODELS[0],
+                "Where the air's part of the uplift acts (if aerodynamic_uplift): lumped (uplift_aero_n_per_kmh2 * speed_kmh^2 at the head, EN 50367) or knee-leading / knee-trailing (drag and lift on each body of the multibody frame, running in that direction, the reference coefficients of data/pantographs/multibody-aero-*.json; the drive gives uplift_static_n)",
+            ),
             Variable::parameter(START, "start", "equilibrium", "Start state: equilibrium (relaxed against the wire heights given in initialization mode, the joint static state of contactline run) or at-rest (its own static state under the uplift)"),
             Variable::parameter(
                 COUPLING,
@@ -269,6 +285,9 @@ impl Fmi2Model for Pantograph {
             }
             (vr::START, Value::String(s)) => s.parse::<StartState>().map(|_| ()),
             (vr::COUPLING, Value::String(s)) if !COUPLINGS.contains(&s.as_str()) => Err(format!("unknown coupling (known: {})", COUPLINGS.join(", "))),
+            (vr::AERODYNAMICS, Value::String(s)) if !AERODYNAMIC_MODELS.contains(&s.as_str()) => {
+                Err(format!("unknown aerodynamic model (known: {})", AERODYNAMIC_MODELS.join(", ")))
+            }
             _ => Ok(()),
         }
     }
@@ -300,7 +319,7 @@ impl Fmi2Model for Pantograph {
         let xs = decode_f64s(bytes)?;
         match &mut self.physics {
             // The same pantograph (the usual rollback): restore in place, no rebuild.
-            Some(p) if xs.len() > 3 && p.same_build(&xs[..3]) => p.restore_in_place(&xs[3..]),
+            Some(p) if xs.len() > HEADER && p.same_build(&xs[..HEADER]) => p.restore_in_place(&xs[HEADER..]),
             _ => {
                 self.physics = if xs.is_empty() { None } else { Some(Physics::restore(&xs)?) };
                 Ok(())
@@ -319,11 +338,15 @@ use crate::sim::scenario::StartState;
 /// take a serialized state), with what the predictor–corrector carries between steps.
 pub struct Physics {
     preset: usize,
+    /// index into [`AERODYNAMIC_MODELS`]
+    aerodynamics: usize,
     uplift_n: f64,
     working_height_m: f64,
     panto: Box<dyn crate::pantograph::Pantograph>,
     /// The force inputs of the last step, N.
     last_forces: [f64; 2],
+    /// The air the last step was taken in.
+    air: Air,
     /// The last step, predicted and awaiting its corrector.
     pending: Option<Pending>,
     /// The equilibrium start's iteration the state answers (0: not relaxed), and the static
@@ -336,35 +359,66 @@ pub struct Physics {
 struct Pending {
     state: Vec<f64>,
     forces: [f64; 2],
-    /// (static, aerodynamic) uplift, N
-    uplift: (f64, f64),
+    air: Air,
     roof: RoofMotion,
     h: f64,
 }
 
+/// Values of a state's header: preset, aerodynamic model, uplift, working height.
+const HEADER: usize = 4;
+
+/// What the air does at the present parameters and speed input: the uplift's static part (the
+/// drive) and aerodynamic part (the lumped law's, N), and the speed the bodies see.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Air {
+    static_n: f64,
+    aero_n: f64,
+    speed_kmh: f64,
+}
+
 impl Physics {
-    fn new(preset: usize, uplift_n: f64, working_height_m: f64) -> Result<Self, String> {
-        let spec = crate::pantograph::PantographSpec::preset(PRESETS[preset]).map_err(|e| e.to_string())?;
+    fn new(preset: usize, aerodynamics: usize, uplift_n: f64, working_height_m: f64) -> Result<Self, String> {
+        let mut spec = crate::pantograph::PantographSpec::preset(PRESETS[preset]).map_err(|e| e.to_string())?;
+        if aerodynamics > 0 {
+            let running: crate::pantograph::Running = AERODYNAMIC_MODELS[aerodynamics].parse()?;
+            spec = spec.with_reference_aerodynamics(running).map_err(|e| format!("preset = {}: {e}", PRESETS[preset]))?;
+        }
         let panto = spec.build(uplift_n).map_err(|e| format!("uplift_n = {uplift_n}: {e}"))?;
-        Ok(Physics { preset, uplift_n, working_height_m, panto, last_forces: [0.0; 2], pending: None, answered: 0.0, start_stiffness: Vec::new() })
+        let air = Air { static_n: uplift_n, ..Air::default() };
+        Ok(Physics { preset, aerodynamics, uplift_n, working_height_m, panto, last_forces: [0.0; 2], air, pending: None, answered: 0.0, start_stiffness: Vec::new() })
     }
-    /// Whether a state header (preset, uplift, working height) names this very pantograph.
+    /// Puts the pantograph in `air`: the lumped law's part at the drive, or (the air on each
+    /// body) the drive's static part alone and the speed to the bodies, as the coupled run does
+    /// ([`crate::sim::run::Coupled::set_speed_kmh`]).
+    fn apply(&mut self, air: Air) {
+        if self.panto.body_aerodynamics() {
+            self.panto.set_uplift_n(air.static_n, 0.0);
+            self.panto.set_air_speed_kmh(air.speed_kmh);
+        } else {
+            self.panto.set_uplift_n(air.static_n, air.aero_n);
+        }
+        self.air = air;
+    }
+    /// Whether a state header (preset, aerodynamic model, uplift, working height) names this
+    /// very pantograph.
     fn same_build(&self, header: &[f64]) -> bool {
-        header == [self.preset as f64, self.uplift_n, self.working_height_m]
+        header == [self.preset as f64, self.aerodynamics as f64, self.uplift_n, self.working_height_m]
     }
-    /// [preset, uplift, working height, n, pantograph state (n values), last forces (2),
-    /// pending (0 or 1), then if pending: forces (2), uplift (2), roof (2), h, its state].
+    /// [preset, aerodynamic model, uplift, working height, n, pantograph state (n values), last
+    /// forces (2), air (3), pending (0 or 1), then if pending: forces (2), air (3), roof (2), h,
+    /// its state].
     fn state(&self) -> Vec<f64> {
         let ps = self.panto.state();
-        let mut s = vec![self.preset as f64, self.uplift_n, self.working_height_m, ps.len() as f64];
+        let mut s = vec![self.preset as f64, self.aerodynamics as f64, self.uplift_n, self.working_height_m, ps.len() as f64];
         s.extend(ps);
         s.extend(self.last_forces);
+        s.extend([self.air.static_n, self.air.aero_n, self.air.speed_kmh]);
         match &self.pending {
             None => s.push(0.0),
             Some(pd) => {
                 s.push(1.0);
                 s.extend(pd.forces);
-                s.extend([pd.uplift.0, pd.uplift.1, pd.roof.displacement_m, pd.roof.velocity_m_s, pd.h]);
+                s.extend([pd.air.static_n, pd.air.aero_n, pd.air.speed_kmh, pd.roof.displacement_m, pd.roof.velocity_m_s, pd.h]);
                 s.extend(&pd.state);
             }
         }
@@ -373,24 +427,25 @@ impl Physics {
     /// Restores what follows the header of [`Physics::state`] into this pantograph; on an error
     /// the pantograph is left as it was.
     fn restore_in_place(&mut self, s: &[f64]) -> Result<(), String> {
-        let bad = || format!("pantograph state of {} values is malformed", s.len() + 3);
+        let bad = || format!("pantograph state of {} values is malformed", s.len() + HEADER);
         if let Some(i) = s.iter().position(|x| !x.is_finite()) {
-            return Err(format!("pantograph state value {} is {}", i + 3, s[i]));
+            return Err(format!("pantograph state value {} is {}", i + HEADER, s[i]));
         }
         let n = *s.first().ok_or_else(bad)?;
-        if !(n >= 0.0 && n.fract() == 0.0 && (n as usize) + 4 <= s.len()) {
+        if !(n >= 0.0 && n.fract() == 0.0 && (n as usize) + 7 <= s.len()) {
             return Err(bad());
         }
         let n = n as usize;
         let (ps, rest) = s[1..].split_at(n);
-        let pending = match rest[2] {
-            f if f == 0.0 && rest.len() == 3 => None,
-            f if f == 1.0 && rest.len() == 3 + 7 + n => Some(Pending {
-                forces: [rest[3], rest[4]],
-                uplift: (rest[5], rest[6]),
-                roof: RoofMotion { displacement_m: rest[7], velocity_m_s: rest[8] },
-                h: rest[9],
-                state: rest[10..].to_vec(),
+        let air = |a: &[f64]| Air { static_n: a[0], aero_n: a[1], speed_kmh: a[2] };
+        let pending = match rest[5] {
+            f if f == 0.0 && rest.len() == 6 => None,
+            f if f == 1.0 && rest.len() == 6 + 8 + n => Some(Pending {
+                forces: [rest[6], rest[7]],
+                air: air(&rest[8..11]),
+                roof: RoofMotion { displacement_m: rest[11], velocity_m_s: rest[12] },
+                h: rest[13],
+                state: rest[14..].to_vec(),
             }),
             _ => return Err(bad()),
         };
@@ -401,28 +456,31 @@ impl Physics {
             probe.restore(&pd.state)?;
         }
         self.panto.restore(ps)?;
+        self.apply(air(&rest[2..5]));
         self.last_forces = [rest[0], rest[1]];
         self.pending = pending;
         Ok(())
     }
     fn restore(s: &[f64]) -> Result<Self, String> {
-        let [preset, uplift, wh, rest @ ..] = s else { return Err(format!("pantograph state has {} values, too few", s.len())) };
-        if !(*preset >= 0.0 && (*preset as usize) < PRESETS.len() && preset.fract() == 0.0) {
-            return Err(format!("pantograph state names preset {preset}, not one of {}", PRESETS.len()));
-        }
-        let mut p = Physics::new(*preset as usize, *uplift, *wh)?;
+        let [preset, aerodynamics, uplift, wh, rest @ ..] = s else { return Err(format!("pantograph state has {} values, too few", s.len())) };
+        let index = |x: f64, n: usize| (x >= 0.0 && x.fract() == 0.0 && (x as usize) < n).then_some(x as usize);
+        let preset = index(*preset, PRESETS.len()).ok_or_else(|| format!("pantograph state names preset {preset}, not one of {}", PRESETS.len()))?;
+        let aerodynamics =
+            index(*aerodynamics, AERODYNAMIC_MODELS.len()).ok_or_else(|| format!("pantograph state names aerodynamic model {aerodynamics}, not one of {}", AERODYNAMIC_MODELS.len()))?;
+        let mut p = Physics::new(preset, aerodynamics, *uplift, *wh)?;
         p.restore_in_place(rest)?;
         Ok(p)
     }
 }
 
-/// The uplift's (static, aerodynamic) parts for the present parameters and speed input, N.
-fn uplift_parts(v: &Values) -> (f64, f64) {
+/// The air at the present parameters and speed input (the aerodynamic part: the lumped law's,
+/// which the reference coefficients of the air on each body reproduce at the working height).
+fn air(v: &Values) -> Air {
+    let speed_kmh = v.real(vr::SPEED_KMH);
     if v.boolean(vr::AERODYNAMIC_UPLIFT) {
-        let s = v.real(vr::SPEED_KMH);
-        (v.real(vr::UPLIFT_STATIC_N), v.real(vr::UPLIFT_AERO_N_PER_KMH2) * s * s)
+        Air { static_n: v.real(vr::UPLIFT_STATIC_N), aero_n: v.real(vr::UPLIFT_AERO_N_PER_KMH2) * speed_kmh * speed_kmh, speed_kmh }
     } else {
-        (v.real(vr::UPLIFT_N), 0.0)
+        Air { static_n: v.real(vr::UPLIFT_N), aero_n: 0.0, speed_kmh }
     }
 }
 
@@ -430,9 +488,14 @@ fn uplift_parts(v: &Values) -> (f64, f64) {
 fn build(v: &Values) -> Result<Physics, String> {
     let name = v.string(vr::PRESET);
     let preset = PRESETS.iter().position(|p| *p == name).ok_or_else(|| format!("preset = {name:?}: unknown (known: {})", PRESETS.join(", ")))?;
-    let (st, aero) = uplift_parts(v);
-    let mut p = Physics::new(preset, st + aero, v.real(vr::WORKING_HEIGHT_M))?;
-    p.panto.set_uplift_n(st, aero);
+    let model = v.string(vr::AERODYNAMICS);
+    let aerodynamics = AERODYNAMIC_MODELS.iter().position(|a| *a == model).ok_or_else(|| format!("aerodynamics = {model:?}: unknown (known: {})", AERODYNAMIC_MODELS.join(", ")))?;
+    if aerodynamics > 0 && !v.boolean(vr::AERODYNAMIC_UPLIFT) {
+        return Err(format!("aerodynamics = {model}: the air on each body follows the speed; it needs aerodynamic_uplift = true"));
+    }
+    let a = air(v);
+    let mut p = Physics::new(preset, aerodynamics, a.static_n + a.aero_n, v.real(vr::WORKING_HEIGHT_M)).map_err(|e| format!("aerodynamics = {model}: {e}"))?;
+    p.apply(a);
     Ok(p)
 }
 
@@ -501,11 +564,11 @@ fn step(p: &mut Physics, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
     // FMU told pantograph_strip_count = 1 gives strip 2 none; one left at 2 makes two contacts)
     let forces = if n == 1 { [forces[0] + forces[1], 0.0] } else { forces };
     let roof = RoofMotion { displacement_m: v.real(vr::ROOF_DISPLACEMENT_M), velocity_m_s: v.real(vr::ROOF_VELOCITY_M_PER_S) };
-    let uplift = uplift_parts(v);
+    let air = air(v);
     let mean = |a: &[f64; 2], b: &[f64; 2]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
     if v.string(vr::COUPLING) == "plain" {
         p.pending = None;
-        p.panto.set_uplift_n(uplift.0, uplift.1);
+        p.apply(air);
         p.panto.step(h, roof, &forces[..n]);
     } else {
         // the forces hold at the end of this step when the catenary has run first
@@ -515,15 +578,15 @@ fn step(p: &mut Physics, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
         // catenary now ahead, the inputs it was predicted with)
         if let Some(pd) = p.pending.take() {
             p.panto.restore(&pd.state)?;
-            p.panto.set_uplift_n(pd.uplift.0, pd.uplift.1);
+            p.apply(pd.air);
             let end = if ahead { pd.forces } else { forces };
             p.panto.step(pd.h, pd.roof, &mean(&pd.forces, &end)[..n]);
         }
-        p.panto.set_uplift_n(uplift.0, uplift.1);
+        p.apply(air);
         if ahead {
             p.panto.step(h, roof, &mean(&p.last_forces, &forces)[..n]);
         } else {
-            p.pending = Some(Pending { state: p.panto.state(), forces, uplift, roof, h });
+            p.pending = Some(Pending { state: p.panto.state(), forces, air, roof, h });
             p.panto.step(h, roof, &forces[..n]);
         }
     }
@@ -552,8 +615,7 @@ fn publish(p: &Physics, v: &mut Values, time: Option<f64>) {
     v.set_real(vr::PANTOGRAPH_STRIP_COUNT, n as f64);
     v.set_real(vr::ROOF_FORCE_N, p.panto.roof_force_n());
     v.set_real(vr::STRIP_TIME_S, time.unwrap_or(0.0));
-    let (st, aero) = p.panto.uplift_n();
-    v.set_real(vr::PANTOGRAPH_UPLIFT_N, st + aero);
+    v.set_real(vr::PANTOGRAPH_UPLIFT_N, p.air.static_n + p.air.aero_n);
 }
 
 /// `start_stiffness_ij_n_per_m`: a single-strip head reports its one strip as both.

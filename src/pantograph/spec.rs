@@ -151,6 +151,21 @@ impl PantographSpec {
         })
     }
 
+    /// This pantograph with the air on each body of its frame, the reference coefficients
+    /// ([`AeroSpec::reference`], those of `data/pantographs/multibody-aero-*.json`) running
+    /// `running`. Only a multibody frame has bodies for the air to act on: a lumped head is
+    /// refused.
+    pub fn with_reference_aerodynamics(self, running: super::Running) -> Result<Self, Error> {
+        match self {
+            PantographSpec::Multibody(m) => Ok(PantographSpec::Multibody(MultibodySpec { aerodynamics: Some(AeroSpec::reference(running)), ..m })),
+            PantographSpec::Lumped(l) => Err(Error::invalid(
+                "aerodynamics",
+                running.name(),
+                &format!("the air on each body needs the multibody frame; `{}` is a lumped head (its air acts at the head: lumped)", l.name),
+            )),
+        }
+    }
+
     /// The paper's multibody frame with other size parameters (the torque is re-solved at build).
     pub fn multibody_with(params: FrameParameters) -> Self {
         PantographSpec::Multibody(MultibodySpec { frame: params, ..MultibodySpec::default() })

@@ -28,6 +28,15 @@ def started(fmu, name, strings=None, reals=None):
     return s
 
 
+def exit_refused(s, *needles):
+    """exitInitializationMode fails with a last message naming every one of `needles`; frees `s`."""
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    msg = s.messages[-1][2]
+    assert all(n in msg for n in needles), msg
+    s.freeInstance()
+
+
 def pair(fmus, tag, p_strings=None, c_strings=None, p_reals=None, c_reals=None, passes=3, unwired=()):
     """Pantograph and Catenary wired by name (but the names in `unwired`) and initialized by
     `passes` exchanges."""
@@ -88,11 +97,7 @@ def test_speeds_that_disagree_fail_the_initialization_naming_both(fmus):
     p.getReal([P.vr["strip1_height_m"]])
     # what the Catenary FMU reports when its speed_kmh is 250 km/h
     p.setReal([P.vr["catenary_speed_kmh"]], [250.0])
-    with pytest.raises(FMICallException):
-        p.exitInitializationMode()
-    msg = p.messages[-1][2]
-    assert "speed_kmh = 300" in msg and "catenary_speed_kmh = 250" in msg, msg
-    p.freeInstance()
+    exit_refused(p, "speed_kmh = 300", "catenary_speed_kmh = 250")
 
 
 def test_working_height_far_from_the_wire_fails_the_start(fmus):
