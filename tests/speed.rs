@@ -63,6 +63,23 @@ fn the_screened_check_gives_the_full_checks_run_on_the_default_scenario() {
 }
 
 #[test]
+fn the_screened_check_gives_the_full_checks_run_in_fe_modal_on_the_stitched_line() {
+    // the finite elements' modes (stitch wires, one residual mode per dropper) in the same screen
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/data/highspeed-stitched-c350-like.json");
+    let spec = CatenarySpec::from_json_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    let m: Arc<dyn CatenaryModel> = Arc::new(contactline::catenary::fe_modal::build(&spec).unwrap());
+    let s = Scenario {
+        pantograph: "en50318-2002".into(),
+        catenary: Some(contactline::sim::scenario::CatenarySource::File(file.into())),
+        ..Scenario::default()
+    };
+    let a = go(&Scenario { dropper_check: CheckMode::Screened, ..s.clone() }, m.clone());
+    let b = go(&Scenario { dropper_check: CheckMode::Full, ..s }, m);
+    assert_same_run(&a, &b, "fe-modal, stitched line");
+    assert!(a.slack_dropper_steps > 0, "no slack-dropper steps");
+}
+
+#[test]
 fn the_screened_check_gives_the_full_checks_run_with_many_slack_droppers() {
     // the two-mass head at 350 km/h loses contact and slackens droppers in every span
     let s = Scenario { pantograph: "en50318-2002".into(), speed_kmh: 350.0, uplift_n: Some(157.3), ..Scenario::default() };
