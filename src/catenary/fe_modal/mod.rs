@@ -107,7 +107,7 @@ fn elements(spec: &CatenarySpec) -> Result<FeModel, SpecError> {
 /// is built again); an error for bytes that do not fit.
 pub fn load(spec: &CatenarySpec, bytes: &[u8]) -> Result<ModalModel, String> {
     let fe = Arc::new(elements(spec).map_err(|e| e.to_string())?);
-    ModalModel::decode(fe.layout.clone(), Origin::Elements(fe), bytes)
+    ModalModel::decode(fe.layout.clone(), reduced(fe), bytes)
 }
 
 /// The modal model of `spec` from its finite elements.
@@ -165,7 +165,12 @@ pub fn build(spec: &CatenarySpec) -> Result<ModalModel, SpecError> {
     };
     let tables = ModalTables { omega, grid_modes, grid_static, dropper_modes, support_modes, flexibility };
     let rayleigh = [spec.damping.rayleigh_alpha_per_s, spec.damping.rayleigh_beta_s];
-    Ok(ModalModel::from_tables(layout, statics, Origin::Elements(fe), tables, rayleigh, size, [0, 0]))
+    Ok(ModalModel::from_tables(layout, statics, reduced(fe), tables, rayleigh, size, [0, 0]))
+}
+
+/// What the modes are modes of: the finite elements, whose statics the model keeps.
+fn reduced(fe: Arc<FeModel>) -> Origin {
+    Origin::Reduced { of: fe, formulation: crate::catenary::model::Formulation::FeModal }
 }
 
 /// The kept modes (row-major table) and further modes (one vector each) as one table, by

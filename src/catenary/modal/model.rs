@@ -99,11 +99,12 @@ pub struct ModalModel {
 }
 
 /// The model the modes were computed from: the sine series (the paper's formulation, whose
-/// statics are [`ModalModel::statics`]) or the finite elements reduced by component modes
-/// ([`crate::catenary::fe_modal`]), whose static state (and static uplift) stays theirs.
+/// statics are [`ModalModel::statics`]), or another formulation's model reduced to modes
+/// (`of`, behind the trait: [`crate::catenary::fe_modal`] reduces the finite elements), whose
+/// static state and static uplift stay that model's; `formulation` is the reduction's name.
 pub enum Origin {
     Series,
-    Elements(std::sync::Arc<crate::catenary::fe::FeModel>),
+    Reduced { of: std::sync::Arc<dyn crate::catenary::model::CatenaryModel>, formulation: crate::catenary::model::Formulation },
 }
 
 /// The tables of a modal model, as a formulation computed them: kept modes (ascending), their
@@ -461,8 +462,8 @@ impl ModalModel {
     /// force and remembered (every run with the same model and uplift reuses it; the value is
     /// the same whichever run asks first).
     pub fn loaded_mean_height_m(&self, uplift_n: f64) -> f64 {
-        if let Origin::Elements(fe) = &self.origin {
-            return fe.loaded_mean_height_m(uplift_n);
+        if let Origin::Reduced { of, .. } = &self.origin {
+            return of.loaded_mean_height_m(uplift_n);
         }
         self.loaded_mean_heights.get_or_compute(uplift_n, || {
             let net = Network::new(&self.layout, &self.statics);

@@ -928,7 +928,7 @@ impl CatenaryModel for ModalModel {
     fn formulation(&self) -> Formulation {
         match self.origin {
             crate::catenary::modal::model::Origin::Series => Formulation::Modal,
-            crate::catenary::modal::model::Origin::Elements(_) => Formulation::FeModal,
+            crate::catenary::modal::model::Origin::Reduced { formulation, .. } => formulation,
         }
     }
     fn layout(&self) -> &Layout {
