@@ -828,6 +828,16 @@ impl CatenarySpec {
                 format!("{n} terms cannot resolve the {spacing:.3} m spacing of droppers and supports over {} m; use at least {needed}", crate::limits::short(self.total_length_m())),
             ));
         }
+        let (cutoff, top) = (self.discretization.modal_cutoff_hz, self.sine_top_frequency_hz());
+        if cutoff > top {
+            return Err(err(
+                "discretization.modal_cutoff_hz",
+                format!(
+                    "{cutoff} Hz is above the {top:.0} Hz that the {} sine terms per wire reach (the top term of the stiffest wire): no mode of the sine series lies there; lower the cut-off or raise `sine_terms_per_wire`",
+                    self.discretization.sine_terms_per_wire
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -940,6 +950,24 @@ impl CatenarySpec {
             ));
         }
         Ok(())
+    }
+
+    /// The highest frequency the sine series reaches, Hz: its top term k = Nπ/L (N terms over
+    /// the whole length L, eq. 8) on the wire, or the section of a wire, that it makes the
+    /// fastest, by the tensioned beam's ω² = (T k² + EI k⁴)/ρ (eqs. 13–16).
+    pub fn sine_top_frequency_hz(&self) -> f64 {
+        let k = self.discretization.sine_terms_per_wire as f64 * std::f64::consts::PI / self.total_length_m();
+        let omega = |t: f64, ei: f64, rho: f64| ((t * k * k + ei * k.powi(4)) / rho).sqrt();
+        let mut sections: Vec<(f64, f64, f64)> =
+            [&self.messenger, &self.contact_wire].iter().map(|w| (w.tension_n, w.bending_stiffness_n_m2, w.mass_per_length_kg_per_m)).collect();
+        for c in &self.wire_changes {
+            let w = match c.wire {
+                WireName::Messenger => &self.messenger,
+                WireName::ContactWire => &self.contact_wire,
+            };
+            sections.push((c.tension_n.unwrap_or(w.tension_n), c.bending_stiffness_n_m2.unwrap_or(w.bending_stiffness_n_m2), c.mass_per_length_kg_per_m.unwrap_or(w.mass_per_length_kg_per_m)));
+        }
+        sections.iter().map(|&(t, ei, rho)| omega(t, ei, rho)).fold(0.0, f64::max) / (2.0 * std::f64::consts::PI)
     }
 
     /// Smallest distance between two loaded points (droppers and supports) in any span, m.
