@@ -56,7 +56,7 @@ use std::sync::Arc;
 use crate::catenary::{CatenaryModel, CatenarySpec, CheckMode, Formulation};
 use crate::fmi2::{decode_f64s, encode_f64s, Fmi2Model, InstantiateContext, ModelInfo, Type, Unit, Value, Values, Variable};
 use crate::pantograph::{PantographSpec, RoofMotion, PRESETS};
-use super::pantograph::AERODYNAMIC_MODELS;
+use super::pantograph::{check_aerodynamics, AERODYNAMIC_MODELS};
 use crate::sim::run::{Coupled, MAX_DT_S};
 use crate::sim::scenario::{en50367_mean_force_n, StartState, EN50367_AERO_N_PER_KMH2, EN50367_STATIC_N, MAX_PANTOGRAPHS};
 
@@ -276,9 +276,7 @@ impl Fmi2Model for ContactLine {
             (vr::PANTOGRAPH, Value::String(s)) if s.is_empty() => Err(format!("empty: give a preset ({}) or a pantograph JSON file", PRESETS.join(", "))),
             (vr::CATENARY_MODEL, Value::String(s)) => s.parse::<Formulation>().map(|_| ()),
             (vr::START, Value::String(s)) => s.parse::<StartState>().map(|_| ()),
-            (vr::AERODYNAMICS, Value::String(s)) if !AERODYNAMIC_MODELS.contains(&s.as_str()) => {
-                Err(format!("unknown aerodynamic model (known: {})", AERODYNAMIC_MODELS.join(", ")))
-            }
+            (vr::AERODYNAMICS, Value::String(s)) => check_aerodynamics(s),
             _ => Ok(()),
         }
     }
@@ -363,13 +361,11 @@ impl Setup {
         };
         // the air on each body: the pantograph's description with the reference coefficients
         // (the state's header then carries it whole)
-        let aero = v.string(vr::AERODYNAMICS);
-        let pantograph = match aero {
-            "lumped" => pantograph,
+        let pantograph = match v.string(vr::AERODYNAMICS) {
+            name if name == AERODYNAMIC_MODELS[0] => pantograph,
             name => {
                 let running: crate::pantograph::Running = name.parse()?;
-                let spec = if PRESETS.contains(&pantograph.as_str()) { PantographSpec::preset(&pantograph) } else { PantographSpec::from_json_str(&pantograph) };
-                let spec = spec.and_then(|s| s.with_reference_aerodynamics(running)).map_err(|e| format!("aerodynamics = {name}: {e}"))?;
+                let spec = pantograph_spec(&pantograph).and_then(|s| s.with_reference_aerodynamics(running)).map_err(|e| format!("aerodynamics = {name}: {e}"))?;
                 serde_json::to_string(&spec).map_err(|e| e.to_string())?
             }
         };
@@ -447,12 +443,16 @@ impl Setup {
     }
 
     fn pantograph_spec(&self) -> Result<PantographSpec, String> {
-        if PRESETS.contains(&self.pantograph.as_str()) {
-            PantographSpec::preset(&self.pantograph)
-        } else {
-            PantographSpec::from_json_str(&self.pantograph)
-        }
-        .map_err(|e| e.to_string())
+        pantograph_spec(&self.pantograph).map_err(|e| e.to_string())
+    }
+}
+
+/// The pantograph a setup names: a preset's name, or the JSON text of a description.
+fn pantograph_spec(preset_or_json: &str) -> Result<PantographSpec, crate::pantograph::Error> {
+    if PRESETS.contains(&preset_or_json) {
+        PantographSpec::preset(preset_or_json)
+    } else {
+        PantographSpec::from_json_str(preset_or_json)
     }
 }
 

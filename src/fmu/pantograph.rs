@@ -109,6 +109,15 @@ pub const PRESETS: &[&str] = &crate::pantograph::PRESETS;
 /// EN 50367), or on each body of the multibody frame running knee-leading or knee-trailing.
 pub const AERODYNAMIC_MODELS: &[&str] = &["lumped", "knee-leading", "knee-trailing"];
 
+/// An `aerodynamics` value (this FMU's and ContactLine's): one of [`AERODYNAMIC_MODELS`].
+pub fn check_aerodynamics(value: &str) -> Result<(), String> {
+    if AERODYNAMIC_MODELS.contains(&value) {
+        Ok(())
+    } else {
+        Err(format!("unknown aerodynamic model (known: {})", AERODYNAMIC_MODELS.join(", ")))
+    }
+}
+
 /// Values of the `coupling` parameter.
 pub const COUPLINGS: &[&str] = &["predictor-corrector", "plain"];
 
@@ -285,9 +294,7 @@ impl Fmi2Model for Pantograph {
             }
             (vr::START, Value::String(s)) => s.parse::<StartState>().map(|_| ()),
             (vr::COUPLING, Value::String(s)) if !COUPLINGS.contains(&s.as_str()) => Err(format!("unknown coupling (known: {})", COUPLINGS.join(", "))),
-            (vr::AERODYNAMICS, Value::String(s)) if !AERODYNAMIC_MODELS.contains(&s.as_str()) => {
-                Err(format!("unknown aerodynamic model (known: {})", AERODYNAMIC_MODELS.join(", ")))
-            }
+            (vr::AERODYNAMICS, Value::String(s)) => check_aerodynamics(s),
             _ => Ok(()),
         }
     }

@@ -89,10 +89,11 @@ impl Components {
                 interiors[*s].push(d);
             }
         }
-        let spans: Vec<Component> = interiors
+        // each span's component and its share of the Guyan interface matrices (below)
+        let parts: Vec<(Component, DMatrix<f64>, DMatrix<f64>)> = interiors
             .into_par_iter()
             .enumerate()
-            .map(|(j, rows)| -> Result<Component, String> {
+            .map(|(j, rows)| -> Result<(Component, DMatrix<f64>, DMatrix<f64>), String> {
                 // the interface unknowns this span's interior touches
                 let mut sides: Vec<usize> = Vec::new();
                 for a in [&fe.stiffness, &fe.mass] {
@@ -112,28 +113,27 @@ impl Components {
                 let kept = omega_all.iter().take_while(|&&w| w <= omega_max).count();
                 let phi = shapes.columns(0, kept).into_owned();
                 let mass_coupling = phi.transpose() * (&m_ib + &m_ii * &psi);
-                Ok(Component { interior: rows, interface: sides.iter().map(|&d| position(d)).collect(), psi, phi, omega: omega_all[..kept].to_vec(), mass_coupling })
+                let kb = k_ib.transpose() * &psi;
+                let mp = psi.transpose() * &m_ib;
+                let mb = &mp + mp.transpose() + psi.transpose() * (&m_ii * &psi);
+                let c = Component { interior: rows, interface: sides.iter().map(|&d| position(d)).collect(), psi, phi, omega: omega_all[..kept].to_vec(), mass_coupling };
+                Ok((c, kb, mb))
             })
-            .collect::<Result<_, _>>()?;
-        // Guyan interface matrices: K_BB + Σ K_BI Ψ, M_BB + Σ (Ψᵀ M_IB + M_BI Ψ + Ψᵀ M_II Ψ).
+            .collect::<Result<_, String>>()?;
+        // Guyan interface matrices: K_BB + Σ K_BI Ψ, M_BB + Σ (Ψᵀ M_IB + M_BI Ψ + Ψᵀ M_II Ψ),
+        // summed span by span in order.
         let nb = interface.len();
         let mut interface_stiffness = dense(&fe.stiffness, &interface, &interface);
         let mut interface_mass = dense(&fe.mass, &interface, &interface);
-        for c in &spans {
-            let rows = &c.interior;
-            let sides: Vec<usize> = c.interface.iter().map(|&p| interface[p]).collect();
-            let k_ib = dense(&fe.stiffness, rows, &sides);
-            let m_ib = dense(&fe.mass, rows, &sides);
-            let m_ii = dense(&fe.mass, rows, rows);
-            let kb = k_ib.transpose() * &c.psi;
-            let mp = c.psi.transpose() * &m_ib;
-            let mb = &mp + mp.transpose() + c.psi.transpose() * (&m_ii * &c.psi);
+        let mut spans = Vec::with_capacity(parts.len());
+        for (c, kb, mb) in parts {
             for (a, &pa) in c.interface.iter().enumerate() {
                 for (b, &pb) in c.interface.iter().enumerate() {
                     interface_stiffness[(pa, pb)] += kb[(a, b)];
                     interface_mass[(pa, pb)] += mb[(a, b)];
                 }
             }
+            spans.push(c);
         }
         let sym = |m: &mut DMatrix<f64>| {
             for i in 0..nb {

@@ -158,11 +158,6 @@ impl Flexibility {
 }
 
 impl Residual {
-    /// The sine series' residual: [`Flexibility::of_network`] less the kept modes.
-    pub fn new(layout: &Layout, statics: &StaticState, grid: &Grid, grid_modes: &[f64], dropper_modes: &[f64], omega: &[f64]) -> Self {
-        Self::from_full(Flexibility::of_network(layout, statics, grid), grid, grid_modes, dropper_modes, omega)
-    }
-
     /// R = F − Σ_k χ_a,k χ_b,k/ω_k² on every table of `full`. `grid_modes`: contact-wire mode
     /// shapes on the grid (row-major), `dropper_modes`: the elongation pattern of each dropper
     /// per mode (row-major), `omega`: kept circular frequencies.

@@ -734,9 +734,9 @@ impl CatenaryState for Catenary {
     /// Returns the contact forces, N (≥ 0, pressing the wire up). A contact's load starts the
     /// step at the last step's force of the contact with the same index (zero when the number of
     /// contacts changed).
-    /// A step longer than [`ModalModel::max_substep_s`] is taken as equal sub-steps, the loads'
-    /// positions and the strips' heights moving linearly from the last step's to the new ones,
-    /// the point forces held.
+    /// A step longer than [`ModalModel::max_substep_s`] is taken as equal sub-steps: the positions
+    /// of the contacts and point forces and the strips' heights move linearly from the last
+    /// step's to the new ones, the point forces' values are held.
     fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64] {
         assert!(dt > 0.0 && dt.is_finite(), "time step must be positive");
         let n = (dt / self.model.max_substep_s()).ceil().max(1.0) as usize;
