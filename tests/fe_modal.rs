@@ -6,6 +6,8 @@
 //! - its full static flexibility, from the FE's K⁻¹, is the sine series' spring network's on the
 //!   benchmark (two independent statics);
 //! - with the sine series' own modes on the benchmark, the same run within 0.5 %.
+//! - a step longer than its residual modes allow is taken in sub-steps: σ at 4 ms within 3 % of
+//!   σ at 1 ms (without them the run goes non-finite).
 use contactline::catenary::fe_modal;
 use contactline::catenary::modal::model::Grid;
 use contactline::catenary::modal::residual::Flexibility;
@@ -77,4 +79,27 @@ fn fe_flexibility_is_the_sine_network_flexibility() {
     let dropper = (0..nd).map(|d| worst(&elements.contact_dropper[d].1, &sine.contact_dropper[d].1)).fold(0.0, f64::max);
     eprintln!("largest differences, relative to the largest entry: dropper pairs {pair:.2e}, contact pairs {contact:.2e}, contact to dropper {dropper:.2e}");
     assert!(pair < 1e-2 && contact < 1e-2 && dropper < 1e-2, "dropper pairs {pair}, contact pairs {contact}, contact to dropper {dropper}");
+}
+
+#[test]
+fn a_step_longer_than_the_residual_modes_allow_is_sub_stepped_and_stays_converged() {
+    // The droppers' residual modes (130–150 Hz) made steps of 3.5 ms and more unstable in the
+    // implicit contact solve (24 kN under fmpy's 4 ms default); sub-steps of at most 2/ω_max keep
+    // the run: σ at 4 ms within 3 % of σ at 1 ms, on the stitched line with the two-mass head.
+    let reduced = reduced_stitched();
+    assert!(reduced.max_substep_s() < 3.5e-3, "the residual modes no longer set the sub-step: {} s", reduced.max_substep_s());
+    let sigma = |dt_s: f64| {
+        let s = contactline::sim::Scenario {
+            pantograph: "en50318-2002".into(),
+            catenary: Some(contactline::sim::scenario::CatenarySource::Inline(Box::new(stitched()))),
+            dt_s,
+            ..contactline::sim::Scenario::default()
+        };
+        let m: Arc<dyn CatenaryModel> = reduced.clone();
+        let r = contactline::sim::run(&s, contactline::sim::RunOptions { model: Some(m), ..Default::default() }).unwrap();
+        assert!(r.stats.max_n.is_finite() && r.stats.max_n < 1000.0, "dt {dt_s} s: max {} N", r.stats.max_n);
+        r.stats.std_n
+    };
+    let (fine, coarse) = (sigma(1e-3), sigma(4e-3));
+    assert!((coarse / fine - 1.0).abs() < 0.03, "σ {coarse} N at 4 ms against {fine} N at 1 ms");
 }
