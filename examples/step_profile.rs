@@ -1,5 +1,6 @@
 //! Steps the default scenario's coupled line (multibody head, 300 km/h, dt 1 ms) from a settled
-//! state 100 m into the line, `reps` × 4000 steps, and prints µs per step, a checksum of the
+//! state 100 m into the line, `reps` × 4000 steps (the default formulation, fe-modal; a second
+//! argument `modal` takes the sine series), and prints µs per step, a checksum of the
 //! contact force and the dropper-check counts. For instruction counts that a noisy machine
 //! cannot blur, run it under callgrind with only the step collected:
 //!
@@ -7,7 +8,7 @@
 //!     valgrind --tool=callgrind --toggle-collect='*Coupled::step*' target/release/examples/step_profile 1
 //!
 //! (Collected ÷ 4000 = instructions per coupled step.)
-use contactline::catenary::{CatenaryModel, CatenarySpec, CheckMode};
+use contactline::catenary::{CatenaryModel, CatenarySpec, CheckMode, Formulation};
 use contactline::pantograph::PantographSpec;
 use contactline::sim::run::Coupled;
 use contactline::sim::{ModelCache, Scenario};
@@ -15,7 +16,11 @@ use std::sync::Arc;
 
 fn main() {
     let reps: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(5);
-    let (m, _) = ModelCache::from_options(None, false).modal(&CatenarySpec::benchmark()).expect("the benchmark model");
+    let formulation = match std::env::args().nth(2).as_deref() {
+        Some("modal") => Formulation::Modal,
+        _ => Formulation::FeModal,
+    };
+    let (m, _) = ModelCache::from_options(None, false).modes_of(&CatenarySpec::benchmark(), formulation).expect("the benchmark model");
     let model: Arc<dyn CatenaryModel> = m;
     let s = Scenario::default();
     let uplift = s.mean_uplift_n();

@@ -13,7 +13,7 @@
 //! — a small dense system ([`crate::catenary::load_law::solve_active`], shared with the modal
 //! model), with an active-set iteration (contacts that would pull, droppers that slacken or
 //! tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
-use super::newmark::{Column, Stepper};
+use super::newmark::Column;
 use crate::catenary::model::PenaltyContact;
 use crate::catenary::load_law::{solve_active, Kind};
 use std::borrow::Cow;
@@ -54,10 +54,18 @@ impl<'a> Unknown<'a> {
     }
 }
 
+/// What the active set needs of a step's factored K_eff: each dropper's influence column.
+pub trait Influence {
+    /// K_eff⁻¹ b of dropper d's pattern b ([`DropperLaw::patterns`]).
+    fn dropper_column(&self, d: usize) -> &Column;
+}
+
 /// The droppers as the active set sees them.
 pub struct DropperLaw<'a> {
-    /// Messenger and contact-wire unknowns at each dropper's node.
-    pub dofs: &'a [(usize, usize)],
+    /// Each dropper's elongation q_C − q_M as a pattern over the unknowns, (unknown, weight):
+    /// the two nodal unknowns (+1, −1) of the finite elements, the rows of both wires' unknowns
+    /// in a reduced basis.
+    pub patterns: &'a [Vec<(usize, f64)>],
     pub stiffness: &'a [f64],
     pub tension0: &'a [f64],
     /// false: linear springs, never slack.
@@ -76,9 +84,9 @@ pub struct Solution {
 }
 
 /// Solve the unknown loads of a step whose free end state is `q_free`: `contacts` with their
-/// load patterns and columns (as [`Stepper::point`] gives them) and static wire heights.
+/// load patterns and columns (as [`super::newmark::Stepper::point`] gives them) and static wire heights.
 pub fn solve(
-    stepper: &Stepper,
+    stepper: &impl Influence,
     q_free: Vec<f64>,
     contacts: &[PenaltyContact],
     contact_loads: Vec<(Vec<(usize, f64)>, Column)>,
@@ -91,7 +99,7 @@ pub fn solve(
         let un = Unknown::new(b, Cow::Owned(col), kind, &q_free, &unknowns);
         unknowns.push(un);
     }
-    let nd = droppers.dofs.len();
+    let nd = droppers.patterns.len();
     let mut is_unknown = vec![false; nd];
     let mut active = vec![false; unknowns.len()];
     let mut u = vec![0.0; unknowns.len()];
@@ -113,17 +121,17 @@ pub fn solve(
                 if is_unknown[d] {
                     continue;
                 }
-                let (dm, dc) = droppers.dofs[d];
-                let mut m = q_free[dc] - q_free[dm];
+                let pattern = &droppers.patterns[d];
+                let mut m = dot_b(pattern, &q_free);
                 for (b, un) in unknowns.iter().enumerate() {
                     if active[b] && u[b] != 0.0 {
-                        m += u[b] * (un.col.at(dc) - un.col.at(dm));
+                        m += u[b] * dot_col(pattern, &un.col);
                     }
                 }
                 let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
                 if t0 - k * m < 0.0 {
                     is_unknown[d] = true;
-                    let b = vec![(dc, 1.0), (dm, -1.0)];
+                    let b = pattern.clone();
                     let un = Unknown::new(b, Cow::Borrowed(stepper.dropper_column(d)), Kind::Dropper { k, t0, d }, &q_free, &unknowns);
                     unknowns.push(un);
                     active.push(true);

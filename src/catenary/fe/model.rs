@@ -28,6 +28,8 @@ pub struct FeModel {
     pub beta_s: f64,
     /// Messenger and contact-wire unknowns of each dropper.
     pub dropper_dofs: Vec<(usize, usize)>,
+    /// Each dropper's elongation as a pattern: (contact wire, +1), (messenger, −1).
+    dropper_patterns: Vec<Vec<(usize, f64)>>,
     /// Contact-wire w unknown of each interior support.
     pub support_dofs: Vec<usize>,
     pub support_x: Vec<f64>,
@@ -71,6 +73,7 @@ impl FeModel {
             mass_stiffness: BandPair::new(&asm.mass, &stiffness),
             mass: asm.mass,
             stiffness,
+            dropper_patterns: dropper_dofs.iter().map(|&(m, c)| vec![(c, 1.0), (m, -1.0)]).collect(),
             dropper_dofs,
             support_dofs,
             support_x,
@@ -107,7 +110,7 @@ impl FeModel {
 
     pub(crate) fn dropper_law(&self, tension_only: bool) -> DropperLaw<'_> {
         DropperLaw {
-            dofs: &self.dropper_dofs,
+            patterns: &self.dropper_patterns,
             stiffness: &self.statics.dropper_stiffness_n_per_m,
             tension0: &self.statics.dropper_tension_n,
             tension_only,
@@ -130,7 +133,7 @@ impl FeModel {
         let mut f = vec![0.0; self.mesh.dofs];
         self.add_point_forces(forces, &mut f);
         st.solve_in_place(&mut f);
-        active_set::solve(st, f, &[], Vec::new(), &[], &self.dropper_law(tension_only))
+        active_set::solve(st.as_ref(), f, &[], Vec::new(), &[], &self.dropper_law(tension_only))
     }
 
     /// Static uplift of the contact wire at x under an upward force F there (tension-only

@@ -199,13 +199,7 @@ impl Stepper {
     /// K_eff⁻¹ (e_C − e_M) of dropper d (one solve the first time; the same bits whichever line
     /// or thread asks first).
     pub fn dropper_column(&self, d: usize) -> &Column {
-        self.dropper_columns[d].get_or_init(|| {
-            let (a, b) = self.dropper_dofs[d];
-            let mut x = vec![0.0; self.factor.n()];
-            x[b] = 1.0;
-            x[a] = -1.0;
-            self.factor.column(&mut x)
-        })
+        super::active_set::Influence::dropper_column(self, d)
     }
 
     /// K_eff⁻¹ e_w and K_eff⁻¹ e_θ of the contact wire at `node` (`mesh` is the mesh this
@@ -239,5 +233,17 @@ impl Stepper {
         let (c0, c1) = (self.node_columns(mesh, e), self.node_columns(mesh, e + 1));
         let col = Column::combination(&[(&c0[0], w[0]), (&c0[1], w[1]), (&c1[0], w[2]), (&c1[1], w[3])]);
         (p.terms().to_vec(), col)
+    }
+}
+
+impl super::active_set::Influence for Stepper {
+    fn dropper_column(&self, d: usize) -> &Column {
+        self.dropper_columns[d].get_or_init(|| {
+            let (a, b) = self.dropper_dofs[d];
+            let mut x = vec![0.0; self.factor.n()];
+            x[b] = 1.0;
+            x[a] = -1.0;
+            self.factor.column(&mut x)
+        })
     }
 }

@@ -1,21 +1,57 @@
-//! The FE catenary in time: explicit state (nodal deviation q from the static state, q̇, q̈, the
-//! last step's contacts and slack-dropper loads), one Newmark step at a time
-//! ([`super::newmark`]), contacts and slack droppers solved implicitly at the end of each step
-//! ([`super::active_set`]).
-use super::active_set;
+//! A linear line in time by Newmark's rule: explicit state (the deviation q from the static
+//! state in the line's unknowns, q̇, q̈, the last step's contacts and slack-dropper loads), one
+//! step at a time ([`super::newmark`]), contacts and slack droppers solved implicitly at the end
+//! of each step ([`super::active_set`]). The unknowns are the finite elements' nodal ones
+//! ([`FeCatenary`]) or any basis of them with the same laws ([`NewmarkLine`]: the component
+//! modes of [`crate::catenary::components`]).
+use super::active_set::{self, DropperLaw, Influence};
 use super::model::FeModel;
-use super::newmark::Stepper;
+use super::newmark::{Column, Stepper};
 use crate::catenary::line::layout::WireId;
 use crate::catenary::model::{CatenaryState, PenaltyContact, PointForce};
 use std::sync::Arc;
+
+/// A linear model of the line (mass M, stiffness K with every dropper taut, Rayleigh damping
+/// C = αM + βK) in some set of unknowns, with what Newmark's rule and the active set need of it.
+pub trait NewmarkLine: Send + Sync + 'static {
+    /// A factored K_eff = K + (2/h) C + (4/h²) M for one step h (or K for statics), with its
+    /// influence columns.
+    type Step: Influence + Send + Sync + std::fmt::Debug;
+    /// Number of unknowns.
+    fn unknowns(&self) -> usize;
+    /// Rayleigh's α (1/s) and β (s).
+    fn rayleigh(&self) -> (f64, f64);
+    /// out += M y₁ + K y₂.
+    fn add_mass_stiffness(&self, y1: &[f64], y2: &[f64], out: &mut [f64]);
+    /// The factored step of size dt (computed once per distinct dt and shared).
+    fn stepper(&self, dt: f64) -> Arc<Self::Step>;
+    /// The static problem K q = f.
+    fn static_stepper(&self) -> &Arc<Self::Step>;
+    fn step_dt(step: &Self::Step) -> f64;
+    /// x ← K_eff⁻¹ x.
+    fn solve_in_place(step: &Self::Step, x: &mut [f64]);
+    /// The load pattern b of a unit upward force on the contact wire at x, and K_eff⁻¹ b.
+    fn contact_load(&self, step: &Self::Step, x_m: f64) -> (Vec<(usize, f64)>, Column);
+    /// Point forces on the contact wire, added to the loads f.
+    fn add_point_forces(&self, forces: &[PointForce], f: &mut [f64]);
+    /// The contact wire's displacement at x, m.
+    fn contact_displacement_m(&self, q: &[f64], x_m: f64) -> f64;
+    /// Static contact-wire height at x relative to the support level, m.
+    fn static_height_m(&self, x_m: f64) -> f64;
+    /// The contact wire's uplift at interior support s, m.
+    fn support_uplift_m(&self, q: &[f64], s: usize) -> f64;
+    fn dropper_law(&self, tension_only: bool) -> DropperLaw<'_>;
+}
+
+/// The finite elements in time.
+pub type FeCatenary = NewmarkCatenary<FeModel>;
 
 /// Steppers a line keeps at hand (a master whose clock counts whole nanoseconds passes steps
 /// that differ by an ulp now and then); more are fetched from the model.
 const STEPPERS_AT_HAND: usize = 4;
 
-#[derive(Clone)]
-pub struct FeCatenary {
-    model: Arc<FeModel>,
+pub struct NewmarkCatenary<L: NewmarkLine> {
+    model: Arc<L>,
     q: Vec<f64>,
     v: Vec<f64>,
     a: Vec<f64>,
@@ -27,49 +63,35 @@ pub struct FeCatenary {
     slack_count: usize,
     /// Droppers carry no compression (the default); false makes them linear springs.
     pub tension_only: bool,
-    steps: Vec<Arc<Stepper>>,
+    steps: Vec<Arc<L::Step>>,
     /// Scratch vectors of the right-hand side.
     scratch: [Vec<f64>; 2],
     /// The next step's right-hand side (the last step's q, swapped out).
     spare: Vec<f64>,
 }
 
-impl FeCatenary {
-    /// The line at rest in its static state.
-    pub fn new(model: Arc<FeModel>) -> Self {
-        let n = model.mesh.dofs;
-        let nd = model.dropper_dofs.len();
-        FeCatenary {
-            model,
-            q: vec![0.0; n],
-            v: vec![0.0; n],
-            a: vec![0.0; n],
-            dropper_loads: vec![0.0; nd],
-            contact_x: Vec::new(),
-            contact_forces: Vec::new(),
-            contact_heights: Vec::new(),
-            slack_count: 0,
-            tension_only: true,
-            steps: Vec::new(),
-            scratch: [Vec::new(), Vec::new()],
-            spare: Vec::new(),
+// by hand: a derived Clone would ask L: Clone
+impl<L: NewmarkLine> Clone for NewmarkCatenary<L> {
+    fn clone(&self) -> Self {
+        NewmarkCatenary {
+            model: self.model.clone(),
+            q: self.q.clone(),
+            v: self.v.clone(),
+            a: self.a.clone(),
+            dropper_loads: self.dropper_loads.clone(),
+            contact_x: self.contact_x.clone(),
+            contact_forces: self.contact_forces.clone(),
+            contact_heights: self.contact_heights.clone(),
+            slack_count: self.slack_count,
+            tension_only: self.tension_only,
+            steps: self.steps.clone(),
+            scratch: self.scratch.clone(),
+            spare: self.spare.clone(),
         }
     }
+}
 
-    pub fn model(&self) -> &Arc<FeModel> {
-        &self.model
-    }
-
-    /// Advance by dt under given point forces on the contact wire, droppers in tension only.
-    pub fn step(&mut self, dt: f64, forces: &[PointForce]) {
-        CatenaryState::step_with_contacts(self, dt, forces, &[]);
-    }
-
-    /// Nodal deviation from the static state.
-    pub fn displacement(&self) -> &[f64] {
-        &self.q
-    }
-
+impl FeCatenary {
     /// Dynamic tension of dropper d (tension only), N.
     pub fn dropper_tension_n(&self, d: usize) -> f64 {
         let (m, c) = self.model.dropper_dofs[d];
@@ -86,9 +108,46 @@ impl FeCatenary {
         self.model.stiffness.mul_add(&self.q, &mut kq);
         0.5 * (0..n).map(|i| self.v[i] * mv[i] + self.q[i] * kq[i]).sum::<f64>()
     }
+}
 
-    fn stepper(&mut self, dt: f64) -> Arc<Stepper> {
-        if let Some(i) = self.steps.iter().position(|s| s.dt == dt) {
+impl<L: NewmarkLine> NewmarkCatenary<L> {
+    /// The line at rest in its static state.
+    pub fn new(model: Arc<L>) -> Self {
+        let n = model.unknowns();
+        let nd = model.dropper_law(true).patterns.len();
+        NewmarkCatenary {
+            model,
+            q: vec![0.0; n],
+            v: vec![0.0; n],
+            a: vec![0.0; n],
+            dropper_loads: vec![0.0; nd],
+            contact_x: Vec::new(),
+            contact_forces: Vec::new(),
+            contact_heights: Vec::new(),
+            slack_count: 0,
+            tension_only: true,
+            steps: Vec::new(),
+            scratch: [Vec::new(), Vec::new()],
+            spare: Vec::new(),
+        }
+    }
+
+    pub fn model(&self) -> &Arc<L> {
+        &self.model
+    }
+
+    /// Advance by dt under given point forces on the contact wire, droppers in tension only.
+    pub fn step(&mut self, dt: f64, forces: &[PointForce]) {
+        CatenaryState::step_with_contacts(self, dt, forces, &[]);
+    }
+
+    /// Nodal deviation from the static state.
+    pub fn displacement(&self) -> &[f64] {
+        &self.q
+    }
+
+    fn stepper(&mut self, dt: f64) -> Arc<L::Step> {
+        if let Some(i) = self.steps.iter().position(|s| L::step_dt(s) == dt) {
             let s = self.steps.remove(i);
             self.steps.push(s.clone());
             return s;
@@ -103,16 +162,17 @@ impl FeCatenary {
 
     /// One step with `stepper` (or the static solve): the free end state, the unknown loads,
     /// the commit.
-    fn advance(&mut self, stepper: &Stepper, forces: &[PointForce], contacts: &[PenaltyContact]) {
+    fn advance(&mut self, stepper: &L::Step, forces: &[PointForce], contacts: &[PenaltyContact]) {
         let model = Arc::clone(&self.model);
         let n = self.q.len();
+        let dt = L::step_dt(stepper);
         let mut rhs = std::mem::take(&mut self.spare);
         rhs.clear();
         rhs.resize(n, 0.0);
         model.add_point_forces(forces, &mut rhs);
-        if !stepper.is_static() {
-            let h = stepper.dt;
-            let (alpha, beta) = (model.alpha_per_s, model.beta_s);
+        if dt.is_finite() {
+            let h = dt;
+            let (alpha, beta) = model.rayleigh();
             let [y1, y2] = &mut self.scratch;
             y1.resize(n, 0.0);
             y2.resize(n, 0.0);
@@ -122,20 +182,20 @@ impl FeCatenary {
                 y2[i] = beta * c;
             }
             // M (4/h² q + 4/h q̇ + q̈) + C (2/h q + q̇), C = αM + βK.
-            model.mass_stiffness.mul_add(y1, y2, &mut rhs);
+            model.add_mass_stiffness(y1, y2, &mut rhs);
         }
-        stepper.solve_in_place(&mut rhs);
+        L::solve_in_place(stepper, &mut rhs);
         let q_free = rhs;
-        let loads: Vec<_> = contacts.iter().map(|c| stepper.point(&model.mesh, c.x_m)).collect();
+        let loads: Vec<_> = contacts.iter().map(|c| model.contact_load(stepper, c.x_m)).collect();
         let y0: Vec<f64> = contacts.iter().map(|c| model.static_height_m(c.x_m)).collect();
         let sol = active_set::solve(stepper, q_free, contacts, loads, &y0, &model.dropper_law(self.tension_only));
 
-        if stepper.is_static() {
+        if dt.is_infinite() {
             self.q = sol.q;
             self.v.iter_mut().for_each(|x| *x = 0.0);
             self.a.iter_mut().for_each(|x| *x = 0.0);
         } else {
-            let h = stepper.dt;
+            let h = dt;
             for i in 0..n {
                 let a1 = 4.0 / (h * h) * (sol.q[i] - self.q[i]) - 4.0 / h * self.v[i] - self.a[i];
                 self.v[i] += 0.5 * h * (self.a[i] + a1);
@@ -151,7 +211,7 @@ impl FeCatenary {
     }
 }
 
-impl CatenaryState for FeCatenary {
+impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
     fn step_with_contacts(&mut self, dt: f64, forces: &[PointForce], contacts: &[PenaltyContact]) -> &[f64] {
         assert!(dt > 0.0 && dt.is_finite(), "time step must be positive");
         let st = self.stepper(dt);
@@ -184,11 +244,11 @@ impl CatenaryState for FeCatenary {
     }
 
     fn height_m(&self, x_m: f64) -> f64 {
-        self.model.static_height_m(x_m) + self.model.mesh.eval(&self.q, WireId::Contact, x_m)
+        self.model.static_height_m(x_m) + self.model.contact_displacement_m(&self.q, x_m)
     }
 
     fn support_uplift_at_m(&self, s: usize) -> f64 {
-        self.q[self.model.support_dofs[s]]
+        self.model.support_uplift_m(&self.q, s)
     }
 
     fn contact_forces_n(&self) -> &[f64] {
@@ -228,14 +288,14 @@ impl CatenaryState for FeCatenary {
         let nd = self.dropper_loads.len();
         let head = 3 * n + nd + 1;
         if s.len() < head {
-            return Err(format!("FE catenary state has {} values, needs at least {head}", s.len()));
+            return Err(format!("catenary state has {} values, needs at least {head}", s.len()));
         }
         let nc = s[head - 1];
         if !(nc >= 0.0 && nc.fract() == 0.0 && s.len() as f64 == head as f64 + 3.0 * nc) {
-            return Err(format!("FE catenary state of {} values does not match {n} unknowns, {nd} droppers and {nc} contacts", s.len()));
+            return Err(format!("catenary state of {} values does not match {n} unknowns, {nd} droppers and {nc} contacts", s.len()));
         }
         if s.iter().any(|v| !v.is_finite()) {
-            return Err("FE catenary state holds a value that is not finite".into());
+            return Err("catenary state holds a value that is not finite".into());
         }
         let nc = nc as usize;
         self.q.copy_from_slice(&s[..n]);
@@ -259,5 +319,48 @@ impl CatenaryState for FeCatenary {
 
     fn clone_box(&self) -> Box<dyn CatenaryState> {
         Box::new(self.clone())
+    }
+}
+
+impl NewmarkLine for FeModel {
+    type Step = Stepper;
+    fn unknowns(&self) -> usize {
+        self.mesh.dofs
+    }
+    fn rayleigh(&self) -> (f64, f64) {
+        (self.alpha_per_s, self.beta_s)
+    }
+    fn add_mass_stiffness(&self, y1: &[f64], y2: &[f64], out: &mut [f64]) {
+        self.mass_stiffness.mul_add(y1, y2, out);
+    }
+    fn stepper(&self, dt: f64) -> Arc<Stepper> {
+        FeModel::stepper(self, dt)
+    }
+    fn static_stepper(&self) -> &Arc<Stepper> {
+        FeModel::static_stepper(self)
+    }
+    fn step_dt(step: &Stepper) -> f64 {
+        step.dt
+    }
+    fn solve_in_place(step: &Stepper, x: &mut [f64]) {
+        step.solve_in_place(x);
+    }
+    fn contact_load(&self, step: &Stepper, x_m: f64) -> (Vec<(usize, f64)>, Column) {
+        step.point(&self.mesh, x_m)
+    }
+    fn add_point_forces(&self, forces: &[PointForce], f: &mut [f64]) {
+        FeModel::add_point_forces(self, forces, f);
+    }
+    fn contact_displacement_m(&self, q: &[f64], x_m: f64) -> f64 {
+        self.mesh.eval(q, WireId::Contact, x_m)
+    }
+    fn static_height_m(&self, x_m: f64) -> f64 {
+        FeModel::static_height_m(self, x_m)
+    }
+    fn support_uplift_m(&self, q: &[f64], s: usize) -> f64 {
+        q[self.support_dofs[s]]
+    }
+    fn dropper_law(&self, tension_only: bool) -> DropperLaw<'_> {
+        FeModel::dropper_law(self, tension_only)
     }
 }
