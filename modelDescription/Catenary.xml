@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{c49ad9b2-62df-c94e-4da4-358b1b06f5d5}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="Catenary" guid="{6d705e19-54ba-66ad-df82-ac7926618f40}" description="Two-wire overhead catenary with implicit penalty contact at the pantograph&apos;s collector strips" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="Catenary" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -55,7 +55,7 @@
     <ScalarVariable name="start" valueReference="21" description="Start state: equilibrium (the joint static state with the pantograph, found through the exchange of values in initialization mode) or at-rest (the line in its static state, the strips&apos; forces their static share of the uplift)" causality="parameter" variability="fixed" initial="exact">
       <String start="equilibrium"/>
     </ScalarVariable>
-    <ScalarVariable name="catenary_model" valueReference="22" description="Formulation of the catenary&apos;s dynamics: fe-modal (the finite elements reduced to their modes, fast, every line file), modal (the paper&apos;s sine series, two uniform wires) or fe (the finite elements themselves, the check)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="catenary_model" valueReference="22" description="Formulation of the catenary&apos;s dynamics: fe-modal (the finite elements reduced to their modes, fast, every line file), modal (the paper&apos;s sine series, two uniform wires), fe (the finite elements themselves, the check) or fe-components (the finite elements stepped in their component modes, span by span: long lines)" causality="parameter" variability="fixed" initial="exact">
       <String start="fe-modal"/>
     </ScalarVariable>
     <ScalarVariable name="contact_wire_height_m" valueReference="6" description="Height of the contact wire&apos;s support level above rail level" causality="parameter" variability="fixed" initial="exact">

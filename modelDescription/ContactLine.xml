@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{d8139568-37d8-bb8f-6ef9-d1d89748aaf4}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{dc6e15aa-0b0e-6a3f-9be8-fa24ff59dde2}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="ContactLine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -43,7 +43,7 @@
     <ScalarVariable name="aerodynamics" valueReference="10" description="Where the air&apos;s part of the uplift (EN 50367: 0.00097 v^2 N, v in km/h) acts: lumped (at the head) or knee-leading / knee-trailing (drag and lift on each body of a multibody frame, running in that direction, the reference coefficients of data/pantographs/multibody-aero-*.json; the drive gives 70 N). A pantograph file with its own aerodynamics keeps them under lumped" causality="parameter" variability="fixed" initial="exact">
       <String start="lumped"/>
     </ScalarVariable>
-    <ScalarVariable name="catenary_model" valueReference="2" description="Formulation of the catenary&apos;s dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper&apos;s sine series) or fe (the finite elements themselves)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="catenary_model" valueReference="2" description="Formulation of the catenary&apos;s dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper&apos;s sine series), fe (the finite elements themselves) or fe-components (the finite elements stepped in their component modes: long lines)" causality="parameter" variability="fixed" initial="exact">
       <String start="fe-modal"/>
     </ScalarVariable>
     <ScalarVariable name="pantograph_count" valueReference="3" description="Number of pantographs (1-4), pantograph 1 leading" causality="parameter" variability="fixed" initial="exact">

@@ -42,11 +42,15 @@ pub enum Formulation {
     #[default]
     #[serde(rename = "fe-modal")]
     FeModal,
+    /// The finite elements in their component modes (one Craig–Bampton component per span),
+    /// stepped like `Fe` ([`crate::catenary::components`]): build and step linear in the length.
+    #[serde(rename = "fe-components")]
+    FeComponents,
 }
 
 impl Formulation {
     /// Every formulation, in the order of [`Formulation::code`].
-    pub const ALL: [Formulation; 3] = [Formulation::Modal, Formulation::Fe, Formulation::FeModal];
+    pub const ALL: [Formulation; 4] = [Formulation::Modal, Formulation::Fe, Formulation::FeModal, Formulation::FeComponents];
 
     /// The formulation's number in saved states (its position in [`Formulation::ALL`]).
     pub fn code(self) -> f64 {
@@ -63,6 +67,7 @@ impl Formulation {
             Formulation::Modal => "modal",
             Formulation::Fe => "fe",
             Formulation::FeModal => "fe-modal",
+            Formulation::FeComponents => "fe-components",
         }
     }
 }
@@ -74,7 +79,8 @@ impl std::str::FromStr for Formulation {
             "modal" => Ok(Formulation::Modal),
             "fe" => Ok(Formulation::Fe),
             "fe-modal" => Ok(Formulation::FeModal),
-            _ => Err(format!("unknown catenary model `{s}` (known: modal, fe, fe-modal)")),
+            "fe-components" => Ok(Formulation::FeComponents),
+            _ => Err(format!("unknown catenary model `{s}` (known: modal, fe, fe-modal, fe-components)")),
         }
     }
 }

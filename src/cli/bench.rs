@@ -46,7 +46,8 @@ pub struct Args {
     /// build time, size and the process's peak memory, then one coupled run over it.
     #[arg(long)]
     spans: Option<usize>,
-    /// With --spans: the formulation to build (modal, default, or fe at its default element length).
+    /// With --spans: the formulation to build (modal, default; fe at its default element length;
+    /// fe-modal; fe-components).
     #[arg(long = "catenary-model", default_value = "modal")]
     catenary_model: contactline::catenary::Formulation,
 }
@@ -213,7 +214,7 @@ fn bench_formulation(f: Formulation, a: &Args) -> anyhow::Result<FormulationBenc
     out.build_cold_s = Some(t.elapsed().as_secs_f64());
     out.dofs = model.dofs();
     let cache = a.cache.cache();
-    let modes = f != Formulation::Fe;
+    let modes = matches!(f, Formulation::Modal | Formulation::FeModal);
     if modes && cache.dir().is_some() {
         // make sure the file is there, then time a load
         cache.modes_of(&spec, f).map_err(anyhow::Error::msg)?;

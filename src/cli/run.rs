@@ -47,7 +47,9 @@ pub struct ScenarioArgs {
     #[arg(long = "dt-s")]
     dt_s: Option<f64>,
     /// Catenary formulation: fe-modal (the finite elements reduced to their modes, default, every
-    /// line), modal (the paper's sine series, two uniform wires) or fe (the finite elements, the check).
+    /// line), modal (the paper's sine series, two uniform wires), fe (the finite elements, the
+    /// check) or fe-components (the finite elements in their component modes, span by span:
+    /// build and step linear in the length, for long lines).
     #[arg(long = "catenary-model")]
     catenary_model: Option<contactline::catenary::Formulation>,
     /// Start state: equilibrium (default: pantograph and catenary in their joint static

@@ -173,7 +173,7 @@ impl Fmi2Model for Catenary {
             .min(1.0)
             .max(2.0),
             Variable::parameter(START, "start", "equilibrium", "Start state: equilibrium (the joint static state with the pantograph, found through the exchange of values in initialization mode) or at-rest (the line in its static state, the strips' forces their static share of the uplift)"),
-            Variable::parameter(CATENARY_MODEL, "catenary_model", Formulation::default().name(), "Formulation of the catenary's dynamics: fe-modal (the finite elements reduced to their modes, fast, every line file), modal (the paper's sine series, two uniform wires) or fe (the finite elements themselves, the check)"),
+            Variable::parameter(CATENARY_MODEL, "catenary_model", Formulation::default().name(), "Formulation of the catenary's dynamics: fe-modal (the finite elements reduced to their modes, fast, every line file), modal (the paper's sine series, two uniform wires), fe (the finite elements themselves, the check) or fe-components (the finite elements stepped in their component modes, span by span: long lines)"),
             Variable::parameter(CONTACT_WIRE_HEIGHT_M, "contact_wire_height_m", 5.3, "Height of the contact wire's support level above rail level")
                 .unit(Unit::M),
             Variable::parameter(

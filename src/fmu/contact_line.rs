@@ -175,7 +175,7 @@ impl Fmi2Model for ContactLine {
                 AERODYNAMIC_MODELS[0],
                 "Where the air's part of the uplift (EN 50367: 0.00097 v^2 N, v in km/h) acts: lumped (at the head) or knee-leading / knee-trailing (drag and lift on each body of a multibody frame, running in that direction, the reference coefficients of data/pantographs/multibody-aero-*.json; the drive gives 70 N). A pantograph file with its own aerodynamics keeps them under lumped",
             ),
-            Variable::parameter(CATENARY_MODEL, "catenary_model", Formulation::default().name(), "Formulation of the catenary's dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper's sine series) or fe (the finite elements themselves)"),
+            Variable::parameter(CATENARY_MODEL, "catenary_model", Formulation::default().name(), "Formulation of the catenary's dynamics: fe-modal (the finite elements reduced to their modes, every line file), modal (the paper's sine series), fe (the finite elements themselves) or fe-components (the finite elements stepped in their component modes: long lines)"),
             Variable::parameter(PANTOGRAPH_COUNT, "pantograph_count", 1, "Number of pantographs (1-4), pantograph 1 leading").min(1.0).max(MAX_PANTOGRAPHS as f64),
             Variable::parameter(SPACING_M, "spacing_m", 200.0, "Distance between consecutive pantographs (if pantograph_count >= 2)").unit(Unit::M).min(0.0),
             Variable::parameter(

@@ -32,6 +32,7 @@ pub fn build_model(spec: &CatenarySpec, formulation: Formulation) -> Result<Arc<
         Formulation::Modal => Ok(Arc::new(ModalModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
         Formulation::Fe => Ok(Arc::new(FeModel::new(spec).map_err(|e| invalid(e.to_string()))?)),
         Formulation::FeModal => Ok(Arc::new(crate::catenary::fe_modal::build(spec).map_err(|e| invalid(e.to_string()))?)),
+        Formulation::FeComponents => Ok(Arc::new(crate::catenary::components::build(spec).map_err(|e| invalid(e.to_string()))?)),
     }
 }
 

@@ -80,8 +80,9 @@ pub struct Scenario {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_m: Option<f64>,
     /// Formulation of the catenary's dynamics: "fe-modal" (default: the finite elements reduced
-    /// to their modes, every line), "modal" (the paper's sine series, two uniform wires) or "fe"
-    /// (the finite elements themselves, the check).
+    /// to their modes, every line), "modal" (the paper's sine series, two uniform wires), "fe"
+    /// (the finite elements themselves, the check) or "fe-components" (the finite elements
+    /// stepped in their component modes, span by span: build and step linear in the length).
     pub catenary_model: Formulation,
     /// How the run starts: "equilibrium" (default) or "at-rest".
     pub start_state: StartState,

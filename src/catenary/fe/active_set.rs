@@ -14,13 +14,56 @@
 //! model), with an active-set iteration (contacts that would pull, droppers that slacken or
 //! tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
 use super::newmark::Column;
+use crate::catenary::modal::kernels::dot;
 use crate::catenary::model::PenaltyContact;
 use crate::catenary::load_law::{solve_active, Kind};
 use std::borrow::Cow;
 
-struct Unknown<'a> {
-    /// The load pattern b: (unknown, weight).
-    b: Vec<(usize, f64)>,
+/// A load pattern b over the unknowns: a few scattered terms, then a dense run of consecutive
+/// unknowns (the finite elements' patterns are a few nodal terms; a reduced basis adds one
+/// span's modal coordinates as the run).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Pattern {
+    /// (unknown, weight), summed in this order.
+    pub terms: Vec<(usize, f64)>,
+    /// First unknown of the run.
+    pub run_start: usize,
+    pub run: Vec<f64>,
+}
+
+impl Pattern {
+    /// Only scattered terms.
+    pub fn terms(terms: Vec<(usize, f64)>) -> Self {
+        Pattern { terms, run_start: 0, run: Vec::new() }
+    }
+
+    /// bᵀ v: the terms in order, then the run.
+    pub fn dot(&self, v: &[f64]) -> f64 {
+        let s: f64 = self.terms.iter().map(|&(i, c)| c * v[i]).sum();
+        if self.run.is_empty() {
+            return s;
+        }
+        s + dot(&self.run, &v[self.run_start..self.run_start + self.run.len()])
+    }
+
+    /// bᵀ c for a column c (zero outside its entries).
+    pub fn dot_col(&self, c: &Column) -> f64 {
+        let s: f64 = self.terms.iter().map(|&(i, w)| w * c.at(i)).sum();
+        if self.run.is_empty() {
+            return s;
+        }
+        let (a, e) = (self.run_start.max(c.start), (self.run_start + self.run.len()).min(c.end()));
+        if a >= e {
+            return s;
+        }
+        s + dot(&self.run[a - self.run_start..e - self.run_start], &c.values[a - c.start..e - c.start])
+    }
+}
+
+struct Unknown<'a, S> {
+    /// The load pattern b.
+    b: Pattern,
+    site: S,
     /// K_eff⁻¹ b.
     col: Cow<'a, Column>,
     kind: Kind,
@@ -30,22 +73,18 @@ struct Unknown<'a> {
     g: Vec<f64>,
 }
 
-fn dot_b(b: &[(usize, f64)], v: &[f64]) -> f64 {
-    b.iter().map(|&(i, c)| c * v[i]).sum()
-}
-
-fn dot_col(b: &[(usize, f64)], v: &Column) -> f64 {
-    b.iter().map(|&(i, c)| c * v.at(i)).sum()
-}
-
-impl<'a> Unknown<'a> {
-    fn new(b: Vec<(usize, f64)>, col: Cow<'a, Column>, kind: Kind, q_free: &[f64], earlier: &[Unknown<'a>]) -> Self {
-        let mut g: Vec<f64> = earlier.iter().map(|e| dot_col(&b, &e.col)).collect();
-        g.push(dot_col(&b, &col));
-        Unknown { free: dot_b(&b, q_free), b, col, kind, g }
+impl<'a, S> Unknown<'a, S> {
+    /// With g against every earlier unknown and itself: bᵀ K_eff⁻¹ b' plus the residual; the
+    /// free displacement with the residual of the given forces `held`.
+    fn new<I: Influence<Site = S>>(b: Pattern, col: Cow<'a, Column>, kind: Kind, q_free: &[f64], held: &[(S, f64)], earlier: &[Unknown<'a, S>], step: &I) -> Self {
+        let site = step.site(&kind);
+        let mut g: Vec<f64> = earlier.iter().map(|e| b.dot_col(&e.col) + step.residual(&site, &e.site)).collect();
+        g.push(b.dot_col(&col) + step.residual(&site, &site));
+        let free = b.dot(q_free) + held_residual(step, &site, held);
+        Unknown { free, b, site, col, kind, g }
     }
 
-    fn flex(all: &[Unknown], a: usize, b: usize) -> f64 {
+    fn flex(all: &[Unknown<S>], a: usize, b: usize) -> f64 {
         if a >= b {
             all[a].g[b]
         } else {
@@ -54,10 +93,25 @@ impl<'a> Unknown<'a> {
     }
 }
 
-/// What the active set needs of a step's factored K_eff: each dropper's influence column.
+/// What the active set needs of a step's factored K_eff: each dropper's influence column, and
+/// the static flexibility that a reduced basis leaves out between two unknown loads.
 pub trait Influence {
+    /// Where an unknown load acts, as [`Influence::residual`] reads it.
+    type Site;
     /// K_eff⁻¹ b of dropper d's pattern b ([`DropperLaw::patterns`]).
     fn dropper_column(&self, d: usize) -> &Column;
+    fn site(&self, kind: &Kind) -> Self::Site;
+    /// The site of a given force on the contact wire at x.
+    fn point_site(&self, x_m: f64) -> Self::Site;
+    /// The quasi-static displacement at site a per unit load at site b through what the basis
+    /// leaves out (symmetric; none for the finite elements' own unknowns), m/N.
+    fn residual(&self, a: &Self::Site, b: &Self::Site) -> f64;
+}
+
+/// The quasi-static displacement at `site` of the given forces `held` through what the basis
+/// leaves out, m (nothing without given forces).
+pub fn held_residual<I: Influence>(step: &I, site: &I::Site, held: &[(I::Site, f64)]) -> f64 {
+    held.iter().map(|(h, f)| f * step.residual(site, h)).sum()
 }
 
 /// The droppers as the active set sees them.
@@ -65,7 +119,7 @@ pub struct DropperLaw<'a> {
     /// Each dropper's elongation q_C − q_M as a pattern over the unknowns, (unknown, weight):
     /// the two nodal unknowns (+1, −1) of the finite elements, the rows of both wires' unknowns
     /// in a reduced basis.
-    pub patterns: &'a [Vec<(usize, f64)>],
+    pub patterns: &'a [Pattern],
     pub stiffness: &'a [f64],
     pub tension0: &'a [f64],
     /// false: linear springs, never slack.
@@ -85,22 +139,24 @@ pub struct Solution {
 
 /// Solve the unknown loads of a step whose free end state is `q_free`: `contacts` with their
 /// load patterns and columns (as [`super::newmark::Stepper::point`] gives them) and static wire heights.
-pub fn solve(
-    stepper: &impl Influence,
+pub fn solve<I: Influence>(
+    stepper: &I,
     q_free: Vec<f64>,
     contacts: &[PenaltyContact],
-    contact_loads: Vec<(Vec<(usize, f64)>, Column)>,
+    contact_loads: Vec<(Pattern, Column)>,
     static_heights: &[f64],
+    held: &[(I::Site, f64)],
     droppers: &DropperLaw,
 ) -> Solution {
-    let mut unknowns: Vec<Unknown> = Vec::new();
+    let mut unknowns: Vec<Unknown<I::Site>> = Vec::new();
     for (i, ((c, (b, col)), &y0)) in contacts.iter().zip(contact_loads).zip(static_heights).enumerate() {
         let kind = Kind::Contact { k: c.stiffness_n_per_m, gap0: c.z_m - y0, index: i, x_m: c.x_m };
-        let un = Unknown::new(b, Cow::Owned(col), kind, &q_free, &unknowns);
+        let un = Unknown::new(b, Cow::Owned(col), kind, &q_free, held, &unknowns, stepper);
         unknowns.push(un);
     }
     let nd = droppers.patterns.len();
     let mut is_unknown = vec![false; nd];
+    let mut free_elongation: Vec<Option<(f64, I::Site)>> = (0..nd).map(|_| None).collect();
     let mut active = vec![false; unknowns.len()];
     let mut u = vec![0.0; unknowns.len()];
     for _ in 0..50 {
@@ -122,17 +178,23 @@ pub fn solve(
                     continue;
                 }
                 let pattern = &droppers.patterns[d];
-                let mut m = dot_b(pattern, &q_free);
+                let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
+                let kind = Kind::Dropper { k, t0, d };
+                // the free elongation and the site once per solve (the same bits every iteration)
+                let (m0, site) = free_elongation[d].get_or_insert_with(|| {
+                    let site = stepper.site(&kind);
+                    (pattern.dot(&q_free) + held_residual(stepper, &site, held), site)
+                });
+                let mut m = *m0;
                 for (b, un) in unknowns.iter().enumerate() {
                     if active[b] && u[b] != 0.0 {
-                        m += u[b] * dot_col(pattern, &un.col);
+                        m += u[b] * (pattern.dot_col(&un.col) + stepper.residual(site, &un.site));
                     }
                 }
-                let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
                 if t0 - k * m < 0.0 {
                     is_unknown[d] = true;
                     let b = pattern.clone();
-                    let un = Unknown::new(b, Cow::Borrowed(stepper.dropper_column(d)), Kind::Dropper { k, t0, d }, &q_free, &unknowns);
+                    let un = Unknown::new(b, Cow::Borrowed(stepper.dropper_column(d)), kind, &q_free, held, &unknowns, stepper);
                     unknowns.push(un);
                     active.push(true);
                     u.push(0.0);
@@ -167,6 +229,14 @@ pub fn solve(
             }
         }
     }
-    let contact_displacement_m = unknowns.iter().filter(|un| matches!(un.kind, Kind::Contact { .. })).map(|un| dot_b(&un.b, &q)).collect();
+    // each contact's pattern in the end state, with the residual of every load on it
+    let contact_displacement_m = unknowns
+        .iter()
+        .filter(|un| matches!(un.kind, Kind::Contact { .. }))
+        .map(|un| {
+            let loads = unknowns.iter().zip(&active).zip(&u).filter(|((_, &on), &ub)| on && ub != 0.0);
+            un.b.dot(&q) + loads.map(|((o, _), &ub)| ub * stepper.residual(&un.site, &o.site)).sum::<f64>() + held_residual(stepper, &un.site, held)
+        })
+        .collect();
     Solution { q, contact_force_n, contact_displacement_m, dropper_loads, slack }
 }

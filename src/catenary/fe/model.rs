@@ -1,5 +1,5 @@
 //! The built FE catenary: mesh, static state, assembled matrices, and the factorized steps.
-use super::active_set::{self, DropperLaw, Solution};
+use super::active_set::{self, DropperLaw, Pattern, Solution};
 use super::assembly::{Assembly, BandPair, Csr};
 use super::stepping::FeCatenary;
 use super::mesh::{Dof, Mesh};
@@ -29,7 +29,7 @@ pub struct FeModel {
     /// Messenger and contact-wire unknowns of each dropper.
     pub dropper_dofs: Vec<(usize, usize)>,
     /// Each dropper's elongation as a pattern: (contact wire, +1), (messenger, −1).
-    dropper_patterns: Vec<Vec<(usize, f64)>>,
+    dropper_patterns: Vec<Pattern>,
     /// Contact-wire w unknown of each interior support.
     pub support_dofs: Vec<usize>,
     pub support_x: Vec<f64>,
@@ -73,7 +73,7 @@ impl FeModel {
             mass_stiffness: BandPair::new(&asm.mass, &stiffness),
             mass: asm.mass,
             stiffness,
-            dropper_patterns: dropper_dofs.iter().map(|&(m, c)| vec![(c, 1.0), (m, -1.0)]).collect(),
+            dropper_patterns: dropper_dofs.iter().map(|&(m, c)| Pattern::terms(vec![(c, 1.0), (m, -1.0)])).collect(),
             dropper_dofs,
             support_dofs,
             support_x,
@@ -133,7 +133,7 @@ impl FeModel {
         let mut f = vec![0.0; self.mesh.dofs];
         self.add_point_forces(forces, &mut f);
         st.solve_in_place(&mut f);
-        active_set::solve(st.as_ref(), f, &[], Vec::new(), &[], &self.dropper_law(tension_only))
+        active_set::solve(st.as_ref(), f, &[], Vec::new(), &[], &[], &self.dropper_law(tension_only))
     }
 
     /// Static uplift of the contact wire at x under an upward force F there (tension-only

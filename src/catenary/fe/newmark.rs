@@ -225,18 +225,25 @@ impl Stepper {
 
     /// A point load at x on the contact wire: its pattern b (the Hermite weights of x's element)
     /// and K_eff⁻¹ b, the Hermite combination of the element's node columns.
-    pub fn point(&self, mesh: &Mesh, x_m: f64) -> (Vec<(usize, f64)>, Column) {
+    pub fn point(&self, mesh: &Mesh, x_m: f64) -> (super::active_set::Pattern, Column) {
         let p = mesh.point(WireId::Contact, x_m);
         let (e, xi) = mesh.locate(x_m);
         let h = mesh.x_m[e + 1] - mesh.x_m[e];
         let w = super::beam::shape(xi, h);
         let (c0, c1) = (self.node_columns(mesh, e), self.node_columns(mesh, e + 1));
         let col = Column::combination(&[(&c0[0], w[0]), (&c0[1], w[1]), (&c1[0], w[2]), (&c1[1], w[3])]);
-        (p.terms().to_vec(), col)
+        (super::active_set::Pattern::terms(p.terms().to_vec()), col)
     }
 }
 
 impl super::active_set::Influence for Stepper {
+    /// The finite elements leave nothing out.
+    type Site = ();
+    fn site(&self, _kind: &crate::catenary::load_law::Kind) {}
+    fn point_site(&self, _x_m: f64) {}
+    fn residual(&self, _a: &(), _b: &()) -> f64 {
+        0.0
+    }
     fn dropper_column(&self, d: usize) -> &Column {
         self.dropper_columns[d].get_or_init(|| {
             let (a, b) = self.dropper_dofs[d];

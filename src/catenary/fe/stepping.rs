@@ -4,7 +4,7 @@
 //! of each step ([`super::active_set`]). The unknowns are the finite elements' nodal ones
 //! ([`FeCatenary`]) or any basis of them with the same laws ([`NewmarkLine`]: the component
 //! modes of [`crate::catenary::components`]).
-use super::active_set::{self, DropperLaw, Influence};
+use super::active_set::{self, DropperLaw, Influence, Pattern};
 use super::model::FeModel;
 use super::newmark::{Column, Stepper};
 use crate::catenary::line::layout::WireId;
@@ -16,7 +16,7 @@ use std::sync::Arc;
 pub trait NewmarkLine: Send + Sync + 'static {
     /// A factored K_eff = K + (2/h) C + (4/h²) M for one step h (or K for statics), with its
     /// influence columns.
-    type Step: Influence + Send + Sync + std::fmt::Debug;
+    type Step: Influence + Send + Sync;
     /// Number of unknowns.
     fn unknowns(&self) -> usize;
     /// Rayleigh's α (1/s) and β (s).
@@ -31,7 +31,7 @@ pub trait NewmarkLine: Send + Sync + 'static {
     /// x ← K_eff⁻¹ x.
     fn solve_in_place(step: &Self::Step, x: &mut [f64]);
     /// The load pattern b of a unit upward force on the contact wire at x, and K_eff⁻¹ b.
-    fn contact_load(&self, step: &Self::Step, x_m: f64) -> (Vec<(usize, f64)>, Column);
+    fn contact_load(&self, step: &Self::Step, x_m: f64) -> (Pattern, Column);
     /// Point forces on the contact wire, added to the loads f.
     fn add_point_forces(&self, forces: &[PointForce], f: &mut [f64]);
     /// The contact wire's displacement at x, m.
@@ -60,6 +60,9 @@ pub struct NewmarkCatenary<L: NewmarkLine> {
     contact_x: Vec<f64>,
     contact_forces: Vec<f64>,
     contact_heights: Vec<f64>,
+    /// The given point forces of the last step (they deflect the wire through what the basis
+    /// leaves out).
+    held: Vec<PointForce>,
     slack_count: usize,
     /// Droppers carry no compression (the default); false makes them linear springs.
     pub tension_only: bool,
@@ -82,6 +85,7 @@ impl<L: NewmarkLine> Clone for NewmarkCatenary<L> {
             contact_x: self.contact_x.clone(),
             contact_forces: self.contact_forces.clone(),
             contact_heights: self.contact_heights.clone(),
+            held: self.held.clone(),
             slack_count: self.slack_count,
             tension_only: self.tension_only,
             steps: self.steps.clone(),
@@ -124,6 +128,7 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
             contact_x: Vec::new(),
             contact_forces: Vec::new(),
             contact_heights: Vec::new(),
+            held: Vec::new(),
             slack_count: 0,
             tension_only: true,
             steps: Vec::new(),
@@ -188,7 +193,8 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
         let q_free = rhs;
         let loads: Vec<_> = contacts.iter().map(|c| model.contact_load(stepper, c.x_m)).collect();
         let y0: Vec<f64> = contacts.iter().map(|c| model.static_height_m(c.x_m)).collect();
-        let sol = active_set::solve(stepper, q_free, contacts, loads, &y0, &model.dropper_law(self.tension_only));
+        let held: Vec<_> = forces.iter().map(|f| (stepper.point_site(f.x_m), f.force_n)).collect();
+        let sol = active_set::solve(stepper, q_free, contacts, loads, &y0, &held, &model.dropper_law(self.tension_only));
 
         if dt.is_infinite() {
             self.q = sol.q;
@@ -208,6 +214,29 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
         self.contact_heights = y0.iter().zip(&sol.contact_displacement_m).map(|(a, b)| a + b).collect();
         self.dropper_loads = sol.dropper_loads;
         self.slack_count = sol.slack;
+        self.held.clear();
+        self.held.extend_from_slice(forces);
+    }
+
+    /// The quasi-static displacement at x through what the basis leaves out, of the last step's
+    /// given forces, contacts and slack droppers ([`Influence::residual`]; none for the finite
+    /// elements' own unknowns), m.
+    fn residual_deflection_m(&self, x_m: f64) -> f64 {
+        let st = self.model.static_stepper();
+        let at = st.point_site(x_m);
+        let mut r: f64 = self.held.iter().map(|f| f.force_n * st.residual(&at, &st.point_site(f.x_m))).sum();
+        for (&x, &f) in self.contact_x.iter().zip(&self.contact_forces) {
+            if f != 0.0 {
+                r += f * st.residual(&at, &st.point_site(x));
+            }
+        }
+        let law = self.model.dropper_law(true);
+        for (d, &u) in self.dropper_loads.iter().enumerate() {
+            if u != 0.0 {
+                r += u * st.residual(&at, &st.site(&crate::catenary::load_law::Kind::Dropper { k: law.stiffness[d], t0: law.tension0[d], d }));
+            }
+        }
+        r
     }
 }
 
@@ -238,13 +267,15 @@ impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
         };
         at(self, 0.0);
         self.v = v;
+        // the forces count as the last step's contacts from here on (not as given forces too)
+        self.held.clear();
         self.contact_x = forces.iter().map(|f| f.x_m).collect();
         self.contact_forces = forces.iter().map(|f| f.force_n).collect();
         self.contact_heights = forces.iter().map(|f| self.height_m(f.x_m)).collect();
     }
 
     fn height_m(&self, x_m: f64) -> f64 {
-        self.model.static_height_m(x_m) + self.model.contact_displacement_m(&self.q, x_m)
+        self.model.static_height_m(x_m) + self.model.contact_displacement_m(&self.q, x_m) + self.residual_deflection_m(x_m)
     }
 
     fn support_uplift_at_m(&self, s: usize) -> f64 {
@@ -268,10 +299,10 @@ impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
     }
 
     /// q, q̇, q̈, the droppers' cancelling loads, then the number of contacts, their positions,
-    /// forces and heights.
+    /// forces and heights, then the number of given forces, their positions and values.
     fn state(&self) -> Vec<f64> {
-        let nc = self.contact_forces.len();
-        let mut s = Vec::with_capacity(3 * self.q.len() + self.dropper_loads.len() + 3 * nc + 1);
+        let (nc, nh) = (self.contact_forces.len(), self.held.len());
+        let mut s = Vec::with_capacity(3 * self.q.len() + self.dropper_loads.len() + 3 * nc + 2 * nh + 2);
         s.extend(&self.q);
         s.extend(&self.v);
         s.extend(&self.a);
@@ -280,6 +311,9 @@ impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
         s.extend(&self.contact_x);
         s.extend(&self.contact_forces);
         s.extend(&self.contact_heights);
+        s.push(nh as f64);
+        s.extend(self.held.iter().map(|f| f.x_m));
+        s.extend(self.held.iter().map(|f| f.force_n));
         s
     }
 
@@ -290,14 +324,17 @@ impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
         if s.len() < head {
             return Err(format!("catenary state has {} values, needs at least {head}", s.len()));
         }
+        let count = |v: f64| v >= 0.0 && v.fract() == 0.0 && v <= s.len() as f64;
         let nc = s[head - 1];
-        if !(nc >= 0.0 && nc.fract() == 0.0 && s.len() as f64 == head as f64 + 3.0 * nc) {
-            return Err(format!("catenary state of {} values does not match {n} unknowns, {nd} droppers and {nc} contacts", s.len()));
+        let tail = head as f64 + 3.0 * nc;
+        let nh = if count(nc) && tail < s.len() as f64 { s[tail as usize] } else { f64::NAN };
+        if !(count(nc) && count(nh) && s.len() as f64 == tail + 1.0 + 2.0 * nh) {
+            return Err(format!("catenary state of {} values does not match {n} unknowns, {nd} droppers, {nc} contacts and {nh} given forces", s.len()));
         }
         if s.iter().any(|v| !v.is_finite()) {
             return Err("catenary state holds a value that is not finite".into());
         }
-        let nc = nc as usize;
+        let (nc, nh) = (nc as usize, nh as usize);
         self.q.copy_from_slice(&s[..n]);
         self.v.copy_from_slice(&s[n..2 * n]);
         self.a.copy_from_slice(&s[2 * n..3 * n]);
@@ -305,7 +342,9 @@ impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
         self.slack_count = self.dropper_loads.iter().filter(|&&u| u > 0.0).count();
         self.contact_x = s[head..head + nc].to_vec();
         self.contact_forces = s[head + nc..head + 2 * nc].to_vec();
-        self.contact_heights = s[head + 2 * nc..].to_vec();
+        self.contact_heights = s[head + 2 * nc..head + 3 * nc].to_vec();
+        let h = head + 3 * nc + 1;
+        self.held = (0..nh).map(|i| PointForce { x_m: s[h + i], force_n: s[h + nh + i] }).collect();
         Ok(())
     }
 
@@ -345,7 +384,7 @@ impl NewmarkLine for FeModel {
     fn solve_in_place(step: &Stepper, x: &mut [f64]) {
         step.solve_in_place(x);
     }
-    fn contact_load(&self, step: &Stepper, x_m: f64) -> (Vec<(usize, f64)>, Column) {
+    fn contact_load(&self, step: &Stepper, x_m: f64) -> (Pattern, Column) {
         step.point(&self.mesh, x_m)
     }
     fn add_point_forces(&self, forces: &[PointForce], f: &mut [f64]) {

@@ -75,7 +75,7 @@ pub fn max_cutoff_hz(fe: &FeModel) -> f64 {
 }
 
 /// Each span's interior against [`MAX_SPAN_UNKNOWNS`].
-fn check_spans(fe: &FeModel) -> Result<(), SpecError> {
+pub(crate) fn check_spans(fe: &FeModel) -> Result<(), SpecError> {
     let mesh = &fe.mesh;
     let mut first = 0usize;
     for (j, &s) in mesh.support_nodes.iter().chain(std::iter::once(&mesh.nodes())).enumerate() {
@@ -97,7 +97,7 @@ fn check_spans(fe: &FeModel) -> Result<(), SpecError> {
 }
 
 /// The FE model the modes of `spec` are taken from.
-fn elements(spec: &CatenarySpec) -> Result<FeModel, SpecError> {
+pub(crate) fn elements(spec: &CatenarySpec) -> Result<FeModel, SpecError> {
     let mut fe_spec = spec.clone();
     fe_spec.discretization.fe_element_length_m = ELEMENT_LENGTH_M;
     FeModel::new(&fe_spec)
