@@ -156,7 +156,7 @@ pub fn solve<I: Influence>(
     }
     let nd = droppers.patterns.len();
     let mut is_unknown = vec![false; nd];
-    let mut free_elongation: Vec<Option<(f64, I::Site)>> = (0..nd).map(|_| None).collect();
+    let mut free_elongation: Vec<Option<(f64, I::Site, Vec<Option<f64>>)>> = (0..nd).map(|_| None).collect();
     let mut active = vec![false; unknowns.len()];
     let mut u = vec![0.0; unknowns.len()];
     for _ in 0..50 {
@@ -180,15 +180,18 @@ pub fn solve<I: Influence>(
                 let pattern = &droppers.patterns[d];
                 let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
                 let kind = Kind::Dropper { k, t0, d };
-                // the free elongation and the site once per solve (the same bits every iteration)
-                let (m0, site) = free_elongation[d].get_or_insert_with(|| {
+                // the free elongation, the site and the flexibility to each unknown once per
+                // solve (the same bits every iteration)
+                let (m0, site, flex) = free_elongation[d].get_or_insert_with(|| {
                     let site = stepper.site(&kind);
-                    (pattern.dot(&q_free) + held_residual(stepper, &site, held), site)
+                    (pattern.dot(&q_free) + held_residual(stepper, &site, held), site, Vec::new())
                 });
                 let mut m = *m0;
+                flex.resize(unknowns.len(), None);
                 for (b, un) in unknowns.iter().enumerate() {
                     if active[b] && u[b] != 0.0 {
-                        m += u[b] * (pattern.dot_col(&un.col) + stepper.residual(site, &un.site));
+                        let g = *flex[b].get_or_insert_with(|| pattern.dot_col(&un.col) + stepper.residual(site, &un.site));
+                        m += u[b] * g;
                     }
                 }
                 if t0 - k * m < 0.0 {

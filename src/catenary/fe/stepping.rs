@@ -181,10 +181,11 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
             let [y1, y2] = &mut self.scratch;
             y1.resize(n, 0.0);
             y2.resize(n, 0.0);
-            for i in 0..n {
-                let c = 2.0 / h * self.q[i] + self.v[i];
-                y1[i] = 4.0 / (h * h) * self.q[i] + 4.0 / h * self.v[i] + self.a[i] + alpha * c;
-                y2[i] = beta * c;
+            let (c2, c4, c4h) = (2.0 / h, 4.0 / (h * h), 4.0 / h);
+            for ((((y1, y2), q), v), a) in y1.iter_mut().zip(y2.iter_mut()).zip(&self.q).zip(&self.v).zip(&self.a) {
+                let c = c2 * q + v;
+                *y1 = c4 * q + c4h * v + a + alpha * c;
+                *y2 = beta * c;
             }
             // M (4/h² q + 4/h q̇ + q̈) + C (2/h q + q̇), C = αM + βK.
             model.add_mass_stiffness(y1, y2, &mut rhs);
@@ -202,10 +203,11 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
             self.a.iter_mut().for_each(|x| *x = 0.0);
         } else {
             let h = dt;
-            for i in 0..n {
-                let a1 = 4.0 / (h * h) * (sol.q[i] - self.q[i]) - 4.0 / h * self.v[i] - self.a[i];
-                self.v[i] += 0.5 * h * (self.a[i] + a1);
-                self.a[i] = a1;
+            let (c4, c4h, half) = (4.0 / (h * h), 4.0 / h, 0.5 * h);
+            for (((q1, q0), v), a) in sol.q.iter().zip(&self.q).zip(self.v.iter_mut()).zip(self.a.iter_mut()) {
+                let a1 = c4 * (q1 - q0) - c4h * *v - *a;
+                *v += half * (*a + a1);
+                *a = a1;
             }
             self.spare = std::mem::replace(&mut self.q, sol.q);
         }
