@@ -155,6 +155,36 @@ def test_every_line_file_runs_in_the_catenary_fmu(fmus, line):
         s.freeInstance()
 
 
+def test_the_catenary_fmu_in_component_modes_follows_the_finite_elements(fmus):
+    """The split pair on the benchmark with the Catenary in fe-components (the finite elements
+    stepped in their component modes, the pantograph's forces given to it) against the same pair
+    with the finite elements: 0.3 s of a plain Gauss-Seidel co-simulation from the equilibrium
+    start, the contact forces within 2 % (RMS of their dynamic part) of each other."""
+    line = "benchmark-catenary.json"
+    extra = json.loads((pathlib.Path(ROOT) / "data" / line).read_text())["extra_length_m"]
+    C = fmus["Catenary"]
+    runs = {}
+    for model in ("fe", "fe-components"):
+        p, c, to_c, to_p = pair(fmus, f"{model}-{line}", c_strings={"catenary_file": line, "catenary_model": model}, c_reals={"start_position_m": extra + 60.0})
+        for s in (p, c):
+            s.exitInitializationMode()
+        forces = []
+        for i in range(300):
+            to_p()
+            p.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+            to_c()
+            c.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+            forces.append(sum(c.getReal([C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]])))
+        runs[model] = np.array(forces)
+        for s in (p, c):
+            s.terminate()
+            s.freeInstance()
+    a, b = runs["fe-components"], runs["fe"]
+    assert np.all(np.isfinite(a)) and a.min() > 0.0
+    dynamic = b - b.mean()
+    assert np.sqrt(np.mean((a - b) ** 2)) < 0.02 * np.sqrt(np.mean(dynamic ** 2)) + 0.5, (a[::30], b[::30])
+
+
 def test_a_line_the_modal_formulation_refuses_names_the_way_out(fmus):
     stitched = [l for l in DATA if "stitched" in l]
     assert stitched, DATA

@@ -8,7 +8,10 @@
 //!   messenger) that cancels its spring and its static tension.
 //!
 //! With q = q_free + Σ u_b g_b (g_b = K_eff⁻¹ b_b), each unknown's displacement is
-//! m_a = b_aᵀ q_free + Σ_b (b_aᵀ g_b) u_b, and the active ones satisfy
+//! m_a = b_aᵀ q_free + Σ_b (b_aᵀ g_b + R_ab) u_b + Σ_f R_af F_f, R the static flexibility that a
+//! reduced basis of the elements leaves out between two sites ([`Influence::residual`]: none in
+//! the elements' own unknowns; the component modes': [`crate::catenary::components::residual`]),
+//! F_f the step's given forces; and the active ones satisfy
 //!   contact: m_a + u_a/k_c = z − y_static,   dropper: m_a − u_a/k = T₀/k
 //! — a small dense system ([`crate::catenary::load_law::solve_active`], shared with the modal
 //! model), with an active-set iteration (contacts that would pull, droppers that slacken or
@@ -138,7 +141,8 @@ pub struct Solution {
 }
 
 /// Solve the unknown loads of a step whose free end state is `q_free`: `contacts` with their
-/// load patterns and columns (as [`super::newmark::Stepper::point`] gives them) and static wire heights.
+/// load patterns and columns (as [`super::newmark::Stepper::point`] gives them) and static wire
+/// heights; `held`: the step's given forces at their sites.
 pub fn solve<I: Influence>(
     stepper: &I,
     q_free: Vec<f64>,
@@ -156,7 +160,7 @@ pub fn solve<I: Influence>(
     }
     let nd = droppers.patterns.len();
     let mut is_unknown = vec![false; nd];
-    let mut free_elongation: Vec<Option<(f64, I::Site, Vec<Option<f64>>)>> = (0..nd).map(|_| None).collect();
+    let mut dropper_cache: Vec<Option<(f64, I::Site, Vec<Option<f64>>)>> = (0..nd).map(|_| None).collect();
     let mut active = vec![false; unknowns.len()];
     let mut u = vec![0.0; unknowns.len()];
     for _ in 0..50 {
@@ -182,7 +186,7 @@ pub fn solve<I: Influence>(
                 let kind = Kind::Dropper { k, t0, d };
                 // the free elongation, the site and the flexibility to each unknown once per
                 // solve (the same bits every iteration)
-                let (m0, site, flex) = free_elongation[d].get_or_insert_with(|| {
+                let (m0, site, flex) = dropper_cache[d].get_or_insert_with(|| {
                     let site = stepper.site(&kind);
                     (pattern.dot(&q_free) + held_residual(stepper, &site, held), site, Vec::new())
                 });

@@ -224,7 +224,11 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
     /// given forces, contacts and slack droppers ([`Influence::residual`]; none for the finite
     /// elements' own unknowns), m.
     fn residual_deflection_m(&self, x_m: f64) -> f64 {
-        let st = self.model.static_stepper();
+        // the residual is the same for every step size: the last step's factors, or the statics'
+        let st = match self.steps.last() {
+            Some(s) => s.as_ref(),
+            None => self.model.static_stepper().as_ref(),
+        };
         let at = st.point_site(x_m);
         let mut r: f64 = self.held.iter().map(|f| f.force_n * st.residual(&at, &st.point_site(f.x_m))).sum();
         for (&x, &f) in self.contact_x.iter().zip(&self.contact_forces) {
