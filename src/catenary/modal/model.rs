@@ -64,6 +64,11 @@ impl Grid {
     }
 }
 
+/// [`ModalModel::max_substep_s`] of modes `omega`: 2/ω of the fastest.
+fn max_substep_of(omega: &[f64]) -> f64 {
+    2.0 / omega.iter().copied().fold(0.0, f64::max)
+}
+
 /// Everything about a catenary that does not change while it is simulated.
 pub struct ModalModel {
     pub layout: Layout,
@@ -94,6 +99,8 @@ pub struct ModalModel {
     pub screen: Screen,
     /// [`ModalModel::loaded_mean_height_m`] per uplift (keyed by the force's bits), computed once.
     loaded_mean_heights: PerForce,
+    /// [`ModalModel::max_substep_s`], computed once (a step asks for it).
+    max_substep: f64,
     /// What the modes are modes of.
     pub origin: Origin,
 }
@@ -198,6 +205,7 @@ impl ModalModel {
         let support_x = layout.interior_supports().map(|s| s.x_m).collect();
         let screen = Screen::new(&dropper_modes, k);
         ModalModel {
+            max_substep: max_substep_of(&omega),
             layout,
             statics,
             omega,
@@ -347,6 +355,7 @@ impl ModalModel {
         let residual = Residual { droppers, dropper_pair, contact_dropper, contact_pair, offsets };
         let screen = Screen::new(&dropper_modes, k);
         Ok(ModalModel {
+            max_substep: max_substep_of(&omega),
             layout,
             statics,
             omega,
@@ -372,7 +381,7 @@ impl ModalModel {
     /// finite elements, at 130–150 Hz, above 3 ms); the sine series' modes at 60 Hz allow
     /// 5.3 ms, more than any step the run takes.
     pub fn max_substep_s(&self) -> f64 {
-        2.0 / self.omega.iter().copied().fold(0.0, f64::max)
+        self.max_substep
     }
 
     /// Number of kept modes.
