@@ -11,7 +11,10 @@
 //! end of the step: [`crate::catenary::fe::stepping`]) on the reduced pair ([`reduced`]): each
 //! span's modes couple only to its two supports, so a step is a pass along each span and a
 //! banded solve over the support unknowns, and a contact's or a dropper's pattern lies in one
-//! span. Its static state is the FE's.
+//! span. Each span also keeps one residual mode per dropper ([`enrichment`]: the mass a
+//! slackening dropper releases), and what its modes still leave out acts as a static
+//! flexibility between the step's loads ([`residual`]). Its static state is the FE's, and so
+//! are its statics under any force.
 pub mod enrichment;
 pub mod reduced;
 pub mod residual;

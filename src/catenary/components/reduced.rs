@@ -135,11 +135,6 @@ impl Reduced {
         Reduced { n, spans, interface, bb, place }
     }
 
-    /// Reduced index of interface unknown p ([`Components::interface`] order).
-    pub fn interface_index(&self, p: usize) -> usize {
-        self.interface[p]
-    }
-
     /// Σ wₜ T[dofₜ, :] as a pattern over the reduced coordinates: the interface terms
     /// (ascending, each once), and the modal coordinates of the span the interior terms lie in
     /// as the run (a second span's, which no element or dropper reaches, as terms).
