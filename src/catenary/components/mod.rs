@@ -22,7 +22,7 @@ pub mod residual;
 use crate::catenary::fe::active_set::{DropperLaw, Influence, Pattern};
 use crate::catenary::load_law::Kind;
 use crate::catenary::fe::mesh::Dof;
-use crate::catenary::fe::newmark::Column;
+use crate::catenary::fe::newmark::{Column, StepCache};
 use crate::catenary::fe::stepping::{NewmarkCatenary, NewmarkLine};
 use crate::catenary::fe::FeModel;
 use crate::catenary::fe_modal::components::Components;
@@ -31,7 +31,7 @@ use crate::catenary::line::spec::{CatenarySpec, SpecError};
 use crate::catenary::model::{CatenaryModel, CatenaryState, Formulation, PerForce, PointForce};
 use reduced::{ComponentStep, Reduced};
 use residual::SpanResiduals;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, OnceLock};
 
 /// Distinct steps whose factors a model keeps.
 const STEPS_KEPT: usize = 4;
@@ -49,7 +49,7 @@ pub struct ComponentModel {
     dropper_tension_n: Vec<f64>,
     /// Reduced index of each interior support's contact-wire w.
     support_index: Vec<usize>,
-    steps: Mutex<Vec<(u64, Arc<ComponentStep>)>>,
+    steps: StepCache<ComponentStep>,
     static_step: OnceLock<Arc<ComponentStep>>,
     loaded_mean_heights: PerForce,
 }
@@ -91,15 +91,15 @@ impl ComponentModel {
             cutoff_hz,
             dropper_patterns,
             support_index,
-            steps: Mutex::new(Vec::new()),
+            steps: StepCache::new(STEPS_KEPT),
             static_step: OnceLock::new(),
             loaded_mean_heights: PerForce::default(),
         }
     }
 
-    fn make_step(&self, dt: f64) -> Arc<ComponentStep> {
+    fn make_step(&self, dt: f64) -> ComponentStep {
         let (alpha, beta) = if dt.is_infinite() { (0.0, 0.0) } else { (self.fe.alpha_per_s, self.fe.beta_s) };
-        Arc::new(ComponentStep::new(self.red.clone(), self.dropper_patterns.clone(), self.fe.clone(), self.residuals.clone(), alpha, beta, dt).expect("K_eff of the components is positive definite"))
+        ComponentStep::new(self.red.clone(), self.dropper_patterns.clone(), self.fe.clone(), self.residuals.clone(), alpha, beta, dt).expect("K_eff of the components is positive definite")
     }
 
     /// K_eff⁻¹ T[w, :]ᵀ and K_eff⁻¹ T[θ, :]ᵀ of the contact wire at FE node `node`.
@@ -135,6 +135,7 @@ impl ComponentModel {
 
 impl NewmarkLine for ComponentModel {
     type Step = ComponentStep;
+    const RESIDUAL: bool = true;
     fn unknowns(&self) -> usize {
         self.red.n
     }
@@ -148,20 +149,10 @@ impl NewmarkLine for ComponentModel {
         if dt.is_infinite() {
             return self.static_stepper().clone();
         }
-        let key = dt.to_bits();
-        let mut cache = self.steps.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, s)) = cache.iter().find(|(k, _)| *k == key) {
-            return s.clone();
-        }
-        let s = self.make_step(dt);
-        if cache.len() >= STEPS_KEPT {
-            cache.remove(0);
-        }
-        cache.push((key, s.clone()));
-        s
+        self.steps.get_or_make(dt, || self.make_step(dt))
     }
     fn static_stepper(&self) -> &Arc<ComponentStep> {
-        self.static_step.get_or_init(|| self.make_step(f64::INFINITY))
+        self.static_step.get_or_init(|| Arc::new(self.make_step(f64::INFINITY)))
     }
     fn step_dt(step: &ComponentStep) -> f64 {
         step.dt

@@ -3,12 +3,12 @@ use super::active_set::{self, DropperLaw, Pattern, Solution};
 use super::assembly::{Assembly, BandPair, Csr};
 use super::stepping::FeCatenary;
 use super::mesh::{Dof, Mesh};
-use super::newmark::Stepper;
+use super::newmark::{StepCache, Stepper};
 use super::statics::FeStatics;
 use crate::catenary::line::layout::{Layout, WireId};
 use crate::catenary::model::{CatenaryModel, CatenaryState, Formulation, PerForce, PointForce};
 use crate::catenary::line::spec::{CatenarySpec, SpecError};
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, OnceLock};
 
 /// Factorized steps a model keeps (shared by every line built from it).
 const STEPPERS_KEPT: usize = 8;
@@ -33,7 +33,7 @@ pub struct FeModel {
     /// Contact-wire w unknown of each interior support.
     pub support_dofs: Vec<usize>,
     pub support_x: Vec<f64>,
-    steppers: Mutex<Vec<(u64, Arc<Stepper>)>>,
+    steppers: StepCache<Stepper>,
     static_stepper: OnceLock<Arc<Stepper>>,
     loaded_mean_heights: PerForce,
 }
@@ -77,7 +77,7 @@ impl FeModel {
             dropper_dofs,
             support_dofs,
             support_x,
-            steppers: Mutex::new(Vec::new()),
+            steppers: StepCache::new(STEPPERS_KEPT),
             static_stepper: OnceLock::new(),
             loaded_mean_heights: PerForce::default(),
         })
@@ -88,17 +88,7 @@ impl FeModel {
         if dt.is_infinite() {
             return self.static_stepper().clone();
         }
-        let key = dt.to_bits();
-        let mut cache = self.steppers.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some((_, s)) = cache.iter().find(|(k, _)| *k == key) {
-            return s.clone();
-        }
-        let s = Arc::new(Stepper::new(&self.mesh, &self.mass, &self.stiffness, self.alpha_per_s, self.beta_s, dt).expect("K_eff is positive definite"));
-        if cache.len() >= STEPPERS_KEPT {
-            cache.remove(0);
-        }
-        cache.push((key, s.clone()));
-        s
+        self.steppers.get_or_make(dt, || Stepper::new(&self.mesh, &self.mass, &self.stiffness, self.alpha_per_s, self.beta_s, dt).expect("K_eff is positive definite"))
     }
 
     /// The static problem K q = f (all droppers taut in K).

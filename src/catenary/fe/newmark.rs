@@ -254,3 +254,32 @@ impl super::active_set::Influence for Stepper {
         })
     }
 }
+
+/// The factored steps a model keeps, one per distinct dt (the oldest dropped beyond `kept`),
+/// shared by every line of the model.
+#[derive(Debug)]
+pub struct StepCache<S> {
+    kept: usize,
+    steps: std::sync::Mutex<Vec<(u64, std::sync::Arc<S>)>>,
+}
+
+impl<S> StepCache<S> {
+    pub fn new(kept: usize) -> Self {
+        StepCache { kept, steps: std::sync::Mutex::new(Vec::new()) }
+    }
+
+    /// The step for `dt`, made by `make` the first time.
+    pub fn get_or_make(&self, dt: f64, make: impl FnOnce() -> S) -> std::sync::Arc<S> {
+        let key = dt.to_bits();
+        let mut cache = self.steps.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, s)) = cache.iter().find(|(k, _)| *k == key) {
+            return s.clone();
+        }
+        let s = std::sync::Arc::new(make());
+        if cache.len() >= self.kept {
+            cache.remove(0);
+        }
+        cache.push((key, s.clone()));
+        s
+    }
+}

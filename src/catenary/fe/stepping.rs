@@ -17,6 +17,8 @@ pub trait NewmarkLine: Send + Sync + 'static {
     /// A factored K_eff = K + (2/h) C + (4/h²) M for one step h (or K for statics), with its
     /// influence columns.
     type Step: Influence + Send + Sync;
+    /// Whether the basis leaves a static flexibility out ([`Influence::residual`] not zero).
+    const RESIDUAL: bool;
     /// Number of unknowns.
     fn unknowns(&self) -> usize;
     /// Rayleigh's α (1/s) and β (s).
@@ -224,6 +226,9 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
     /// given forces, contacts and slack droppers ([`Influence::residual`]; none for the finite
     /// elements' own unknowns), m.
     fn residual_deflection_m(&self, x_m: f64) -> f64 {
+        if !L::RESIDUAL {
+            return 0.0;
+        }
         // the residual is the same for every step size: the last step's factors, or the statics'
         let st = match self.steps.last() {
             Some(s) => s.as_ref(),
@@ -369,6 +374,7 @@ impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
 
 impl NewmarkLine for FeModel {
     type Step = Stepper;
+    const RESIDUAL: bool = false;
     fn unknowns(&self) -> usize {
         self.mesh.dofs
     }
