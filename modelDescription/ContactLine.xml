@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{dc6e15aa-0b0e-6a3f-9be8-fa24ff59dde2}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="2.0" modelName="ContactLine" guid="{0c4c380c-4a78-6ef1-d6c1-e1969c85ef42}" description="Catenary, 1-4 pantographs and their contacts coupled inside one FMU (contactline run), driven by the roof motion under each pantograph" author="contactline" version="0.1.0" license="MIT OR Apache-2.0" generationTool="contactline 0.1.0 (fmi2 layer)" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="ContactLine" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -61,7 +61,7 @@
     <ScalarVariable name="contact_stiffness_n_per_m" valueReference="7" description="Penalty stiffness of each strip-wire contact" causality="parameter" variability="fixed" initial="exact">
       <Real quantity="TranslationalSpringConstant" unit="N/m" min="0" start="50000"/>
     </ScalarVariable>
-    <ScalarVariable name="use_model_cache" valueReference="8" description="Load the catenary&apos;s reduced model (fe-modal, modal) from the user&apos;s model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="use_model_cache" valueReference="8" description="Load the catenary&apos;s reduced model (fe-modal, fe-components, modal) from the user&apos;s model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="max_step_s" valueReference="9" description="Longest internal step of the coupled run (contactline run&apos;s dt_s; at most 0.005 s, the longest the stiff contact is stable at): a longer communication step is split into equal internal steps" causality="parameter" variability="fixed" initial="exact">

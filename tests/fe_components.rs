@@ -8,7 +8,9 @@
 //!   support uplift within 3 %;
 //! - the build and the size grow linearly with the line (40 spans, which fe-modal refuses);
 //! - in time it converges to the FE: σ within 0.5 % at 0.25 ms (within 2 % at 1 ms);
-//! - a saved state restores the next step bit for bit.
+//! - a saved state restores the next step bit for bit;
+//! - a model from the model cache runs bit for bit like a freshly built one, and bytes that do
+//!   not fit the description are refused.
 use contactline::catenary::components;
 use contactline::catenary::{CatenaryModel, CatenarySpec, CatenaryState, FeCatenary, FeModel, Formulation, PointForce, WireId};
 use contactline::sim::{run, RunOptions, Scenario};
@@ -125,4 +127,37 @@ fn in_time_it_converges_to_the_fe() {
     assert!(((fine - fe) / fe).abs() < 0.005, "σ at 0.25 ms: components {fine} N, FE {fe} N");
     assert!(((coarse - fe) / fe).abs() < 0.02, "σ at 1 ms: components {coarse} N, FE at 0.25 ms {fe} N");
     assert!((fine - fe).abs() < (coarse - fe).abs(), "σ nearer the FE's at the shorter step: {fine} and {coarse} N against {fe} N");
+}
+
+#[test]
+fn a_cached_model_runs_like_a_fresh_one_and_bytes_that_do_not_fit_are_refused() {
+    use contactline::sim::{CacheOutcome, ModelCache};
+    let dir = std::env::temp_dir().join(format!("contactline-test-components-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cache = ModelCache::at(&dir);
+    let spec = CatenarySpec::benchmark();
+    let (built, first) = cache.components(&spec).unwrap();
+    assert!(matches!(first, CacheOutcome::Built { stored: Ok(()), .. }), "{first:?}");
+    let (loaded, second) = cache.components(&spec).unwrap();
+    assert!(second.loaded(), "{second:?}");
+    let bytes = built.to_bytes();
+    assert_eq!(loaded.to_bytes(), bytes);
+    let go = |m: Arc<dyn CatenaryModel>| {
+        let s = Scenario { catenary_model: Formulation::FeComponents, ..Scenario::default() };
+        let r = run(&s, RunOptions { model: Some(m), ..Default::default() }).unwrap();
+        [r.stats.std_n, r.stats.max_n, r.stats.min_n, r.uplift_max_mm].map(f64::to_bits)
+    };
+    assert_eq!(go(loaded), go(built), "σ, max, min and uplift of the cached and the fresh model");
+    // another line's model, cut or padded bytes: errors, never a panic
+    let uneven = concat!(env!("CARGO_MANIFEST_DIR"), "/data/benchmark-uneven-spans.json");
+    let other = CatenarySpec::from_json_str(&std::fs::read_to_string(uneven).unwrap()).unwrap();
+    assert!(components::load(&other, &bytes).is_err(), "the benchmark's model loaded for another line");
+    for cut in [0, 8, 100, bytes.len() / 3, bytes.len() / 2, bytes.len() - 8] {
+        assert!(components::load(&spec, &bytes[..cut]).is_err(), "{cut} of {} bytes loaded", bytes.len());
+    }
+    let mut padded = bytes.clone();
+    padded.extend_from_slice(&[0; 8]);
+    assert!(components::load(&spec, &padded).is_err(), "bytes after the model accepted");
+    assert!(components::load(&spec, &bytes).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -11,6 +11,7 @@
 //! - [`model`]: the trait both implement, which the coupled run, the FMUs and `compare` use;
 //! - [`sections`]: a line of tension sections, each built by any formulation, side by side;
 //! - [`load_law`]: the one law of a contact or a dropper, shared by both active sets.
+pub mod bytes;
 pub mod components;
 pub mod fe;
 pub mod fe_modal;

@@ -215,11 +215,11 @@ fn bench_formulation(f: Formulation, a: &Args) -> anyhow::Result<FormulationBenc
     out.dofs = model.dofs();
     let cache = a.cache.cache();
     let modes = matches!(f, Formulation::Modal | Formulation::FeModal);
-    if modes && cache.dir().is_some() {
+    if f != Formulation::Fe && cache.dir().is_some() {
         // make sure the file is there, then time a load
-        cache.modes_of(&spec, f).map_err(anyhow::Error::msg)?;
+        cache.build_model(&spec, f)?;
         let t = Instant::now();
-        let (_, outcome) = cache.modes_of(&spec, f).map_err(anyhow::Error::msg)?;
+        let (_, outcome) = cache.build_model(&spec, f)?;
         if outcome.loaded() {
             out.load_warm_s = Some(t.elapsed().as_secs_f64());
         }

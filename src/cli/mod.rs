@@ -42,13 +42,13 @@ enum Command {
     Montecarlo(montecarlo::Args),
 }
 
-/// The modal-model cache options of every command that builds a catenary model.
+/// The model cache options of every command that builds a catenary model.
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct CacheArgs {
-    /// Directory of the modal-model cache (default: $XDG_CACHE_HOME/contactline, else ~/.cache/contactline).
+    /// Directory of the model cache (default: $XDG_CACHE_HOME/contactline, else ~/.cache/contactline).
     #[arg(long = "cache-dir", value_name = "DIR")]
     pub cache_dir: Option<std::path::PathBuf>,
-    /// Build the catenary's modal model anew: neither read nor write the cache.
+    /// Build the catenary's reduced model anew: neither read nor write the cache.
     #[arg(long = "no-cache", conflicts_with = "cache_dir")]
     pub no_cache: bool,
 }

@@ -42,7 +42,7 @@ pub struct Args {
     out: Option<PathBuf>,
     #[command(flatten)]
     scenario: ScenarioArgs,
-    /// The shared catenary model (without tolerances) comes from the modal-model cache.
+    /// The shared catenary model (without tolerances) comes from the model cache.
     #[command(flatten)]
     cache: super::CacheArgs,
 }

@@ -180,7 +180,7 @@ impl Fmi2Model for Catenary {
                 USE_MODEL_CACHE,
                 "use_model_cache",
                 true,
-                "Load the catenary's reduced model (fe-modal, modal) from the user's model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it",
+                "Load the catenary's reduced model (fe-modal, fe-components, modal) from the user's model cache ($XDG_CACHE_HOME/contactline or ~/.cache/contactline), storing it there after building it; false: always build it",
             ),
             Variable::input(SPEED_KMH, "speed_kmh", 300.0, "Train speed (integrated to the position unless use_position_input)")
                 .unit(Unit::KmPerH),

@@ -1,8 +1,9 @@
-//! The modal-model cache: a built [`ModalModel`] kept on disk, so that a process (a run, a
-//! study, a Dask worker, an FMU instance) loads it in tens of milliseconds instead of building it
-//! in seconds.
+//! The model cache: a built model of a formulation that is costly to build (the sine series'
+//! [`ModalModel`], fe-modal's, fe-components' [`ComponentModel`]) kept on disk, so that a process
+//! (a run, a study, a Dask worker, an FMU instance) loads it in tens of milliseconds instead of
+//! building it in seconds.
 //!
-//! One file per model, `modal-<32 hex digits>.bin` in the cache directory (by default
+//! One file per model, `<formulation>-<32 hex digits>.bin` in the cache directory (by default
 //! `$XDG_CACHE_HOME/contactline`, else `~/.cache/contactline`). The name is the XXH3-128 hash of
 //! the key: the crate's version, [`MODEL_FORMAT_VERSION`], the constants of the discretization
 //! that the description does not carry, and the description itself as canonical JSON (serde's
@@ -16,7 +17,7 @@
 //! | 8 + n | key length (u64 LE) and the key text itself |
 //! | 8 | payload length (u64 LE) |
 //! | 8 | XXH3-64 of key text and payload (u64 LE) |
-//! | … | payload: [`ModalModel::to_bytes`] |
+//! | … | payload: [`ModalModel::to_bytes`], [`ComponentModel::to_bytes`] |
 //!
 //! A file is used only if every field matches — magic, version, the whole key text, the length
 //! against the file's size, the checksum — and the payload decodes into tables that fit the
@@ -24,6 +25,7 @@
 //! catenary under a colliding name) is rebuilt and replaced. Files are written to a temporary
 //! name in the same directory and renamed into place, so a reader never sees a partial file and
 //! concurrent writers leave one complete file.
+use crate::catenary::components::ComponentModel;
 use crate::catenary::model::{CatenaryModel, Formulation};
 use crate::catenary::modal::model::{ModalModel, GRID_SPACING_M, LOW_TERMS_PER_CUTOFF_TERM, MODEL_FORMAT_VERSION};
 use crate::catenary::modal::residual::{DROPPER_REACH_M, PAIR_REACH_M};
@@ -109,23 +111,24 @@ impl ModelCache {
         Self::key_of(spec, Formulation::Modal)
     }
 
-    /// The key text of a description's model in a cached formulation (`modal`, `fe-modal`):
-    /// the crate's version, the format and every constant of the discretization that shapes it.
+    /// The key text of a description's model in a cached formulation (`modal`, `fe-modal`,
+    /// `fe-components`): the crate's version, the format and every constant of the
+    /// discretization that shapes it.
     pub fn key_of(spec: &CatenarySpec, formulation: Formulation) -> String {
         let json = serde_json::to_string(spec).expect("a catenary description serializes");
-        let constants = match formulation {
-            Formulation::FeModal => format!(
+        let elements = || {
+            format!(
                 "elements {:?} m, component modes to {:?} x the cut-off",
                 crate::catenary::fe_modal::ELEMENT_LENGTH_M,
                 crate::catenary::fe_modal::COMPONENT_CUTOFF_FACTOR
-            ),
-            _ => format!("low terms {LOW_TERMS_PER_CUTOFF_TERM:?} per cut-off term"),
+            )
         };
-        format!(
-            "contactline {} {} model, format {MODEL_FORMAT_VERSION}; grid {GRID_SPACING_M:?} m, {constants}, residual reach {PAIR_REACH_M:?} m / {DROPPER_REACH_M:?} m\n{json}",
-            env!("CARGO_PKG_VERSION"),
-            formulation.name()
-        )
+        let constants = match formulation {
+            Formulation::FeComponents => elements(),
+            Formulation::FeModal => format!("grid {GRID_SPACING_M:?} m, {}, residual reach {PAIR_REACH_M:?} m / {DROPPER_REACH_M:?} m", elements()),
+            _ => format!("grid {GRID_SPACING_M:?} m, low terms {LOW_TERMS_PER_CUTOFF_TERM:?} per cut-off term, residual reach {PAIR_REACH_M:?} m / {DROPPER_REACH_M:?} m"),
+        };
+        format!("contactline {} {} model, format {MODEL_FORMAT_VERSION}; {constants}\n{json}", env!("CARGO_PKG_VERSION"), formulation.name())
     }
 
     /// The file a description's model is kept in.
@@ -149,19 +152,38 @@ impl ModelCache {
     /// `fe-modal`: the finite elements'): loaded from the cache if a valid file is there, else
     /// built (and stored).
     pub fn modes_of(&self, spec: &CatenarySpec, formulation: Formulation) -> Result<(Arc<ModalModel>, CacheOutcome), String> {
-        let build = || -> Result<ModalModel, String> {
-            match formulation {
-                Formulation::FeModal => crate::catenary::fe_modal::build(spec),
-                _ => ModalModel::new(spec),
-            }
-            .map_err(|e| e.to_string())
-        };
-        let load = |payload: &[u8]| -> Result<ModalModel, String> {
-            match formulation {
-                Formulation::FeModal => crate::catenary::fe_modal::load(spec, payload),
-                _ => ModalModel::from_bytes(spec, payload),
-            }
-        };
+        let fe_modal = formulation == Formulation::FeModal;
+        self.cached(
+            spec,
+            formulation,
+            || if fe_modal { crate::catenary::fe_modal::build(spec) } else { ModalModel::new(spec) }.map_err(|e| e.to_string()),
+            |payload| if fe_modal { crate::catenary::fe_modal::load(spec, payload) } else { ModalModel::from_bytes(spec, payload) },
+            ModalModel::to_bytes,
+        )
+    }
+
+    /// The finite elements' component model of `spec` (`fe-components`): loaded from the cache
+    /// if a valid file is there, else built (and stored).
+    pub fn components(&self, spec: &CatenarySpec) -> Result<(Arc<ComponentModel>, CacheOutcome), String> {
+        self.cached(
+            spec,
+            Formulation::FeComponents,
+            || crate::catenary::components::build(spec).map_err(|e| e.to_string()),
+            |payload| crate::catenary::components::load(spec, payload),
+            ComponentModel::to_bytes,
+        )
+    }
+
+    /// The model of `spec` in `formulation`: `load` of the cache file's payload if the file is
+    /// there and valid, else `build` (and the file written from `to_bytes`).
+    fn cached<T>(
+        &self,
+        spec: &CatenarySpec,
+        formulation: Formulation,
+        build: impl FnOnce() -> Result<T, String>,
+        load: impl FnOnce(&[u8]) -> Result<T, String>,
+        to_bytes: impl FnOnce(&T) -> Vec<u8>,
+    ) -> Result<(Arc<T>, CacheOutcome), String> {
         let Some(path) = self.path_of(spec, formulation) else {
             return Ok((Arc::new(build()?), CacheOutcome::Disabled));
         };
@@ -175,7 +197,7 @@ impl ModelCache {
             Err(e) => Some(format!("cannot read it: {e}")),
         };
         let model = build()?;
-        let stored = store(&path, &key, &model.to_bytes());
+        let stored = store(&path, &key, &to_bytes(&model));
         let outcome = match reason {
             None => CacheOutcome::Built { path, stored },
             Some(reason) => CacheOutcome::Rebuilt { path, reason, stored },
@@ -183,8 +205,8 @@ impl ModelCache {
         Ok((Arc::new(model), outcome))
     }
 
-    /// [`ModelCache::modal`] behind the formulation-neutral interface (other formulations are
-    /// built: they are cheap or not cached).
+    /// The cached formulations' models behind the formulation-neutral interface (the sine
+    /// series' and the finite elements', which are cheap, are built).
     pub fn build_model(&self, spec: &CatenarySpec, formulation: Formulation) -> Result<(Arc<dyn CatenaryModel>, CacheOutcome), super::RunError> {
         if spec.is_sectioned() {
             if formulation == Formulation::Modal {
@@ -209,6 +231,10 @@ impl ModelCache {
         match formulation {
             Formulation::Modal | Formulation::FeModal => {
                 let (m, o) = self.modes_of(spec, formulation).map_err(super::RunError::Invalid)?;
+                Ok((m, o))
+            }
+            Formulation::FeComponents => {
+                let (m, o) = self.components(spec).map_err(super::RunError::Invalid)?;
                 Ok((m, o))
             }
             f => Ok((super::run::build_model(spec, f)?, CacheOutcome::Disabled)),

@@ -19,6 +19,7 @@ pub mod enrichment;
 pub mod reduced;
 pub mod residual;
 
+use crate::catenary::bytes::{Reader, Writer};
 use crate::catenary::fe::active_set::{DropperLaw, Influence, Pattern};
 use crate::catenary::load_law::Kind;
 use crate::catenary::fe::mesh::Dof;
@@ -67,12 +68,31 @@ pub fn build(spec: &CatenarySpec) -> Result<ComponentModel, SpecError> {
     let mut comps = Components::new(&fe, cutoff_hz).map_err(field_error)?;
     enrichment::add_dropper_modes(&fe, &mut comps).map_err(field_error)?;
     let residuals = SpanResiduals::new(&fe, &comps).map_err(|e| SpecError { field: "discretization.fe_modal_cutoff_hz".into(), message: format!("the components' residual flexibility cannot be computed ({e})") })?;
-    Ok(ComponentModel::new(fe, &comps, residuals, cutoff_hz))
+    let red = Reduced::new(&comps, fe.mesh.dofs);
+    Ok(ComponentModel::new(fe, red, residuals, cutoff_hz))
+}
+
+/// The model of `spec` from the bytes [`ComponentModel::to_bytes`] of one [`build`] gave (the FE
+/// model, cheap beside the components, is built again); an error for bytes that do not fit.
+pub fn load(spec: &CatenarySpec, bytes: &[u8]) -> Result<ComponentModel, String> {
+    let fe = Arc::new(crate::catenary::fe_modal::elements(spec).map_err(|e| e.to_string())?);
+    crate::catenary::fe_modal::check_spans(&fe).map_err(|e| e.to_string())?;
+    let mut r = Reader::new(bytes);
+    let red = Reduced::read(&mut r, fe.mesh.dofs)?;
+    let residuals = SpanResiduals::read(&mut r, fe.mesh.dofs, red.spans.len())?;
+    if !r.finished() {
+        return Err("bytes after the components' model".into());
+    }
+    if fe.support_dofs.iter().any(|&d| !matches!(red.place[d], reduced::Place::Interface(_))) {
+        return Err("the components' model does not keep the supports as interface unknowns".into());
+    }
+    let cutoff_hz = crate::catenary::fe_modal::COMPONENT_CUTOFF_FACTOR * spec.discretization.fe_modal_cutoff_hz;
+    Ok(ComponentModel::new(fe, red, residuals, cutoff_hz))
 }
 
 impl ComponentModel {
-    fn new(fe: Arc<FeModel>, comps: &Components, residuals: SpanResiduals, cutoff_hz: f64) -> Self {
-        let red = Arc::new(Reduced::new(comps, fe.mesh.dofs));
+    fn new(fe: Arc<FeModel>, red: Reduced, residuals: SpanResiduals, cutoff_hz: f64) -> Self {
+        let red = Arc::new(red);
         let dropper_patterns: Arc<[Pattern]> = fe.dropper_dofs.iter().map(|&(m, c)| red.pattern(&[(c, 1.0), (m, -1.0)])).collect();
         let support_index = fe
             .support_dofs
@@ -95,6 +115,15 @@ impl ComponentModel {
             static_step: OnceLock::new(),
             loaded_mean_heights: PerForce::default(),
         }
+    }
+
+    /// The model as bytes ([`crate::catenary::bytes`]: everything but the finite elements, which
+    /// [`load`] builds again from the description), for the model cache.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut w = Writer::default();
+        self.red.write(&mut w);
+        self.residuals.write(&mut w);
+        w.buf
     }
 
     fn make_step(&self, dt: f64) -> ComponentStep {

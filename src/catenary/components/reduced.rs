@@ -13,6 +13,7 @@
 //!
 //!   z_j = D_j⁻¹ r_j,   S x_B = r_B − c_M Σ_j M_ηB,jᵀ z_j,   x_j = z_j − c_M D_j⁻¹ M_ηB,j x_B.
 use super::residual::{Site, SpanResiduals};
+use crate::catenary::bytes::{Reader, Writer};
 use crate::catenary::fe::active_set::{Influence, Pattern};
 use crate::catenary::fe::FeModel;
 use crate::catenary::line::layout::WireId;
@@ -52,6 +53,10 @@ pub(super) struct SpanBlock {
 }
 
 impl SpanBlock {
+    /// Interior unknowns (rows of Ψ and Φ).
+    fn rows(&self) -> usize {
+        if self.k > 0 { self.phi.len() / self.k } else { self.psi.len().checked_div(self.iface.len()).unwrap_or(0) }
+    }
     fn coupling_column(&self, x: usize) -> &[f64] {
         &self.coupling[x * self.k..(x + 1) * self.k]
     }
@@ -133,6 +138,74 @@ impl Reduced {
             }
         }
         Reduced { n, spans, interface, bb, place }
+    }
+
+    /// The pair as bytes ([`crate::catenary::bytes`]), for the model cache.
+    pub fn write(&self, w: &mut Writer) {
+        w.u64(self.n as u64);
+        w.u64(self.spans.len() as u64);
+        for s in &self.spans {
+            w.u64(s.offset as u64);
+            w.u64(s.k as u64);
+            w.usizes(&s.iface);
+            w.u64(s.rows() as u64);
+            w.f64s(&s.psi);
+            w.f64s(&s.phi);
+            w.f64s(&s.omega2);
+            w.f64s(&s.coupling);
+        }
+        w.usizes(&self.interface);
+        w.usizes(&self.bb.iter().flat_map(|&(i, j, _, _)| [i, j]).collect::<Vec<_>>());
+        w.f64s(&self.bb.iter().flat_map(|&(_, _, m, k)| [m, k]).collect::<Vec<_>>());
+        let (kind, index): (Vec<usize>, Vec<usize>) = self
+            .place
+            .iter()
+            .flat_map(|p| match *p {
+                Place::Interface(i) => [(0, i), (0, 0)],
+                Place::Interior { span, row } => [(1, span), (1, row)],
+            })
+            .unzip();
+        w.usizes(&kind);
+        w.usizes(&index);
+    }
+
+    /// [`Reduced::write`] back, for a mesh of `fe_dofs` unknowns; an error (never a panic) for
+    /// bytes whose sizes or indices do not fit.
+    pub fn read(r: &mut Reader, fe_dofs: usize) -> Result<Self, String> {
+        let n = r.len(usize::MAX / 2)?;
+        let nspans = r.len(1 << 20)?;
+        let mut spans = Vec::with_capacity(nspans);
+        let mut rows = Vec::with_capacity(nspans);
+        for j in 0..nspans {
+            let offset = r.len(n)?;
+            let k = r.len(n - offset)?;
+            let iface = r.usizes(n)?;
+            let nrows = r.len(fe_dofs)?;
+            let (psi, phi, omega2, coupling) = (r.f64s()?, r.f64s()?, r.f64s()?, r.f64s()?);
+            if psi.len() != nrows * iface.len() || phi.len() != nrows * k || omega2.len() != k || coupling.len() != iface.len() * k {
+                return Err(format!("span {} of the components' model has tables of the wrong size", j + 1));
+            }
+            rows.push(nrows);
+            spans.push(SpanBlock { offset, k, iface, psi, phi, omega2, coupling });
+        }
+        let interface = r.usizes(n)?;
+        let (pairs, values) = (r.usizes(n)?, r.f64s()?);
+        if pairs.len() != values.len() || pairs.len() % 2 != 0 {
+            return Err("the components' interface matrices have the wrong size".into());
+        }
+        let bb = pairs.chunks_exact(2).zip(values.chunks_exact(2)).map(|(p, v)| (p[0], p[1], v[0], v[1])).collect();
+        let (kind, index) = (r.usizes(2)?, r.usizes(usize::MAX)?);
+        if kind.len() != 2 * fe_dofs || index.len() != 2 * fe_dofs {
+            return Err(format!("the components' model places {} unknowns, the elements have {fe_dofs}", kind.len() / 2));
+        }
+        let place = (0..fe_dofs)
+            .map(|d| match kind[2 * d] {
+                0 if index[2 * d] < n => Ok(Place::Interface(index[2 * d])),
+                1 if index[2 * d] < nspans && index[2 * d + 1] < rows[index[2 * d]] => Ok(Place::Interior { span: index[2 * d], row: index[2 * d + 1] }),
+                _ => Err(format!("unknown {d} has no place in the components' model")),
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(Reduced { n, spans, interface, bb, place })
     }
 
     /// Σ wₜ T[dofₜ, :] as a pattern over the reduced coordinates: the interface terms

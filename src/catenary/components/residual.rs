@@ -11,6 +11,7 @@
 //! quasi-statically (the left-out modes lie above the components' cut-off) between the unknown
 //! loads of a step, as fe-modal's residual flexibility does between its contacts and droppers;
 //! with it the components' statics under point loads on these unknowns are the finite elements'.
+use crate::catenary::bytes::{Reader, Writer};
 use crate::catenary::fe::mesh::Dof;
 use crate::catenary::fe::FeModel;
 use crate::catenary::fe_modal::components::Components;
@@ -88,6 +89,45 @@ impl SpanResiduals {
             r.push(rj);
         }
         Ok(SpanResiduals { local, r, n })
+    }
+
+    /// The residuals as bytes ([`crate::catenary::bytes`]), for the model cache.
+    pub fn write(&self, w: &mut Writer) {
+        let (span, index): (Vec<usize>, Vec<usize>) = self.local.iter().map(|l| l.map_or((0, 0), |(j, i)| (j + 1, i))).unzip();
+        w.usizes(&span);
+        w.usizes(&index);
+        w.usizes(&self.n);
+        for r in &self.r {
+            w.f64s(r);
+        }
+    }
+
+    /// [`SpanResiduals::write`] back, for a mesh of `fe_dofs` unknowns and `spans` spans; an
+    /// error (never a panic) for bytes whose sizes or indices do not fit.
+    pub fn read(r: &mut Reader, fe_dofs: usize, spans: usize) -> Result<Self, String> {
+        let (span, index) = (r.usizes(spans + 1)?, r.usizes(fe_dofs)?);
+        let n = r.usizes(fe_dofs + 1)?;
+        if span.len() != fe_dofs || index.len() != fe_dofs || n.len() != spans {
+            return Err("the components' residual flexibility does not fit the elements".into());
+        }
+        let mut rs = Vec::with_capacity(spans);
+        for &nj in &n {
+            let rj = r.f64s()?;
+            if rj.len() != nj * nj {
+                return Err("a span's residual flexibility has the wrong size".into());
+            }
+            rs.push(rj);
+        }
+        let local = span
+            .iter()
+            .zip(&index)
+            .map(|(&j, &i)| match j {
+                0 => Ok(None),
+                j if i < n[j - 1] => Ok(Some((j - 1, i))),
+                _ => Err("a load unknown outside its span's residual flexibility".to_string()),
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(SpanResiduals { local, r: rs, n })
     }
 
     /// A pattern over the FE unknowns as R reads it: its terms on one span's load unknowns

@@ -11,6 +11,7 @@ use crate::catenary::statics::{solve_static, StaticState};
 use nalgebra::DMatrix;
 use crate::catenary::modal::residual::{Flexibility, Residual};
 use crate::catenary::model::PerForce;
+use crate::catenary::bytes::{Reader, Writer};
 use crate::catenary::modal::screen::{Screen, BANDS};
 pub use crate::catenary::modal::residual::{DROPPER_REACH_M, PAIR_REACH_M};
 use rayon::prelude::*;
@@ -279,7 +280,7 @@ impl ModalModel {
     /// [`ModalModel::to_bytes`] back, for `layout` and the model the modes came from.
     pub fn decode(layout: Layout, origin: Origin, bytes: &[u8]) -> Result<Self, String> {
         let nd = layout.droppers.len();
-        let mut r = Reader { b: bytes, pos: 0 };
+        let mut r = Reader::new(bytes);
         let dropper_tension_n = r.f64s()?;
         let dropper_length_m = r.f64s()?;
         let dropper_stiffness_n_per_m = r.f64s()?;
@@ -507,51 +508,6 @@ pub fn interleaved_by_band(k: usize) -> Vec<usize> {
         start[b] = start[b - 1] + size(b - 1);
     }
     (0..k).map(|p| start[p % BANDS] + p / BANDS).collect()
-}
-
-#[derive(Default)]
-struct Writer {
-    buf: Vec<u8>,
-}
-
-impl Writer {
-    fn u64(&mut self, v: u64) {
-        self.buf.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64s(&mut self, v: &[f64]) {
-        self.u64(v.len() as u64);
-        self.buf.reserve(8 * v.len());
-        for x in v {
-            self.buf.extend_from_slice(&x.to_le_bytes());
-        }
-    }
-}
-
-struct Reader<'a> {
-    b: &'a [u8],
-    pos: usize,
-}
-
-impl Reader<'_> {
-    fn take(&mut self, n: usize) -> Result<&[u8], String> {
-        let end = self.pos.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("model bytes are truncated")?;
-        let s = &self.b[self.pos..end];
-        self.pos = end;
-        Ok(s)
-    }
-    fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.take(8)?.try_into().expect("8 bytes")))
-    }
-    /// A count or index no larger than `max`.
-    fn len(&mut self, max: usize) -> Result<usize, String> {
-        let v = self.u64()?;
-        usize::try_from(v).ok().filter(|&n| n <= max).ok_or_else(|| format!("implausible count {v} in the model bytes"))
-    }
-    fn f64s(&mut self) -> Result<Vec<f64>, String> {
-        let n = self.len((self.b.len() - self.pos) / 8)?;
-        let raw = self.take(8 * n)?;
-        Ok(raw.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect())
-    }
 }
 
 /// Generalized symmetric eigenproblem K φ = ω² M φ by Cholesky reduction (M = LLᵀ,
