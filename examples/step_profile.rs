@@ -1,33 +1,30 @@
 //! Steps the default scenario's coupled line (multibody head, 300 km/h, dt 1 ms) from a settled
 //! state 100 m into the line, `reps` × 4000 steps (the default formulation, fe-modal; a second
-//! argument `modal` takes the sine series), and prints µs per step, a checksum of the
+//! argument names another: `modal`, `fe`, `fe-components`), and prints µs per step, a checksum of the
 //! contact force and the dropper-check counts. For instruction counts that a noisy machine
 //! cannot blur, run it under callgrind with only the step collected:
 //!
 //!     cargo build --release --example step_profile
-//!     valgrind --tool=callgrind --toggle-collect='*Coupled::step*' target/release/examples/step_profile 1
+//!     valgrind --tool=callgrind --toggle-collect='*step_on_roofs*' target/release/examples/step_profile 1
 //!
 //! (Collected ÷ 4000 = instructions per coupled step.)
-use contactline::catenary::{CatenaryModel, CatenarySpec, CheckMode, Formulation};
+use contactline::catenary::{CatenarySpec, CheckMode, Formulation};
 use contactline::pantograph::PantographSpec;
 use contactline::sim::run::Coupled;
 use contactline::sim::{ModelCache, Scenario};
-use std::sync::Arc;
 
 fn main() {
     let reps: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(5);
-    let formulation = match std::env::args().nth(2).as_deref() {
-        Some("modal") => Formulation::Modal,
-        _ => Formulation::FeModal,
-    };
-    let (m, _) = ModelCache::from_options(None, false).modes_of(&CatenarySpec::benchmark(), formulation).expect("the benchmark model");
-    let model: Arc<dyn CatenaryModel> = m;
+    let formulation = std::env::args().nth(2).map_or(Formulation::FeModal, |a| a.parse().expect("a formulation: modal, fe, fe-modal, fe-components"));
+    let (model, _) = ModelCache::from_options(None, false).build_model(&CatenarySpec::benchmark(), formulation).expect("the benchmark model");
     let s = Scenario::default();
     let uplift = s.mean_uplift_n();
     let panto = PantographSpec::from_arg(&s.pantograph).expect("the default pantograph").build(uplift).expect("the default pantograph at its uplift");
     let x0 = model.layout().spec.extra_length_m + 100.0;
     let mut c = Coupled::new(model.clone(), panto, uplift, x0, s.speed_kmh / 3.6, s.contact_stiffness_n_per_m);
-    contactline::catenary::modal::as_modal_mut(c.catenary.as_mut()).expect("the modal catenary").set_check_mode(CheckMode::Screened);
+    if let Some(m) = contactline::catenary::modal::as_modal_mut(c.catenary.as_mut()) {
+        m.set_check_mode(CheckMode::Screened);
+    }
     c.settle().expect("the equilibrium start");
     let (cat, pan, pos) = (c.catenary.state(), c.pantographs[0].state(), c.position_m);
     let t = std::time::Instant::now();
