@@ -8,6 +8,7 @@
 //!   support uplift within 3 %;
 //! - the build and the size grow linearly with the line (40 spans, which fe-modal refuses);
 //! - in time it converges to the FE: σ within 0.5 % at 0.25 ms (within 2 % at 1 ms);
+//! - the screened dropper check gives the full check's bits;
 //! - a saved state restores the next step bit for bit;
 //! - a model from the model cache runs bit for bit like a freshly built one, and bytes that do
 //!   not fit the description are refused.
@@ -93,6 +94,20 @@ fn the_build_grows_linearly() {
     // the same components per span: four times the spans, four times the unknowns (the end
     // spans and their extra length aside)
     assert!((b as f64 / a as f64 - 4.0).abs() < 0.2, "10 spans: {a} unknowns, 40 spans: {b}");
+}
+
+#[test]
+fn the_screened_dropper_check_gives_the_full_checks_bits() {
+    use contactline::catenary::CheckMode;
+    let m: Arc<dyn CatenaryModel> = Arc::new(components::build(&CatenarySpec::benchmark()).unwrap());
+    let go = |check: CheckMode| {
+        let s = Scenario { catenary_model: Formulation::FeComponents, dropper_check: check, ..Scenario::default() };
+        let r = run(&s, RunOptions { model: Some(m.clone()), ..Default::default() }).unwrap();
+        (r.slack_dropper_steps, [r.stats.std_n, r.stats.max_n, r.stats.min_n, r.uplift_max_mm].map(f64::to_bits))
+    };
+    let (screened, full) = (go(CheckMode::Screened), go(CheckMode::Full));
+    assert_eq!(screened, full, "screened and full check: slack-dropper steps, σ, max, min, uplift");
+    assert!(full.0 > 1000, "droppers slacken in the run: {} slack-dropper steps", full.0);
 }
 
 #[test]

@@ -159,6 +159,9 @@ pub trait CatenaryState: Send {
     fn slack_droppers(&self) -> usize;
     /// Droppers carry no compression (true, the default) or are linear springs (false).
     fn set_tension_only(&mut self, on: bool);
+    /// How the dropper checks are decided: screened by a proven bound where the formulation has
+    /// one (the default), or computed in full; the results are the same bits either way.
+    fn set_check_mode(&mut self, _mode: crate::catenary::CheckMode) {}
     /// The formulation's own type, for what only it has (the modal model's dropper-check mode,
     /// counts and step profile: [`crate::catenary::modal::as_modal_mut`]).
     fn as_any(&self) -> &dyn std::any::Any;

@@ -163,10 +163,6 @@ impl SectionedState {
         &self.states
     }
 
-    pub fn sections_mut(&mut self) -> &mut [Box<dyn CatenaryState>] {
-        &mut self.states
-    }
-
     /// Hand each point force to the lowest wire at its position (the static heights when
     /// `settled`, else the present ones), in the section's coordinates.
     fn route_forces(&mut self, forces: &[PointForce], settled: bool) {
@@ -273,6 +269,10 @@ impl CatenaryState for SectionedState {
         self.states.iter_mut().for_each(|s| s.set_tension_only(on));
     }
 
+    fn set_check_mode(&mut self, mode: crate::catenary::CheckMode) {
+        self.states.iter_mut().for_each(|s| s.set_check_mode(mode));
+    }
+
     fn as_any(&self) -> &dyn std::any::Any {
         self
     }
@@ -346,14 +346,5 @@ impl CatenaryState for SectionedState {
 
     fn clone_box(&self) -> Box<dyn CatenaryState> {
         Box::new(self.clone())
-    }
-}
-
-/// Apply `f` to each formulation's own state in `state`: every tension section's, or the state
-/// itself for a single section.
-pub fn for_each_section_mut(state: &mut dyn CatenaryState, f: &mut dyn FnMut(&mut dyn CatenaryState)) {
-    match state.as_any_mut().downcast_mut::<SectionedState>() {
-        Some(s) => s.sections_mut().iter_mut().for_each(|st| f(st.as_mut())),
-        None => f(state),
     }
 }

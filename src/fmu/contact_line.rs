@@ -504,11 +504,7 @@ impl Physics {
         let v = setup.speed0_kmh;
         let mut c = Coupled::with_pantographs(model.clone(), pantos, behind, uplift, setup.x0_m, v / 3.6, setup.contact_stiffness_n_per_m);
         c.catenary.set_tension_only(true);
-        crate::catenary::sections::for_each_section_mut(c.catenary.as_mut(), &mut |st| {
-            if let Some(m) = crate::catenary::modal::as_modal_mut(st) {
-                m.set_check_mode(CheckMode::Screened);
-            }
-        });
+        c.catenary.set_check_mode(CheckMode::Screened);
         // EN 50367: 70 N from the drive, 0.00097·v² from the air (following the speed).
         c.aerodynamic_uplift = Some((EN50367_STATIC_N, EN50367_AERO_N_PER_KMH2));
         c.set_speed_kmh(v);

@@ -760,11 +760,7 @@ fn simulate(
         c.set_surface(p, spec.extra_length_m);
     }
     c.catenary.set_tension_only(!s.linear_droppers);
-    crate::catenary::sections::for_each_section_mut(c.catenary.as_mut(), &mut |st| {
-        if let Some(m) = crate::catenary::modal::as_modal_mut(st) {
-            m.set_check_mode(s.dropper_check);
-        }
-    });
+    c.catenary.set_check_mode(s.dropper_check);
     if s.uplift_n.is_none() {
         // EN 50367: 70 N from the drive, 0.00097·v² from the air (following the speed).
         c.aerodynamic_uplift = Some((EN50367_STATIC_N, EN50367_AERO_N_PER_KMH2));

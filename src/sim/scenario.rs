@@ -89,8 +89,8 @@ pub struct Scenario {
     /// Droppers as linear springs that also carry compression (a check of the linear part);
     /// false (default): tension only.
     pub linear_droppers: bool,
-    /// How the droppers' tension is checked: "screened" (default: half precision with a proven
-    /// bound, f64 where it cannot decide) or "full" (f64 every check); the results are the same.
+    /// How the droppers' tension is checked: "screened" (default: decided from a proven bound,
+    /// exactly where it cannot decide) or "full" (exactly every check); the results are the same.
     pub dropper_check: CheckMode,
     /// Geometry deviation of the contact wire's running surface (measured or from a PSD);
     /// absent: the perfect line. See [`super::deviation`].

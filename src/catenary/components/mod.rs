@@ -20,7 +20,7 @@ pub mod reduced;
 pub mod residual;
 
 use crate::catenary::bytes::{Reader, Writer};
-use crate::catenary::fe::active_set::{DropperLaw, Influence, Pattern};
+use crate::catenary::fe::active_set::{DropperLaw, Influence, Pattern, PatternBound};
 use crate::catenary::load_law::Kind;
 use crate::catenary::fe::mesh::Dof;
 use crate::catenary::fe::newmark::{Column, StepCache};
@@ -46,6 +46,7 @@ pub struct ComponentModel {
     /// The components' cut-off, Hz.
     pub cutoff_hz: f64,
     dropper_patterns: Arc<[Pattern]>,
+    dropper_bounds: Vec<PatternBound>,
     dropper_stiffness_n_per_m: Vec<f64>,
     dropper_tension_n: Vec<f64>,
     /// Reduced index of each interior support's contact-wire w.
@@ -109,6 +110,7 @@ impl ComponentModel {
             red,
             residuals: Arc::new(residuals),
             cutoff_hz,
+            dropper_bounds: dropper_patterns.iter().map(PatternBound::of).collect(),
             dropper_patterns,
             support_index,
             steps: StepCache::new(STEPS_KEPT),
@@ -220,7 +222,7 @@ impl NewmarkLine for ComponentModel {
         q[self.support_index[s]]
     }
     fn dropper_law(&self, tension_only: bool) -> DropperLaw<'_> {
-        DropperLaw { patterns: &self.dropper_patterns, stiffness: &self.dropper_stiffness_n_per_m, tension0: &self.dropper_tension_n, tension_only }
+        DropperLaw { patterns: &self.dropper_patterns, stiffness: &self.dropper_stiffness_n_per_m, tension0: &self.dropper_tension_n, tension_only, bounds: Some(&self.dropper_bounds) }
     }
 }
 

@@ -63,6 +63,52 @@ impl Pattern {
     }
 }
 
+/// What bounds bᵀc for any column c: b's hull (every unknown it weighs lies in lo..hi) and its
+/// 2-norm, so that |bᵀc| ≤ ‖b‖₂ ‖c over lo..hi‖₂ (Cauchy–Schwarz).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PatternBound {
+    pub lo: usize,
+    pub hi: usize,
+    pub norm: f64,
+}
+
+impl PatternBound {
+    pub fn of(b: &Pattern) -> Self {
+        let run_end = b.run_start + b.run.len();
+        let lo = b.terms.iter().map(|t| t.0).chain((!b.run.is_empty()).then_some(b.run_start)).min().unwrap_or(0);
+        let hi = b.terms.iter().map(|t| t.0 + 1).chain((!b.run.is_empty()).then_some(run_end)).max().unwrap_or(0);
+        let norm = (b.terms.iter().map(|t| t.1 * t.1).sum::<f64>() + b.run.iter().map(|v| v * v).sum::<f64>()).sqrt();
+        PatternBound { lo, hi, norm }
+    }
+}
+
+/// Entries of a column per block of [`ColumnNorms`].
+const NORM_BLOCK: usize = 16;
+
+/// A column's sums of squares per block of [`NORM_BLOCK`] unknowns: an upper bound of its
+/// 2-norm over any range in a few additions.
+struct ColumnNorms {
+    /// The unknown the first block starts at (the column's start).
+    start: usize,
+    squares: Vec<f64>,
+}
+
+impl ColumnNorms {
+    fn new(c: &Column) -> Self {
+        ColumnNorms { start: c.start, squares: c.values.chunks(NORM_BLOCK).map(|b| b.iter().map(|v| v * v).sum()).collect() }
+    }
+
+    /// At least ‖c over lo..hi‖₂: the blocks that meet the range, rounding allowed for.
+    fn over(&self, lo: usize, hi: usize) -> f64 {
+        let first = lo.saturating_sub(self.start) / NORM_BLOCK;
+        let last = (hi.saturating_sub(self.start)).div_ceil(NORM_BLOCK).min(self.squares.len());
+        if first >= last {
+            return 0.0;
+        }
+        (self.squares[first..last].iter().sum::<f64>() * (1.0 + 1e-12)).sqrt()
+    }
+}
+
 struct Unknown<'a, S> {
     /// The load pattern b.
     b: Pattern,
@@ -127,6 +173,10 @@ pub struct DropperLaw<'a> {
     pub tension0: &'a [f64],
     /// false: linear springs, never slack.
     pub tension_only: bool,
+    /// Each pattern's [`PatternBound`], to pass over the droppers that no load of the step can
+    /// slacken without their flexibilities to the loads (long patterns: a reduced basis); None:
+    /// every dropper's flexibilities are computed (a dropper's two nodal unknowns).
+    pub bounds: Option<&'a [PatternBound]>,
 }
 
 /// The end of a step.
@@ -160,7 +210,21 @@ pub fn solve<I: Influence>(
     }
     let nd = droppers.patterns.len();
     let mut is_unknown = vec![false; nd];
-    let mut dropper_cache: Vec<Option<(f64, I::Site, Vec<Option<f64>>)>> = (0..nd).map(|_| None).collect();
+    // each dropper's free elongation and site, once per solve (the same bits every iteration),
+    // and its flexibility to each unknown when first needed
+    let free: Vec<(f64, I::Site)> = if droppers.tension_only {
+        (0..nd)
+            .map(|d| {
+                let site = stepper.site(&Kind::Dropper { k: droppers.stiffness[d], t0: droppers.tension0[d], d });
+                (droppers.patterns[d].dot(&q_free) + held_residual(stepper, &site, held), site)
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let mut flex: Vec<Vec<Option<f64>>> = vec![Vec::new(); free.len()];
+    // each unknown's column norms, when a dropper's screen first needs them
+    let mut norms: Vec<Option<ColumnNorms>> = Vec::new();
     let mut active = vec![false; unknowns.len()];
     let mut u = vec![0.0; unknowns.len()];
     for _ in 0..50 {
@@ -176,37 +240,45 @@ pub fn solve<I: Influence>(
                 changed = true;
             }
         }
-        if droppers.tension_only {
-            for d in 0..nd {
-                if is_unknown[d] {
+        norms.resize_with(unknowns.len(), || None);
+        for (d, (m0, site)) in free.iter().enumerate() {
+            if is_unknown[d] {
+                continue;
+            }
+            let pattern = &droppers.patterns[d];
+            let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
+            let loaded = |b: usize| active[b] && u[b] != 0.0;
+            if let Some(bounds) = droppers.bounds {
+                // taut for any flexibilities within their bounds, with room for rounding: then
+                // taut in the exact sum too (the same decision, the same bits)
+                let pb = bounds[d];
+                let mut reach = 0.0;
+                for (b, un) in unknowns.iter().enumerate().filter(|&(b, _)| loaded(b)) {
+                    let g = match flex[d].get(b).copied().flatten() {
+                        Some(g) => g.abs(),
+                        None => pb.norm * norms[b].get_or_insert_with(|| ColumnNorms::new(&un.col)).over(pb.lo, pb.hi) + stepper.residual(site, &un.site).abs(),
+                    };
+                    reach += u[b].abs() * g;
+                }
+                let (lo, scale) = (t0 - k * (m0 + reach), t0.abs() + k * (m0.abs() + reach));
+                if lo > 1e-9 * scale {
                     continue;
                 }
-                let pattern = &droppers.patterns[d];
-                let (k, t0) = (droppers.stiffness[d], droppers.tension0[d]);
-                let kind = Kind::Dropper { k, t0, d };
-                // the free elongation, the site and the flexibility to each unknown once per
-                // solve (the same bits every iteration)
-                let (m0, site, flex) = dropper_cache[d].get_or_insert_with(|| {
-                    let site = stepper.site(&kind);
-                    (pattern.dot(&q_free) + held_residual(stepper, &site, held), site, Vec::new())
-                });
-                let mut m = *m0;
-                flex.resize(unknowns.len(), None);
-                for (b, un) in unknowns.iter().enumerate() {
-                    if active[b] && u[b] != 0.0 {
-                        let g = *flex[b].get_or_insert_with(|| pattern.dot_col(&un.col) + stepper.residual(site, &un.site));
-                        m += u[b] * g;
-                    }
-                }
-                if t0 - k * m < 0.0 {
-                    is_unknown[d] = true;
-                    let b = pattern.clone();
-                    let un = Unknown::new(b, Cow::Borrowed(stepper.dropper_column(d)), kind, &q_free, held, &unknowns, stepper);
-                    unknowns.push(un);
-                    active.push(true);
-                    u.push(0.0);
-                    changed = true;
-                }
+            }
+            let fd = &mut flex[d];
+            fd.resize(unknowns.len(), None);
+            let mut m = *m0;
+            for (b, un) in unknowns.iter().enumerate().filter(|&(b, _)| loaded(b)) {
+                let g = *fd[b].get_or_insert_with(|| pattern.dot_col(&un.col) + stepper.residual(site, &un.site));
+                m += u[b] * g;
+            }
+            if t0 - k * m < 0.0 {
+                is_unknown[d] = true;
+                let un = Unknown::new(pattern.clone(), Cow::Borrowed(stepper.dropper_column(d)), Kind::Dropper { k, t0, d }, &q_free, held, &unknowns, stepper);
+                unknowns.push(un);
+                active.push(true);
+                u.push(0.0);
+                changed = true;
             }
         }
         if !changed {

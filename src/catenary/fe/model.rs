@@ -104,6 +104,7 @@ impl FeModel {
             stiffness: &self.statics.dropper_stiffness_n_per_m,
             tension0: &self.statics.dropper_tension_n,
             tension_only,
+            bounds: None,
         }
     }
 

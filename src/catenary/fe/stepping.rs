@@ -9,6 +9,7 @@ use super::model::FeModel;
 use super::newmark::{Column, Stepper};
 use crate::catenary::line::layout::WireId;
 use crate::catenary::model::{CatenaryState, PenaltyContact, PointForce};
+use crate::catenary::CheckMode;
 use std::sync::Arc;
 
 /// A linear model of the line (mass M, stiffness K with every dropper taut, Rayleigh damping
@@ -68,6 +69,9 @@ pub struct NewmarkCatenary<L: NewmarkLine> {
     slack_count: usize,
     /// Droppers carry no compression (the default); false makes them linear springs.
     pub tension_only: bool,
+    /// Full: every dropper's flexibilities to the step's loads computed, not screened by their
+    /// bounds ([`active_set::DropperLaw::bounds`]); the same bits.
+    check_mode: CheckMode,
     steps: Vec<Arc<L::Step>>,
     /// Scratch vectors of the right-hand side.
     scratch: [Vec<f64>; 2],
@@ -90,6 +94,7 @@ impl<L: NewmarkLine> Clone for NewmarkCatenary<L> {
             held: self.held.clone(),
             slack_count: self.slack_count,
             tension_only: self.tension_only,
+            check_mode: self.check_mode,
             steps: self.steps.clone(),
             scratch: self.scratch.clone(),
             spare: self.spare.clone(),
@@ -133,6 +138,7 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
             held: Vec::new(),
             slack_count: 0,
             tension_only: true,
+            check_mode: CheckMode::default(),
             steps: Vec::new(),
             scratch: [Vec::new(), Vec::new()],
             spare: Vec::new(),
@@ -197,7 +203,11 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
         let loads: Vec<_> = contacts.iter().map(|c| model.contact_load(stepper, c.x_m)).collect();
         let y0: Vec<f64> = contacts.iter().map(|c| model.static_height_m(c.x_m)).collect();
         let held: Vec<_> = forces.iter().map(|f| (stepper.point_site(f.x_m), f.force_n)).collect();
-        let sol = active_set::solve(stepper, q_free, contacts, loads, &y0, &held, &model.dropper_law(self.tension_only));
+        let mut law = model.dropper_law(self.tension_only);
+        if self.check_mode == CheckMode::Full {
+            law.bounds = None;
+        }
+        let sol = active_set::solve(stepper, q_free, contacts, loads, &y0, &held, &law);
 
         if dt.is_infinite() {
             self.q = sol.q;
@@ -307,6 +317,10 @@ impl<L: NewmarkLine> CatenaryState for NewmarkCatenary<L> {
 
     fn set_tension_only(&mut self, on: bool) {
         self.tension_only = on;
+    }
+
+    fn set_check_mode(&mut self, mode: CheckMode) {
+        self.check_mode = mode;
     }
 
     /// q, q̇, q̈, the droppers' cancelling loads, then the number of contacts, their positions,

@@ -1,6 +1,7 @@
-//! What only the modal formulation has: how its dropper checks are decided (screened or plain,
-//! the same results), their counts, and the time per part of a step (for `contactline bench`).
-//! Reached from a [`crate::catenary::CatenaryState`] through [`super::as_modal_mut`].
+//! How the dropper checks are decided (screened or plain, the same results: every formulation
+//! takes the mode, [`crate::catenary::CatenaryState::set_check_mode`]), and what only the modal
+//! formulation has: the checks' counts and the time per part of a step (for `contactline bench`),
+//! reached through [`super::as_modal_mut`].
 
 /// How each step decides which droppers have gone slack.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -9,9 +10,12 @@ pub enum CheckMode {
     /// Every check computes the dropper's elongation with the f64 `dot` (the plain check, the
     /// reference for the screened one).
     Full,
-    /// Every check is first decided from an f32 elongation with a proven error bound
-    /// ([`super::screen`]), and after a solve from the last interval plus a bound of how far the
-    /// solved loads can have moved it; the f64 dot only where that cannot decide. The same
+    /// Every check is first decided from a proven bound, the exact elongation only where that
+    /// cannot decide. The modal formulations: an f32 elongation with its error bound
+    /// ([`super::screen`]), and after a solve the last interval plus a bound of how far the
+    /// solved loads can have moved it. fe-components: each dropper's flexibilities to the step's
+    /// loads within their Cauchy–Schwarz bounds ([`crate::catenary::fe::active_set::PatternBound`]).
+    /// The finite elements compute every check (their patterns are two unknowns). The same
     /// decisions as [`CheckMode::Full`], so the same bits.
     #[default]
     Screened,

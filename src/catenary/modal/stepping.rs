@@ -860,6 +860,10 @@ impl CatenaryState for Catenary {
         self.tension_only = on;
     }
 
+    fn set_check_mode(&mut self, mode: CheckMode) {
+        Catenary::set_check_mode(self, mode);
+    }
+
     fn as_any(&self) -> &dyn std::any::Any {
         self
     }
