@@ -13,34 +13,17 @@
 //! - a model from the model cache runs bit for bit like a freshly built one, and bytes that do
 //!   not fit the description are refused.
 use contactline::catenary::components;
-use contactline::catenary::{CatenaryModel, CatenarySpec, CatenaryState, FeCatenary, FeModel, Formulation, PointForce, WireId};
+use contactline::catenary::{CatenaryModel, CatenarySpec, CatenaryState, FeCatenary, FeModel, Formulation, PointForce};
 use contactline::sim::{run, RunOptions, Scenario};
 use std::sync::Arc;
 
-fn stitched() -> CatenarySpec {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/highspeed-stitched-c350-like.json");
-    let mut s = CatenarySpec::from_json_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    s.discretization.fe_element_length_m = contactline::catenary::fe_modal::ELEMENT_LENGTH_M;
-    s
-}
+mod reduced;
+use reduced::stitched;
 
 #[test]
 fn statics_are_the_fe_statics() {
     for spec in [CatenarySpec::benchmark(), stitched()] {
-        let m = Arc::new(components::build(&spec).unwrap());
-        let fe = FeModel::new(&spec).unwrap();
-        let s = m.layout().interior_supports().nth(4).unwrap().x_m;
-        for x in [s, s + 2.0, s + 7.0, s + 9.3, s + 27.5] {
-            for (force, tension_only) in [(150.0, true), (400.0, true), (400.0, false)] {
-                let f = [PointForce { x_m: x, force_n: force }];
-                let mut st = m.clone().start();
-                st.set_tension_only(tension_only);
-                st.settle(&f, 0.0);
-                let a = st.height_m(x) - m.static_height_m(x);
-                let b = fe.mesh.eval(&fe.static_response(&f, tension_only).q, WireId::Contact, x);
-                assert!((a - b).abs() <= 1e-6 * b.abs(), "x = {x} m, {force} N, tension only {tension_only}: components' uplift {a} m, FE {b} m");
-            }
-        }
+        reduced::assert_statics_are_the_fe_statics(Arc::new(components::build(&spec).unwrap()), &spec, 4, &[2.0, 7.0, 9.3, 27.5]);
     }
 }
 

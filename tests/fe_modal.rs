@@ -14,12 +14,8 @@ use contactline::catenary::modal::residual::Flexibility;
 use contactline::catenary::{solve_static, CatenaryModel, CatenarySpec, FeModel, Layout, ModalModel, PointForce, WireId};
 use std::sync::{Arc, OnceLock};
 
-fn stitched() -> CatenarySpec {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/highspeed-stitched-c350-like.json");
-    let mut s = CatenarySpec::from_json_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    s.discretization.fe_element_length_m = fe_modal::ELEMENT_LENGTH_M;
-    s
-}
+mod reduced;
+use reduced::stitched;
 
 fn reduced_stitched() -> Arc<ModalModel> {
     static M: OnceLock<Arc<ModalModel>> = OnceLock::new();
@@ -28,22 +24,8 @@ fn reduced_stitched() -> Arc<ModalModel> {
 
 #[test]
 fn stitched_statics_are_the_fe_statics() {
-    let spec = stitched();
-    let reduced = reduced_stitched();
-    let fe = FeModel::new(&spec).unwrap();
-    let s = Layout::new(&spec).interior_supports().nth(5).unwrap().x_m;
     // at a support, inside a stitch wire, near a stitch clamp, mid-span
-    for x in [s, s + 2.0, s + 7.0, s + 9.3, s + 32.0] {
-        for (force, tension_only) in [(150.0, true), (400.0, true), (400.0, false)] {
-            let f = [PointForce { x_m: x, force_n: force }];
-            let mut st = reduced.clone().start();
-            st.set_tension_only(tension_only);
-            st.settle(&f, 0.0);
-            let a = st.height_m(x) - reduced.static_height_m(x);
-            let b = fe.mesh.eval(&fe.static_response(&f, tension_only).q, WireId::Contact, x);
-            assert!((a - b).abs() <= 1e-6 * b.abs(), "x = {x} m, {force} N, tension only {tension_only}: reduced uplift {a} m, FE {b} m");
-        }
-    }
+    reduced::assert_statics_are_the_fe_statics(reduced_stitched(), &stitched(), 5, &[2.0, 7.0, 9.3, 32.0]);
 }
 
 #[test]

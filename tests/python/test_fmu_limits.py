@@ -56,6 +56,28 @@ def pair(fmus, tag, p_strings=None, c_strings=None, p_reals=None, c_reals=None, 
     return p, c, lambda: exchange(p, c, p2c), lambda: exchange(c, p, c2p)
 
 
+def gauss_seidel(fmus, wired, steps, h=1e-3):
+    """The pair from `pair` out of initialization, `steps` of a plain Gauss-Seidel
+    co-simulation (the Pantograph's step, then the Catenary's, communication step h), then
+    terminated and freed: the Catenary's total contact force after each step."""
+    p, c, to_c, to_p = wired
+    for s in (p, c):
+        s.exitInitializationMode()
+    C = fmus["Catenary"]
+    strips = [C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]]
+    forces = []
+    for i in range(steps):
+        to_p()
+        p.doStep(currentCommunicationPoint=i * h, communicationStepSize=h)
+        to_c()
+        c.doStep(currentCommunicationPoint=i * h, communicationStepSize=h)
+        forces.append(sum(c.getReal(strips)))
+    for s in (p, c):
+        s.terminate()
+        s.freeInstance()
+    return np.array(forces)
+
+
 def test_a_step_beyond_5_ms_is_refused(fmus):
     for name in ("Pantograph", "Catenary"):
         s = started(fmus[name], f"big-step-{name}")
@@ -135,24 +157,11 @@ def test_every_line_file_runs_in_the_catenary_fmu(fmus, line):
     stitch wires, wire changes and tension sections: 0.2 s of a plain Gauss-Seidel co-simulation
     from the equilibrium start 5 m past the first support, forces near the uplift."""
     extra = json.loads((pathlib.Path(ROOT) / "data" / line).read_text())["extra_length_m"]
-    p, c, to_c, to_p = pair(fmus, line, c_strings={"catenary_file": line, "catenary_model": "fe"}, c_reals={"start_position_m": extra + 5.0})
-    for s in (p, c):
-        s.exitInitializationMode()
-    C = fmus["Catenary"]
-    forces = []
-    for i in range(200):
-        to_p()
-        p.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
-        to_c()
-        c.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
-        forces.append(sum(c.getReal([C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]])))
-    forces = np.array(forces)
+    wired = pair(fmus, line, c_strings={"catenary_file": line, "catenary_model": "fe"}, c_reals={"start_position_m": extra + 5.0})
+    forces = gauss_seidel(fmus, wired, 200)
     assert np.all(np.isfinite(forces)) and forces.min() > 0.0
     # the start is in equilibrium: no impact in the first steps (an at-rest start sees ~1.8 kN)
     assert forces[:10].max() < 1.1 * 157.3, forces[:10]
-    for s in (p, c):
-        s.terminate()
-        s.freeInstance()
 
 
 def test_the_catenary_fmu_in_component_modes_follows_the_finite_elements(fmus):
@@ -162,23 +171,10 @@ def test_the_catenary_fmu_in_component_modes_follows_the_finite_elements(fmus):
     start, the contact forces within 2 % (RMS of their dynamic part) of each other."""
     line = "benchmark-catenary.json"
     extra = json.loads((pathlib.Path(ROOT) / "data" / line).read_text())["extra_length_m"]
-    C = fmus["Catenary"]
     runs = {}
     for model in ("fe", "fe-components"):
-        p, c, to_c, to_p = pair(fmus, f"{model}-{line}", c_strings={"catenary_file": line, "catenary_model": model}, c_reals={"start_position_m": extra + 60.0})
-        for s in (p, c):
-            s.exitInitializationMode()
-        forces = []
-        for i in range(300):
-            to_p()
-            p.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
-            to_c()
-            c.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
-            forces.append(sum(c.getReal([C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]])))
-        runs[model] = np.array(forces)
-        for s in (p, c):
-            s.terminate()
-            s.freeInstance()
+        wired = pair(fmus, f"{model}-{line}", c_strings={"catenary_file": line, "catenary_model": model}, c_reals={"start_position_m": extra + 60.0})
+        runs[model] = gauss_seidel(fmus, wired, 300)
     a, b = runs["fe-components"], runs["fe"]
     assert np.all(np.isfinite(a)) and a.min() > 0.0
     dynamic = b - b.mean()
@@ -238,22 +234,10 @@ def test_a_single_strip_head_carries_both_contacts_of_a_catenary_left_at_two(fmu
     P, C = fmus["Pantograph"], fmus["Catenary"]
     assert P.var["pantograph_strip_count"].causality == "output"
     assert C.var["pantograph_strip_count"].causality == "input"
-    p, c, to_c, to_p = pair(fmus, "two-on-one", p_strings={"preset": "benchmark-3mass"}, unwired=("pantograph_strip_count",))
-    assert p.getReal([P.vr["pantograph_strip_count"]])[0] == 1.0
-    for s in (p, c):
-        s.exitInitializationMode()
-    forces = []
-    for i in range(1500):
-        to_p()
-        p.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
-        to_c()
-        c.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
-        forces.append(sum(c.getReal([C.vr["strip1_contact_force_n"], C.vr["strip2_contact_force_n"]])))
-    mean = np.mean(forces[500:])
+    wired = pair(fmus, "two-on-one", p_strings={"preset": "benchmark-3mass"}, unwired=("pantograph_strip_count",))
+    assert wired[0].getReal([P.vr["pantograph_strip_count"]])[0] == 1.0
+    mean = np.mean(gauss_seidel(fmus, wired, 1500)[500:])
     assert 0.8 * 157.3 < mean < 1.2 * 157.3, mean
-    for s in (p, c):
-        s.terminate()
-        s.freeInstance()
 
 
 def test_the_strip_count_is_one_or_two(fmus):

@@ -20,11 +20,10 @@ pub mod reduced;
 pub mod residual;
 
 use crate::catenary::bytes::{Reader, Writer};
-use crate::catenary::fe::active_set::{DropperLaw, Influence, Pattern, PatternBound};
-use crate::catenary::load_law::Kind;
+use crate::catenary::fe::active_set::{DropperLaw, Pattern, PatternBound};
 use crate::catenary::fe::mesh::Dof;
 use crate::catenary::fe::newmark::{Column, StepCache};
-use crate::catenary::fe::stepping::{NewmarkCatenary, NewmarkLine};
+use crate::catenary::fe::stepping::{static_uplift_m, NewmarkCatenary, NewmarkLine};
 use crate::catenary::fe::FeModel;
 use crate::catenary::fe_modal::components::Components;
 use crate::catenary::line::layout::{Layout, WireId};
@@ -147,20 +146,7 @@ impl ComponentModel {
     /// along it, m: the components' own statics (tension-only droppers) about the FE's static
     /// state, computed once per force (as [`FeModel::loaded_mean_height_m`]).
     fn loaded_mean_height(&self, uplift_n: f64) -> f64 {
-        self.loaded_mean_heights.get_or_compute(uplift_n, || {
-            self.fe.layout.central_span_mean(|x| {
-                let st = self.static_stepper();
-                let mut f = vec![0.0; self.red.n];
-                self.add_point_forces(&[PointForce { x_m: x, force_n: uplift_n }], &mut f);
-                st.solve_in_place(&mut f);
-                let held = [(st.point_site(x), uplift_n)];
-                let s = crate::catenary::fe::active_set::solve(st.as_ref(), f, &[], Vec::new(), &[], &held, &self.dropper_law(true));
-                // the force's own residual and the slack droppers' at x
-                let at = st.point_site(x);
-                let slack: f64 = s.dropper_loads.iter().enumerate().filter(|(_, &u)| u != 0.0).map(|(d, &u)| u * st.residual(&at, &st.site(&Kind::Dropper { k: 0.0, t0: 0.0, d }))).sum();
-                self.fe.static_height_m(x) + self.contact_displacement_m(&s.q, x) + uplift_n * st.residual(&at, &at) + slack
-            })
-        })
+        self.loaded_mean_heights.get_or_compute(uplift_n, || self.fe.layout.central_span_mean(|x| self.fe.static_height_m(x) + static_uplift_m(self, x, uplift_n)))
     }
 }
 

@@ -21,7 +21,7 @@ use crate::catenary::load_law::Kind;
 use crate::catenary::fe::newmark::Column;
 use crate::catenary::fe::solver::Envelope;
 use crate::catenary::fe_modal::components::Components;
-use crate::catenary::modal::kernels::dot;
+use crate::catenary::modal::kernels::{dot, multiversion};
 use std::sync::{Arc, OnceLock};
 
 /// Where an FE unknown lives in the component coordinates.
@@ -262,10 +262,17 @@ impl Reduced {
 
     /// out += M y₁ + K y₂.
     pub fn add_mass_stiffness(&self, y1: &[f64], y2: &[f64], out: &mut [f64]) {
-        for &(i, j, m, k) in &self.bb {
+        add_mass_stiffness(self, y1, y2, out);
+    }
+}
+
+multiversion! {
+    /// [`Reduced::add_mass_stiffness`], compiled for the widest vectors the CPU has.
+    fn add_mass_stiffness(red: &Reduced, y1: &[f64], y2: &[f64], out: &mut [f64]) {
+        for &(i, j, m, k) in &red.bb {
             out[i] += m * y1[j] + k * y2[j];
         }
-        for s in &self.spans {
+        for s in &red.spans {
             let r = s.offset..s.offset + s.k;
             let (a, b) = (&y1[r.clone()], &y2[r.clone()]);
             for ((o, (p, q)), w2) in out[r.clone()].iter_mut().zip(a.iter().zip(b)).zip(&s.omega2) {
@@ -356,32 +363,7 @@ impl ComponentStep {
 
     /// x ← K_eff⁻¹ x (module docs: each span's D⁻¹, the interface's Schur complement).
     pub fn solve_in_place(&self, x: &mut [f64]) {
-        let red = &self.red;
-        let mut rb: Vec<f64> = self.interface.iter().map(|&i| x[i]).collect();
-        for ((s, d), places) in red.spans.iter().zip(&self.d_inv).zip(&self.span_iface) {
-            let z = &mut x[s.offset..s.offset + s.k];
-            z.iter_mut().zip(d).for_each(|(v, d)| *v *= d);
-            if self.c_m != 0.0 {
-                for (a, &p) in places.iter().enumerate() {
-                    rb[p] -= self.c_m * dot(s.coupling_column(a), z);
-                }
-            }
-        }
-        self.schur.solve_in_place(&mut rb);
-        for (&i, v) in self.interface.iter().zip(&rb) {
-            x[i] = *v;
-        }
-        if self.c_m != 0.0 {
-            for ((s, d), places) in red.spans.iter().zip(&self.d_inv).zip(&self.span_iface) {
-                let z = &mut x[s.offset..s.offset + s.k];
-                for (a, &p) in places.iter().enumerate() {
-                    let xb = self.c_m * rb[p];
-                    for ((v, c), d) in z.iter_mut().zip(s.coupling_column(a)).zip(d) {
-                        *v -= d * c * xb;
-                    }
-                }
-            }
-        }
+        solve_in_place(self, x);
     }
 
     /// K_eff⁻¹ b of a pattern b, without its ends below [`COLUMN_CUTOFF`] of its largest entry.
@@ -399,6 +381,38 @@ impl ComponentStep {
         match (x.iter().position(keep), x.iter().rposition(keep)) {
             (Some(a), Some(e)) => Column { start: a, values: x[a..=e].to_vec() },
             _ => Column::default(),
+        }
+    }
+}
+
+multiversion! {
+    /// [`ComponentStep::solve_in_place`], compiled for the widest vectors the CPU has.
+    fn solve_in_place(step: &ComponentStep, x: &mut [f64]) {
+        let red = &step.red;
+        let mut rb: Vec<f64> = step.interface.iter().map(|&i| x[i]).collect();
+        for ((s, d), places) in red.spans.iter().zip(&step.d_inv).zip(&step.span_iface) {
+            let z = &mut x[s.offset..s.offset + s.k];
+            z.iter_mut().zip(d).for_each(|(v, d)| *v *= d);
+            if step.c_m != 0.0 {
+                for (a, &p) in places.iter().enumerate() {
+                    rb[p] -= step.c_m * dot(s.coupling_column(a), z);
+                }
+            }
+        }
+        step.schur.solve_in_place(&mut rb);
+        for (&i, v) in step.interface.iter().zip(&rb) {
+            x[i] = *v;
+        }
+        if step.c_m != 0.0 {
+            for ((s, d), places) in red.spans.iter().zip(&step.d_inv).zip(&step.span_iface) {
+                let z = &mut x[s.offset..s.offset + s.k];
+                for (a, &p) in places.iter().enumerate() {
+                    let xb = step.c_m * rb[p];
+                    for ((v, c), d) in z.iter_mut().zip(s.coupling_column(a)).zip(d) {
+                        *v -= d * c * xb;
+                    }
+                }
+            }
         }
     }
 }

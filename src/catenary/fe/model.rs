@@ -130,8 +130,7 @@ impl FeModel {
     /// Static uplift of the contact wire at x under an upward force F there (tension-only
     /// droppers), m.
     pub fn static_uplift_m(&self, x_m: f64, force_n: f64) -> f64 {
-        let s = self.static_response(&[PointForce { x_m, force_n }], true);
-        self.mesh.eval(&s.q, WireId::Contact, x_m)
+        super::stepping::static_uplift_m(self, x_m, force_n)
     }
 
     /// Static contact-wire height at x relative to the support level, m.

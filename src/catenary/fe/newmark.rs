@@ -17,6 +17,7 @@ use super::assembly::Csr;
 use super::mesh::{Dof, Mesh};
 use super::solver::{Envelope, Factor};
 use crate::catenary::line::layout::WireId;
+use crate::catenary::modal::kernels::axpy;
 use std::sync::OnceLock;
 
 /// Entries of an influence column below this fraction of its largest are dropped: within a
@@ -73,9 +74,7 @@ impl Column {
     /// q += u × this column.
     #[inline]
     pub fn add_to(&self, u: f64, q: &mut [f64]) {
-        for (o, v) in q[self.start..self.end()].iter_mut().zip(&self.values) {
-            *o += u * v;
-        }
+        axpy(u, &self.values, &mut q[self.start..self.end()]);
     }
 
     /// Σ wₖ cₖ over the columns, in their order.
@@ -86,9 +85,7 @@ impl Column {
         };
         let mut values = vec![0.0; b - a];
         for (c, w) in live {
-            for (o, v) in values[c.start - a..c.end() - a].iter_mut().zip(&c.values) {
-                *o += w * v;
-            }
+            axpy(*w, &c.values, &mut values[c.start - a..c.end() - a]);
         }
         Column { start: a, values }
     }

@@ -9,6 +9,8 @@ use super::model::FeModel;
 use super::newmark::{Column, Stepper};
 use crate::catenary::line::layout::WireId;
 use crate::catenary::model::{CatenaryState, PenaltyContact, PointForce};
+use crate::catenary::modal::kernels::multiversion;
+use crate::catenary::load_law::Kind;
 use crate::catenary::CheckMode;
 use std::sync::Arc;
 
@@ -48,6 +50,32 @@ pub trait NewmarkLine: Send + Sync + 'static {
 
 /// The finite elements in time.
 pub type FeCatenary = NewmarkCatenary<FeModel>;
+
+/// Static uplift of `line`'s contact wire at x under an upward force F there, droppers in
+/// tension only, m: K q = F b solved with the slack droppers' loads ([`active_set::solve`]), plus
+/// what the basis leaves out of the force's and the slack droppers' deflection at x.
+pub fn static_uplift_m<L: NewmarkLine>(line: &L, x_m: f64, force_n: f64) -> f64 {
+    let st = line.static_stepper();
+    let mut f = vec![0.0; line.unknowns()];
+    line.add_point_forces(&[PointForce { x_m, force_n }], &mut f);
+    L::solve_in_place(st, &mut f);
+    if !L::RESIDUAL {
+        let s = active_set::solve(st.as_ref(), f, &[], Vec::new(), &[], &[], &line.dropper_law(true));
+        return line.contact_displacement_m(&s.q, x_m);
+    }
+    let at = st.point_site(x_m);
+    let held = [(st.point_site(x_m), force_n)];
+    let law = line.dropper_law(true);
+    let s = active_set::solve(st.as_ref(), f, &[], Vec::new(), &[], &held, &law);
+    let slack: f64 = s
+        .dropper_loads
+        .iter()
+        .enumerate()
+        .filter(|(_, &u)| u != 0.0)
+        .map(|(d, &u)| u * st.residual(&at, &st.site(&Kind::Dropper { k: law.stiffness[d], t0: law.tension0[d], d })))
+        .sum();
+    line.contact_displacement_m(&s.q, x_m) + force_n * st.residual(&at, &at) + slack
+}
 
 /// Steppers a line keeps at hand (a master whose clock counts whole nanoseconds passes steps
 /// that differ by an ulp now and then); more are fetched from the model.
@@ -189,12 +217,7 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
             let [y1, y2] = &mut self.scratch;
             y1.resize(n, 0.0);
             y2.resize(n, 0.0);
-            let (c2, c4, c4h) = (2.0 / h, 4.0 / (h * h), 4.0 / h);
-            for ((((y1, y2), q), v), a) in y1.iter_mut().zip(y2.iter_mut()).zip(&self.q).zip(&self.v).zip(&self.a) {
-                let c = c2 * q + v;
-                *y1 = c4 * q + c4h * v + a + alpha * c;
-                *y2 = beta * c;
-            }
+            newmark_history([2.0 / h, 4.0 / (h * h), 4.0 / h, alpha, beta], &self.q, &self.v, &self.a, y1, y2);
             // M (4/h² q + 4/h q̇ + q̈) + C (2/h q + q̇), C = αM + βK.
             model.add_mass_stiffness(y1, y2, &mut rhs);
         }
@@ -215,12 +238,7 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
             self.a.iter_mut().for_each(|x| *x = 0.0);
         } else {
             let h = dt;
-            let (c4, c4h, half) = (4.0 / (h * h), 4.0 / h, 0.5 * h);
-            for (((q1, q0), v), a) in sol.q.iter().zip(&self.q).zip(self.v.iter_mut()).zip(self.a.iter_mut()) {
-                let a1 = c4 * (q1 - q0) - c4h * *v - *a;
-                *v += half * (*a + a1);
-                *a = a1;
-            }
+            newmark_update([4.0 / (h * h), 4.0 / h, 0.5 * h], &sol.q, &self.q, &mut self.v, &mut self.a);
             self.spare = std::mem::replace(&mut self.q, sol.q);
         }
         self.contact_x = contacts.iter().map(|c| c.x_m).collect();
@@ -254,7 +272,7 @@ impl<L: NewmarkLine> NewmarkCatenary<L> {
         let law = self.model.dropper_law(true);
         for (d, &u) in self.dropper_loads.iter().enumerate() {
             if u != 0.0 {
-                r += u * st.residual(&at, &st.site(&crate::catenary::load_law::Kind::Dropper { k: law.stiffness[d], t0: law.tension0[d], d }));
+                r += u * st.residual(&at, &st.site(&Kind::Dropper { k: law.stiffness[d], t0: law.tension0[d], d }));
             }
         }
         r
@@ -427,5 +445,31 @@ impl NewmarkLine for FeModel {
     }
     fn dropper_law(&self, tension_only: bool) -> DropperLaw<'_> {
         FeModel::dropper_law(self, tension_only)
+    }
+}
+
+multiversion! {
+    /// The history terms of Newmark's right-hand side, y₁ = 4/h² q + 4/h q̇ + q̈ + α (2/h q + q̇)
+    /// and y₂ = β (2/h q + q̇) (it adds M y₁ + K y₂), for c = [2/h, 4/h², 4/h, α, β].
+    fn newmark_history(c: [f64; 5], q: &[f64], v: &[f64], a: &[f64], y1: &mut [f64], y2: &mut [f64]) {
+        let [c2, c4, c4h, alpha, beta] = c;
+        for ((((y1, y2), q), v), a) in y1.iter_mut().zip(y2.iter_mut()).zip(q).zip(v).zip(a) {
+            let c = c2 * q + v;
+            *y1 = c4 * q + c4h * v + a + alpha * c;
+            *y2 = beta * c;
+        }
+    }
+}
+
+multiversion! {
+    /// Newmark's average acceleration from q₀ to q₁: q̈₁ = 4/h² (q₁ − q₀) − 4/h q̇₀ − q̈₀,
+    /// q̇₁ = q̇₀ + h/2 (q̈₀ + q̈₁), for c = [4/h², 4/h, h/2].
+    fn newmark_update(c: [f64; 3], q1: &[f64], q0: &[f64], v: &mut [f64], a: &mut [f64]) {
+        let [c4, c4h, half] = c;
+        for (((q1, q0), v), a) in q1.iter().zip(q0).zip(v.iter_mut()).zip(a.iter_mut()) {
+            let a1 = c4 * (q1 - q0) - c4h * *v - *a;
+            *v += half * (*a + a1);
+            *a = a1;
+        }
     }
 }
