@@ -16,6 +16,11 @@
 //! — a small dense system ([`crate::catenary::load_law::solve_active`], shared with the modal
 //! model), with an active-set iteration (contacts that would pull, droppers that slacken or
 //! tighten again). Every sum runs in a fixed order: the same inputs give the same bits.
+//!
+//! Where a dropper's pattern is long (a reduced basis: a span's modes), its flexibility to each
+//! load is first bounded, |bᵀg| ≤ ‖b‖₂ ‖g over b's hull‖₂ ([`PatternBound`]), and the dropper
+//! passed over when its tension stays positive for any flexibilities within their bounds, with
+//! room for rounding: the same decision as the exact sum, so the same bits.
 use super::newmark::Column;
 use crate::catenary::modal::kernels::dot;
 use crate::catenary::model::PenaltyContact;
@@ -318,4 +323,36 @@ pub fn solve<I: Influence>(
         })
         .collect();
     Solution { q, contact_force_n, contact_displacement_m, dropper_loads, slack }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_chacha::rand_core::{RngCore, SeedableRng};
+
+    #[test]
+    fn the_pattern_bound_holds_for_any_column() {
+        // |bᵀc| ≤ ‖b‖₂ · (c's norm over b's hull), for scattered terms and a run placed anywhere
+        // against the column (inside, across either end, outside)
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut uniform = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0;
+        let mut tightest = 0.0f64;
+        for case in 0..400 {
+            let n = 300;
+            let start = case % 97;
+            let c = Column { start, values: (0..150 + case % 50).map(|_| uniform()).collect() };
+            let run_start = (case * 7) % 250;
+            let run: Vec<f64> = (0..(case % 40)).map(|_| uniform()).collect();
+            let terms: Vec<(usize, f64)> = (0..case % 5).map(|t| ((case * 13 + t * 31) % n, uniform())).collect();
+            let b = Pattern { terms, run_start, run };
+            let exact = b.dot_col(&c).abs();
+            let bound = PatternBound::of(&b);
+            let most = bound.norm * ColumnNorms::new(&c).over(bound.lo, bound.hi);
+            assert!(exact <= most, "case {case}: |bᵀc| = {exact} above its bound {most}");
+            if most > 0.0 {
+                tightest = tightest.max(exact / most);
+            }
+        }
+        assert!(tightest > 0.5, "the bound is never near the value ({tightest}): the test reaches no tight case");
+    }
 }
