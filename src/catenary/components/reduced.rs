@@ -363,7 +363,7 @@ impl ComponentStep {
 
     /// x ← K_eff⁻¹ x (module docs: each span's D⁻¹, the interface's Schur complement).
     pub fn solve_in_place(&self, x: &mut [f64]) {
-        solve_in_place(self, x);
+        solve_in_place(self, x, None);
     }
 
     /// K_eff⁻¹ b of a pattern b, without its ends below [`COLUMN_CUTOFF`] of its largest entry.
@@ -375,7 +375,18 @@ impl ComponentStep {
         for (o, v) in x[b.run_start..b.run_start + b.run.len()].iter_mut().zip(&b.run) {
             *o += v;
         }
-        self.solve_in_place(&mut x);
+        // the first sweep only where b has modal terms: elsewhere it would add zeros
+        let run = b.run_start..b.run_start + b.run.len();
+        let touched: Vec<bool> = self
+            .red
+            .spans
+            .iter()
+            .map(|s| {
+                let modes = s.offset..s.offset + s.k;
+                (!run.is_empty() && run.start < modes.end && modes.start < run.end) || b.terms.iter().any(|t| modes.contains(&t.0))
+            })
+            .collect();
+        solve_in_place(self, &mut x, Some(&touched));
         let big = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let keep = |v: &f64| v.abs() > COLUMN_CUTOFF * big;
         match (x.iter().position(keep), x.iter().rposition(keep)) {
@@ -386,11 +397,15 @@ impl ComponentStep {
 }
 
 multiversion! {
-    /// [`ComponentStep::solve_in_place`], compiled for the widest vectors the CPU has.
-    fn solve_in_place(step: &ComponentStep, x: &mut [f64]) {
+    /// [`ComponentStep::solve_in_place`], compiled for the widest vectors the CPU has; with
+    /// `touched`, the first sweep passes over the spans whose modal coordinates are all zero.
+    fn solve_in_place(step: &ComponentStep, x: &mut [f64], touched: Option<&[bool]>) {
         let red = &step.red;
         let mut rb: Vec<f64> = step.interface.iter().map(|&i| x[i]).collect();
-        for ((s, d), places) in red.spans.iter().zip(&step.d_inv).zip(&step.span_iface) {
+        for (j, ((s, d), places)) in red.spans.iter().zip(&step.d_inv).zip(&step.span_iface).enumerate() {
+            if touched.is_some_and(|t| !t[j]) {
+                continue;
+            }
             let z = &mut x[s.offset..s.offset + s.k];
             z.iter_mut().zip(d).for_each(|(v, d)| *v *= d);
             if step.c_m != 0.0 {

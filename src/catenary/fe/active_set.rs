@@ -100,7 +100,7 @@ struct ColumnNorms {
 
 impl ColumnNorms {
     fn new(c: &Column) -> Self {
-        ColumnNorms { start: c.start, squares: c.values.chunks(NORM_BLOCK).map(|b| b.iter().map(|v| v * v).sum()).collect() }
+        ColumnNorms { start: c.start, squares: block_squares(&c.values) }
     }
 
     /// At least ‖c over lo..hi‖₂: the blocks that meet the range, rounding allowed for.
@@ -111,6 +111,25 @@ impl ColumnNorms {
             return 0.0;
         }
         (self.squares[first..last].iter().sum::<f64>() * (1.0 + 1e-12)).sqrt()
+    }
+}
+
+crate::catenary::modal::kernels::multiversion! {
+    /// Σ v² over each block of [`NORM_BLOCK`] entries of `v`, in lanes (the order of a bound's
+    /// sum is free: it only bounds).
+    fn block_squares(v: &[f64]) -> Vec<f64> {
+        v.chunks(NORM_BLOCK)
+            .map(|b| {
+                let mut lanes = [0.0f64; 4];
+                let mut quads = b.chunks_exact(4);
+                for q in &mut quads {
+                    for l in 0..4 {
+                        lanes[l] += q[l] * q[l];
+                    }
+                }
+                lanes.iter().sum::<f64>() + quads.remainder().iter().map(|x| x * x).sum::<f64>()
+            })
+            .collect()
     }
 }
 
